@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.16)
+project(medskel VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MEDSKEL_BUILD_TOOLS "Build the command-line tools" ON)
+option(MEDSKEL_BUILD_TESTS "Build the gtest suite" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# Only the components we use: PCL's io would drag VTK's configuration into every configure.
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+include(GNUInstallDirs)
+include(cmake/MedskelModule.cmake)
+
+add_subdirectory(modules/common)
+add_subdirectory(modules/io)
+add_subdirectory(modules/medial)
+add_subdirectory(modules/geodesic)
+add_subdirectory(modules/surface_skeleton)
+add_subdirectory(modules/curve_skeleton)
+
+if(MEDSKEL_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(MEDSKEL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/medskelConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/medskelConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/medskel)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/medskelConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT medskelTargets NAMESPACE medskel:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/medskel)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/medskelConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/medskelConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/medskel)

@@ -1,0 +1,24 @@
+#pragma once
+#include <Eigen/Core>
+
+namespace medskel {
+
+/** Area of triangle (a, b, c). */
+inline double triangleArea(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           const Eigen::Vector3d& c) {
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+/** Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+ *  Works for degenerate triangles too (then it returns a point of the segment/vertex). */
+Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+/** Closest point to p on segment [a, b]. */
+Eigen::Vector3d closestPointOnSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                      const Eigen::Vector3d& b);
+
+/** Interior angle at vertex a of triangle (a, b, c), in radians, robust near 0 and pi. */
+double cornerAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+}  // namespace medskel

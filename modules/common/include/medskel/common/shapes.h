@@ -1,0 +1,45 @@
+#pragma once
+#include "medskel/common/triangle_mesh.h"
+
+#include <functional>
+
+namespace medskel {
+namespace shapes {
+
+/** Closed, outward-oriented triangle meshes of shapes whose skeletons are known in closed form
+ *  (ALGORITHMS.md). Normals are computed. Sizes are in the shapes' own units. */
+
+/** Sphere of radius R: icosahedron subdivided `subdivisions` times (10*4^k+2 vertices). */
+TriangleMesh sphere(double R, int subdivisions);
+
+/** Ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1: a subdivided icosphere, scaled. */
+TriangleMesh ellipsoid(double a, double b, double c, int subdivisions);
+
+/** Ellipsoid as a surface of revolution grid with `segments` around z and `rings` from pole to
+ *  pole: any vertex count (segments*(rings-1)+2), used for benchmarks of growing size. */
+TriangleMesh ellipsoidUV(double a, double b, double c, int segments, int rings);
+
+/** Torus of tube radius r around the circle of radius R in z = 0. */
+TriangleMesh torus(double R, double r, int major_segments, int minor_segments);
+
+/** Capsule: points within r of the segment from (0,0,-h) to (0,0,h). */
+TriangleMesh capsule(double r, double h, int segments, int cap_rings, int body_rings);
+
+/** Closed cylinder of radius r, axis z in [-h, h], flat caps. */
+TriangleMesh cylinder(double r, double h, int segments, int body_rings, int cap_rings);
+
+/** Box [-a,a] x [-b,b] x [-c,c], faces gridded with spacing close to `spacing`. */
+TriangleMesh box(double a, double b, double c, double spacing);
+
+/** Zero set of an implicit function (negative inside) by marching tetrahedra on a grid of cell
+ *  size h over [lo, hi], relaxed by `relax_iterations` of tangential smoothing + projection. */
+TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>& f,
+                             const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double h,
+                             int relax_iterations = 5);
+
+/** Genus 2: union of two solid tori (R, r) centred at (-R,0,0) and (R,0,0), touching at the
+ *  origin. Meshed by implicitSurface with cell size h. */
+TriangleMesh doubleTorus(double R, double r, double h);
+
+}  // namespace shapes
+}  // namespace medskel

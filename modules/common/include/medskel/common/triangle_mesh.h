@@ -1,0 +1,70 @@
+#pragma once
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace medskel {
+
+using Face = std::array<int, 3>;
+
+/** An indexed triangle mesh: the plain structure the numerical kernels work on.
+ *  vertices: #V positions; faces: #F index triples, counter-clockwise seen from outside;
+ *  normals: #V outward unit vertex normals, or empty until computeVertexNormals(). */
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Face> faces;
+  std::vector<Eigen::Vector3d> normals;
+
+  std::size_t numVertices() const { return vertices.size(); }
+  std::size_t numFaces() const { return faces.size(); }
+};
+
+/** Compressed vertex adjacency of a triangle mesh (CSR). For vertex v, its neighbours are
+ *  neighbours[neighbour_offsets[v] .. neighbour_offsets[v+1]) and its incident faces are
+ *  vertex_faces[face_offsets[v] .. face_offsets[v+1]). Neighbours are sorted ascending. */
+struct MeshAdjacency {
+  std::vector<int> neighbour_offsets;
+  std::vector<int> neighbours;
+  std::vector<int> face_offsets;
+  std::vector<int> vertex_faces;
+
+  int degree(int v) const { return neighbour_offsets[v + 1] - neighbour_offsets[v]; }
+};
+
+MeshAdjacency buildAdjacency(const TriangleMesh& mesh);
+
+/** One undirected edge with the number of faces that use it. */
+struct MeshEdge {
+  int a, b;  ///< a < b
+  int face_count;
+};
+std::vector<MeshEdge> computeEdges(const TriangleMesh& mesh);
+
+/** Component label per vertex (over face connectivity; isolated vertices get their own). */
+std::vector<int> vertexComponents(const TriangleMesh& mesh, int* num_components);
+
+struct MeshStatistics {
+  long vertices = 0, faces = 0, edges = 0;
+  int components = 0;
+  long boundary_edges = 0, nonmanifold_edges = 0;
+  long euler_characteristic = 0;
+  /** (2C - chi)/2 for a closed manifold mesh; -1 when undefined (boundary or non-manifold). */
+  int genus = -1;
+  std::string toString() const;
+};
+MeshStatistics computeStatistics(const TriangleMesh& mesh);
+
+/** Outward unit vertex normals weighted by the incident corner angles (Thürmer & Wüthrich). */
+void computeVertexNormals(TriangleMesh& mesh);
+
+/** Axis-aligned bounding-box diagonal length: the scale all relative parameters refer to. */
+double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points);
+
+/** Signed volume enclosed by the mesh (positive for an outward-oriented closed surface). */
+double signedVolume(const TriangleMesh& mesh);
+
+double meanEdgeLength(const TriangleMesh& mesh);
+
+}  // namespace medskel

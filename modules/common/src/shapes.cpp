@@ -1,0 +1,337 @@
+#include "medskel/common/shapes.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+namespace medskel {
+namespace shapes {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Orients every face so that its normal agrees with `outward(centroid)`.
+void orientFaces(TriangleMesh& m,
+                 const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& outward) {
+  for (Face& f : m.faces) {
+    const Eigen::Vector3d& a = m.vertices[f[0]];
+    const Eigen::Vector3d& b = m.vertices[f[1]];
+    const Eigen::Vector3d& c = m.vertices[f[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.dot(outward((a + b + c) / 3.0)) < 0) std::swap(f[1], f[2]);
+  }
+}
+
+// Surface of revolution around z of a profile (rho_i, z_i) from bottom pole (rho=0) to top pole.
+TriangleMesh revolve(const std::vector<std::pair<double, double>>& profile, int segments) {
+  TriangleMesh m;
+  const int rings = static_cast<int>(profile.size());
+  m.vertices.emplace_back(0, 0, profile.front().second);
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double t = 2 * kPi * j / segments;
+      m.vertices.emplace_back(profile[i].first * std::cos(t), profile[i].first * std::sin(t),
+                              profile[i].second);
+    }
+  m.vertices.emplace_back(0, 0, profile.back().second);
+  const int top = static_cast<int>(m.vertices.size()) - 1;
+  auto ring = [segments](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) {
+    m.faces.push_back({0, ring(1, j + 1), ring(1, j)});
+    m.faces.push_back({top, ring(rings - 2, j), ring(rings - 2, j + 1)});
+  }
+  for (int i = 1; i + 2 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const int a = ring(i, j), b = ring(i, j + 1), c = ring(i + 1, j + 1), d = ring(i + 1, j);
+      m.faces.push_back({a, b, c});
+      m.faces.push_back({a, c, d});
+    }
+  return m;
+}
+
+TriangleMesh icosphere(int subdivisions) {
+  TriangleMesh m;
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  const double base[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                              {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                              {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (const auto& v : base) m.vertices.push_back(Eigen::Vector3d(v[0], v[1], v[2]).normalized());
+  m.faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+             {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+             {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+             {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int s = 0; s < subdivisions; ++s) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      m.vertices.push_back((m.vertices[a] + m.vertices[b]).normalized());
+      const int idx = static_cast<int>(m.vertices.size()) - 1;
+      midpoint.emplace(key, idx);
+      return idx;
+    };
+    std::vector<Face> faces;
+    faces.reserve(m.faces.size() * 4);
+    for (const Face& f : m.faces) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      faces.push_back({f[0], ab, ca});
+      faces.push_back({f[1], bc, ab});
+      faces.push_back({f[2], ca, bc});
+      faces.push_back({ab, bc, ca});
+    }
+    m.faces.swap(faces);
+  }
+  return m;
+}
+}  // namespace
+
+TriangleMesh sphere(double R, int subdivisions) { return ellipsoid(R, R, R, subdivisions); }
+
+TriangleMesh ellipsoid(double a, double b, double c, int subdivisions) {
+  TriangleMesh m = icosphere(subdivisions);
+  for (auto& v : m.vertices) v = Eigen::Vector3d(a * v.x(), b * v.y(), c * v.z());
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(p.x() / (a * a), p.y() / (b * b), p.z() / (c * c));
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh ellipsoidUV(double a, double b, double c, int segments, int rings) {
+  std::vector<std::pair<double, double>> profile;
+  for (int i = 0; i <= rings; ++i) {
+    const double phi = -kPi / 2 + kPi * i / rings;
+    profile.emplace_back(std::cos(phi), std::sin(phi));
+  }
+  TriangleMesh m = revolve(profile, segments);
+  for (auto& v : m.vertices) v = Eigen::Vector3d(a * v.x(), b * v.y(), c * v.z());
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(p.x() / (a * a), p.y() / (b * b), p.z() / (c * c));
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh torus(double R, double r, int major_segments, int minor_segments) {
+  TriangleMesh m;
+  for (int i = 0; i < major_segments; ++i)
+    for (int j = 0; j < minor_segments; ++j) {
+      const double u = 2 * kPi * i / major_segments, v = 2 * kPi * j / minor_segments;
+      m.vertices.emplace_back((R + r * std::cos(v)) * std::cos(u),
+                              (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+    }
+  auto id = [&](int i, int j) {
+    return (i % major_segments) * minor_segments + (j % minor_segments);
+  };
+  for (int i = 0; i < major_segments; ++i)
+    for (int j = 0; j < minor_segments; ++j) {
+      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    const double rho = std::hypot(p.x(), p.y());
+    const Eigen::Vector3d centre(R * p.x() / rho, R * p.y() / rho, 0.0);
+    return Eigen::Vector3d(p - centre);
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh capsule(double r, double h, int segments, int cap_rings, int body_rings) {
+  std::vector<std::pair<double, double>> profile;
+  for (int i = 0; i <= cap_rings; ++i) {
+    const double phi = -kPi / 2 + (kPi / 2) * i / cap_rings;
+    profile.emplace_back(r * std::cos(phi), -h + r * std::sin(phi));
+  }
+  for (int i = 1; i < body_rings; ++i) profile.emplace_back(r, -h + 2 * h * i / body_rings);
+  for (int i = 0; i <= cap_rings; ++i) {
+    const double phi = (kPi / 2) * i / cap_rings;
+    profile.emplace_back(r * std::cos(phi), h + r * std::sin(phi));
+  }
+  TriangleMesh m = revolve(profile, segments);
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    const double z = std::clamp(p.z(), -h, h);
+    return Eigen::Vector3d(p - Eigen::Vector3d(0, 0, z));
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh cylinder(double r, double h, int segments, int body_rings, int cap_rings) {
+  std::vector<std::pair<double, double>> profile;
+  for (int i = 0; i < cap_rings; ++i) profile.emplace_back(r * i / cap_rings, -h);
+  for (int i = 0; i <= body_rings; ++i) profile.emplace_back(r, -h + 2 * h * i / body_rings);
+  for (int i = cap_rings - 1; i >= 0; --i) profile.emplace_back(r * i / cap_rings, h);
+  TriangleMesh m = revolve(profile, segments);
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    if (std::abs(std::abs(p.z()) - h) < 1e-12 * (1 + h)) return Eigen::Vector3d(0, 0, p.z());
+    return Eigen::Vector3d(p.x(), p.y(), 0);
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh box(double a, double b, double c, double spacing) {
+  const int n[3] = {std::max(1, static_cast<int>(std::lround(2 * a / spacing))),
+                    std::max(1, static_cast<int>(std::lround(2 * b / spacing))),
+                    std::max(1, static_cast<int>(std::lround(2 * c / spacing)))};
+  const double half[3] = {a, b, c};
+  TriangleMesh m;
+  std::map<std::array<int, 3>, int> index;
+  auto vertex = [&](std::array<int, 3> ijk) {
+    auto it = index.find(ijk);
+    if (it != index.end()) return it->second;
+    Eigen::Vector3d p;
+    for (int d = 0; d < 3; ++d) p[d] = -half[d] + 2 * half[d] * ijk[d] / n[d];
+    m.vertices.push_back(p);
+    const int id = static_cast<int>(m.vertices.size()) - 1;
+    index.emplace(ijk, id);
+    return id;
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (int side = 0; side <= 1; ++side)
+      for (int i = 0; i < n[u]; ++i)
+        for (int j = 0; j < n[v]; ++j) {
+          auto corner = [&](int di, int dj) {
+            std::array<int, 3> ijk;
+            ijk[axis] = side * n[axis];
+            ijk[u] = i + di;
+            ijk[v] = j + dj;
+            return vertex(ijk);
+          };
+          const int p00 = corner(0, 0), p10 = corner(1, 0), p11 = corner(1, 1), p01 = corner(0, 1);
+          m.faces.push_back({p00, p10, p11});
+          m.faces.push_back({p00, p11, p01});
+        }
+  }
+  orientFaces(m, [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3d rel(p.x() / a, p.y() / b, p.z() / c);
+    int axis = 0;
+    rel.cwiseAbs().maxCoeff(&axis);
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    out[axis] = rel[axis] > 0 ? 1 : -1;
+    return out;
+  });
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>& f,
+                             const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double h,
+                             int relax_iterations) {
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  const int nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / h)) + 1;
+  auto gid = [&](int i, int j, int k) { return (static_cast<long>(k) * ny + j) * nx + i; };
+  auto gpos = [&](long id) {
+    const long i = id % nx, j = (id / nx) % ny, k = id / (static_cast<long>(nx) * ny);
+    return Eigen::Vector3d(lo.x() + i * h, lo.y() + j * h, lo.z() + k * h);
+  };
+  std::vector<double> value(static_cast<std::size_t>(nx) * ny * nz);
+  for (long id = 0; id < static_cast<long>(value.size()); ++id) {
+    double v = f(gpos(id));
+    if (std::abs(v) < 1e-9 * h) v = 1e-9 * h;  // keep the surface off the grid vertices
+    value[id] = v;
+  }
+  TriangleMesh m;
+  std::unordered_map<long long, int> edge_vertex;
+  auto crossing = [&](long a, long b) {
+    if (a > b) std::swap(a, b);
+    const long long key = static_cast<long long>(a) * static_cast<long long>(value.size()) + b;
+    auto it = edge_vertex.find(key);
+    if (it != edge_vertex.end()) return it->second;
+    const double t = value[a] / (value[a] - value[b]);
+    m.vertices.push_back(gpos(a) + t * (gpos(b) - gpos(a)));
+    const int idx = static_cast<int>(m.vertices.size()) - 1;
+    edge_vertex.emplace(key, idx);
+    return idx;
+  };
+  // Kuhn triangulation of the cube: 6 tetrahedra around the main diagonal, consistent across cells.
+  static const int kTets[6][4] = {{0, 1, 3, 7}, {0, 3, 2, 7}, {0, 2, 6, 7},
+                                  {0, 6, 4, 7}, {0, 4, 5, 7}, {0, 5, 1, 7}};
+  for (int k = 0; k + 1 < nz; ++k)
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        long corner[8];
+        for (int c = 0; c < 8; ++c) corner[c] = gid(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+        for (const auto& tet : kTets) {
+          long in[4], out[4];
+          int ni = 0, no = 0;
+          for (int c = 0; c < 4; ++c) {
+            const long g = corner[tet[c]];
+            if (value[g] < 0) in[ni++] = g;
+            else out[no++] = g;
+          }
+          if (ni == 0 || no == 0) continue;
+          Eigen::Vector3d cin = Eigen::Vector3d::Zero(), cout = Eigen::Vector3d::Zero();
+          for (int c = 0; c < ni; ++c) cin += gpos(in[c]) / ni;
+          for (int c = 0; c < no; ++c) cout += gpos(out[c]) / no;
+          auto emit = [&](int a, int b, int c) {
+            const Eigen::Vector3d n =
+                (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+            if (n.dot(cout - cin) < 0) std::swap(b, c);
+            m.faces.push_back({a, b, c});
+          };
+          if (ni == 1 || no == 1) {
+            const long lone = ni == 1 ? in[0] : out[0];
+            const long* others = ni == 1 ? out : in;
+            emit(crossing(lone, others[0]), crossing(lone, others[1]), crossing(lone, others[2]));
+          } else {
+            const int a = crossing(in[0], out[0]), b = crossing(in[0], out[1]);
+            const int c = crossing(in[1], out[1]), d = crossing(in[1], out[0]);
+            emit(a, b, c);
+            emit(a, c, d);
+          }
+        }
+      }
+  // Relaxation: move each vertex towards its neighbours' mean, then back onto the zero set.
+  const MeshAdjacency adj = buildAdjacency(m);
+  auto gradient = [&](const Eigen::Vector3d& p) {
+    const double e = 1e-4 * h;
+    Eigen::Vector3d g;
+    for (int d = 0; d < 3; ++d) {
+      Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+      dp[d] = e;
+      g[d] = (f(p + dp) - f(p - dp)) / (2 * e);
+    }
+    return g;
+  };
+  for (int it = 0; it < relax_iterations; ++it) {
+    std::vector<Eigen::Vector3d> next(m.vertices.size());
+    for (int v = 0; v < static_cast<int>(m.vertices.size()); ++v) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      const int deg = adj.degree(v);
+      for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
+        mean += m.vertices[adj.neighbours[k]];
+      Eigen::Vector3d p = deg > 0 ? Eigen::Vector3d(0.5 * m.vertices[v] + 0.5 * mean / deg)
+                                  : m.vertices[v];
+      for (int newton = 0; newton < 3; ++newton) {
+        const Eigen::Vector3d g = gradient(p);
+        const double g2 = g.squaredNorm();
+        if (g2 < 1e-20) break;
+        p -= f(p) / g2 * g;
+      }
+      next[v] = p;
+    }
+    m.vertices.swap(next);
+  }
+  computeVertexNormals(m);
+  return m;
+}
+
+TriangleMesh doubleTorus(double R, double r, double h) {
+  auto torus_sdf = [R, r](const Eigen::Vector3d& p, double cx) {
+    const double q = std::hypot(p.x() - cx, p.y()) - R;
+    return std::hypot(q, p.z()) - r;
+  };
+  auto f = [&](const Eigen::Vector3d& p) { return std::min(torus_sdf(p, -R), torus_sdf(p, R)); };
+  const double m = r + 2 * h;
+  return implicitSurface(f, Eigen::Vector3d(-2 * R - m, -R - m, -r - 2 * h),
+                         Eigen::Vector3d(2 * R + m, R + m, r + 2 * h), h);
+}
+
+}  // namespace shapes
+}  // namespace medskel

@@ -1,0 +1,170 @@
+#include "medskel/common/triangle_mesh.h"
+
+#include "medskel/common/geometry.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
+#include <sstream>
+
+namespace medskel {
+
+namespace {
+int findRoot(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+// Fills CSR offsets/values from (key, value) pairs, keys in [0, n).
+void fillCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<int>& offsets,
+             std::vector<int>& values) {
+  offsets.assign(n + 1, 0);
+  for (const auto& kv : pairs) ++offsets[kv.first + 1];
+  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+  values.resize(pairs.size());
+  std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
+  for (const auto& kv : pairs) values[cursor[kv.first]++] = kv.second;
+}
+}  // namespace
+
+MeshAdjacency buildAdjacency(const TriangleMesh& mesh) {
+  const int n = static_cast<int>(mesh.vertices.size());
+  MeshAdjacency adj;
+  std::vector<std::pair<int, int>> vf;
+  vf.reserve(mesh.faces.size() * 3);
+  for (int f = 0; f < static_cast<int>(mesh.faces.size()); ++f)
+    for (int k = 0; k < 3; ++k) vf.emplace_back(mesh.faces[f][k], f);
+  fillCsr(n, vf, adj.face_offsets, adj.vertex_faces);
+
+  std::vector<std::pair<int, int>> vv;
+  vv.reserve(mesh.faces.size() * 6);
+  for (const Face& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      vv.emplace_back(f[k], f[(k + 1) % 3]);
+      vv.emplace_back(f[(k + 1) % 3], f[k]);
+    }
+  std::sort(vv.begin(), vv.end());
+  vv.erase(std::unique(vv.begin(), vv.end()), vv.end());
+  fillCsr(n, vv, adj.neighbour_offsets, adj.neighbours);
+  return adj;
+}
+
+std::vector<MeshEdge> computeEdges(const TriangleMesh& mesh) {
+  std::vector<std::pair<int, int>> half;
+  half.reserve(mesh.faces.size() * 3);
+  for (const Face& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      half.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(half.begin(), half.end());
+  std::vector<MeshEdge> edges;
+  for (std::size_t i = 0; i < half.size();) {
+    std::size_t j = i;
+    while (j < half.size() && half[j] == half[i]) ++j;
+    edges.push_back({half[i].first, half[i].second, static_cast<int>(j - i)});
+    i = j;
+  }
+  return edges;
+}
+
+std::vector<int> vertexComponents(const TriangleMesh& mesh, int* num_components) {
+  const int n = static_cast<int>(mesh.vertices.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const Face& f : mesh.faces) {
+    const int r0 = findRoot(parent, f[0]);
+    for (int k = 1; k < 3; ++k) {
+      const int rk = findRoot(parent, f[k]);
+      if (rk != r0) parent[rk] = r0;
+    }
+  }
+  std::vector<int> label(n, -1), root_label(n, -1);
+  int count = 0;
+  for (int v = 0; v < n; ++v) {
+    const int r = findRoot(parent, v);
+    if (root_label[r] < 0) root_label[r] = count++;
+    label[v] = root_label[r];
+  }
+  if (num_components) *num_components = count;
+  return label;
+}
+
+MeshStatistics computeStatistics(const TriangleMesh& mesh) {
+  MeshStatistics s;
+  s.vertices = static_cast<long>(mesh.vertices.size());
+  s.faces = static_cast<long>(mesh.faces.size());
+  const auto edges = computeEdges(mesh);
+  s.edges = static_cast<long>(edges.size());
+  for (const auto& e : edges) {
+    if (e.face_count == 1) ++s.boundary_edges;
+    if (e.face_count > 2) ++s.nonmanifold_edges;
+  }
+  vertexComponents(mesh, &s.components);
+  s.euler_characteristic = s.vertices - s.edges + s.faces;
+  if (s.boundary_edges == 0 && s.nonmanifold_edges == 0)
+    s.genus = static_cast<int>((2L * s.components - s.euler_characteristic) / 2);
+  return s;
+}
+
+std::string MeshStatistics::toString() const {
+  std::ostringstream o;
+  o << vertices << " vertices, " << faces << " faces, " << components << " component(s), "
+    << boundary_edges << " boundary edge(s), " << nonmanifold_edges
+    << " non-manifold edge(s), Euler characteristic " << euler_characteristic;
+  if (genus >= 0) o << ", genus " << genus;
+  return o.str();
+}
+
+void computeVertexNormals(TriangleMesh& mesh) {
+  mesh.normals.assign(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  for (const Face& f : mesh.faces) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    if (len <= 0.0) continue;
+    n /= len;
+    mesh.normals[f[0]] += cornerAngle(a, b, c) * n;
+    mesh.normals[f[1]] += cornerAngle(b, c, a) * n;
+    mesh.normals[f[2]] += cornerAngle(c, a, b) * n;
+  }
+  for (auto& n : mesh.normals) {
+    const double len = n.norm();
+    if (len > 0.0) n /= len;
+  }
+}
+
+double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return (hi - lo).norm();
+}
+
+double signedVolume(const TriangleMesh& mesh) {
+  double v = 0.0;
+  for (const Face& f : mesh.faces)
+    v += mesh.vertices[f[0]].dot(mesh.vertices[f[1]].cross(mesh.vertices[f[2]]));
+  return v / 6.0;
+}
+
+double meanEdgeLength(const TriangleMesh& mesh) {
+  double sum = 0.0;
+  long count = 0;
+  for (const Face& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      sum += (mesh.vertices[f[k]] - mesh.vertices[f[(k + 1) % 3]]).norm();
+      ++count;
+    }
+  return count ? sum / count : 0.0;
+}
+
+}  // namespace medskel

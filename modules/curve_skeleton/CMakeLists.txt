@@ -1,0 +1,1 @@
+# curve_skeleton: added with its stage

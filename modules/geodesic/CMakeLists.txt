@@ -1,0 +1,1 @@
+# geodesic: added with its stage

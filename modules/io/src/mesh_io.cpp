@@ -1,0 +1,494 @@
+#include "medskel/io/mesh_io.h"
+
+#include "medskel/common/error.h"
+#include "medskel/io/ply.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace medskel {
+
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::string readWholeFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": no such file");
+  if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open file (permission denied?)");
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(path + ": read error");
+  return data;
+}
+
+// Adds polygon `poly` (already 0-based and range-checked) as a triangle fan.
+void addPolygon(TriangleMesh& m, const std::vector<int>& poly, long* triangulated) {
+  if (poly.size() > 3 && triangulated) ++*triangulated;
+  for (std::size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
+}
+
+void checkIndices(const std::string& path, const std::vector<int>& poly, std::size_t nv, std::size_t face) {
+  if (poly.size() < 3)
+    throw Error(path + ": face " + std::to_string(face) + " has fewer than 3 vertices");
+  for (int i : poly)
+    if (i < 0 || static_cast<std::size_t>(i) >= nv)
+      throw Error(path + ": face " + std::to_string(face) + " references vertex " +
+                  std::to_string(i) + " but the file has " + std::to_string(nv) + " vertices");
+}
+
+// Tokeniser that skips '#' comments, for OFF.
+class Tokens {
+public:
+  explicit Tokens(const std::string& d) : d_(d) {}
+  bool next(std::string& tok) {
+    for (;;) {
+      while (p_ < d_.size() && std::isspace(static_cast<unsigned char>(d_[p_]))) ++p_;
+      if (p_ < d_.size() && d_[p_] == '#') {
+        while (p_ < d_.size() && d_[p_] != '\n') ++p_;
+        continue;
+      }
+      break;
+    }
+    if (p_ >= d_.size()) return false;
+    const std::size_t s = p_;
+    while (p_ < d_.size() && !std::isspace(static_cast<unsigned char>(d_[p_]))) ++p_;
+    tok.assign(d_, s, p_ - s);
+    return true;
+  }
+  // Rest of the current line (for colours after a face's indices).
+  void skipLine() {
+    while (p_ < d_.size() && d_[p_] != '\n') ++p_;
+  }
+
+private:
+  const std::string& d_;
+  std::size_t p_ = 0;
+};
+
+double parseNumber(const std::string& path, const std::string& tok, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(tok.c_str(), &end);
+  if (end == tok.c_str() || *end != '\0')
+    throw Error(path + ": malformed " + std::string(what) + " '" + tok + "'");
+  return v;
+}
+
+TriangleMesh readOff(const std::string& path, const std::string& data, long* tri) {
+  Tokens t(data);
+  std::string tok;
+  if (!t.next(tok) || tok.find("OFF") == std::string::npos)
+    throw Error(path + ": not an OFF file (missing OFF header)");
+  const bool has_colour_vertex = tok.find('C') != std::string::npos;
+  const bool has_normal_vertex = tok.find('N') != std::string::npos;
+  std::string a, b, c;
+  if (!t.next(a) || !t.next(b) || !t.next(c)) throw Error(path + ": OFF header lacks the counts");
+  const double nv = parseNumber(path, a, "vertex count"), nf = parseNumber(path, b, "face count");
+  if (nv < 0 || nf < 0) throw Error(path + ": negative counts in OFF header");
+  TriangleMesh m;
+  m.vertices.resize(static_cast<std::size_t>(nv));
+  const int extra = (has_colour_vertex ? 4 : 0) + (has_normal_vertex ? 3 : 0);
+  for (auto& v : m.vertices) {
+    for (int k = 0; k < 3; ++k) {
+      if (!t.next(tok)) throw Error(path + ": file ends inside the vertex list");
+      v[k] = parseNumber(path, tok, "coordinate");
+    }
+    if (has_normal_vertex)
+      for (int k = 0; k < 3; ++k) t.next(tok);
+    if (has_colour_vertex) t.skipLine();
+    (void)extra;
+  }
+  std::vector<int> poly;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(nf); ++f) {
+    if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
+    const double n = parseNumber(path, tok, "face size");
+    poly.resize(static_cast<std::size_t>(std::max(0.0, n)));
+    for (auto& i : poly) {
+      if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
+      i = static_cast<int>(parseNumber(path, tok, "vertex index"));
+    }
+    t.skipLine();
+    checkIndices(path, poly, m.vertices.size(), f);
+    addPolygon(m, poly, tri);
+  }
+  return m;
+}
+
+TriangleMesh readObj(const std::string& path, const std::string& data, long* tri) {
+  TriangleMesh m;
+  std::istringstream in(data);
+  std::string line;
+  std::vector<int> poly;
+  std::vector<std::vector<int>> polys;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.size() < 2) continue;
+    if (line[0] == 'v' && line[1] == ' ') {
+      std::istringstream ls(line.substr(2));
+      Eigen::Vector3d v;
+      std::string tok;
+      for (int k = 0; k < 3; ++k) {
+        if (!(ls >> tok)) throw Error(path + ": line " + std::to_string(line_no) + ": vertex needs 3 coordinates");
+        v[k] = parseNumber(path, tok, "coordinate");
+      }
+      m.vertices.push_back(v);
+    } else if (line[0] == 'f' && line[1] == ' ') {
+      std::istringstream ls(line.substr(2));
+      std::string tok;
+      poly.clear();
+      while (ls >> tok) {
+        const std::string idx = tok.substr(0, tok.find('/'));
+        long i = static_cast<long>(parseNumber(path, idx, "vertex index"));
+        i = i < 0 ? static_cast<long>(m.vertices.size()) + i : i - 1;
+        poly.push_back(static_cast<int>(i));
+      }
+      polys.push_back(poly);
+    }
+  }
+  for (std::size_t f = 0; f < polys.size(); ++f) {
+    checkIndices(path, polys[f], m.vertices.size(), f);
+    addPolygon(m, polys[f], tri);
+  }
+  return m;
+}
+
+TriangleMesh readStl(const std::string& path, const std::string& data) {
+  TriangleMesh m;
+  auto addTriangle = [&](const Eigen::Vector3d* v) {
+    const int base = static_cast<int>(m.vertices.size());
+    for (int k = 0; k < 3; ++k) m.vertices.push_back(v[k]);
+    m.faces.push_back({base, base + 1, base + 2});
+  };
+  if (data.size() >= 84) {
+    std::uint32_t n;
+    std::memcpy(&n, data.data() + 80, 4);
+    if (data.size() == 84 + 50ull * n) {
+      for (std::uint32_t t = 0; t < n; ++t) {
+        const char* rec = data.data() + 84 + 50ull * t + 12;
+        Eigen::Vector3d v[3];
+        for (int k = 0; k < 3; ++k) {
+          float xyz[3];
+          std::memcpy(xyz, rec + 12 * k, 12);
+          v[k] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+        }
+        addTriangle(v);
+      }
+      return m;
+    }
+  }
+  if (data.compare(0, 5, "solid") != 0)
+    throw Error(path + ": not an STL file (neither binary of matching size nor 'solid')");
+  std::istringstream in(data);
+  std::string tok;
+  Eigen::Vector3d v[3];
+  int k = 0;
+  while (in >> tok) {
+    if (tok == "vertex") {
+      std::string x, y, z;
+      in >> x >> y >> z;
+      if (k >= 3) throw Error(path + ": facet with more than 3 vertices");
+      v[k++] = Eigen::Vector3d(parseNumber(path, x, "coordinate"), parseNumber(path, y, "coordinate"),
+                               parseNumber(path, z, "coordinate"));
+    } else if (tok == "endfacet") {
+      if (k != 3) throw Error(path + ": facet without 3 vertices");
+      addTriangle(v);
+      k = 0;
+    }
+  }
+  return m;
+}
+
+TriangleMesh readPly(const std::string& path, long* tri) {
+  const PlyData ply = PlyData::read(path);
+  const auto *x = ply.column("x"), *y = ply.column("y"), *z = ply.column("z");
+  if (!x || !y || !z) throw Error(path + ": PLY vertex element lacks x, y or z");
+  TriangleMesh m;
+  m.vertices.resize(ply.num_vertices);
+  for (std::size_t i = 0; i < ply.num_vertices; ++i)
+    m.vertices[i] = Eigen::Vector3d(x->values[i], y->values[i], z->values[i]);
+  for (std::size_t f = 0; f < ply.polygons.size(); ++f) {
+    checkIndices(path, ply.polygons[f], m.vertices.size(), f);
+    addPolygon(m, ply.polygons[f], tri);
+  }
+  return m;
+}
+
+// Per connected component: propagate the orientation of a seed face across manifold edges, then
+// flip the whole component if it encloses negative volume.
+void orientConsistently(TriangleMesh& m, MeshCleaningReport& report, const std::string& what) {
+  const std::size_t nf = m.faces.size();
+  struct HalfEdge {
+    int lo, hi, face;
+    bool forward;  // traversed lo -> hi
+  };
+  std::vector<HalfEdge> hes;
+  hes.reserve(nf * 3);
+  for (int f = 0; f < static_cast<int>(nf); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+      hes.push_back({std::min(a, b), std::max(a, b), f, a < b});
+    }
+  std::sort(hes.begin(), hes.end(), [](const HalfEdge& p, const HalfEdge& q) {
+    return p.lo != q.lo ? p.lo < q.lo : p.hi != q.hi ? p.hi < q.hi : p.face < q.face;
+  });
+  // face -> list of (neighbour face, same direction before any flip)
+  std::vector<std::vector<std::pair<int, bool>>> nbr(nf);
+  long nonmanifold = 0;
+  for (std::size_t i = 0; i < hes.size();) {
+    std::size_t j = i;
+    while (j < hes.size() && hes[j].lo == hes[i].lo && hes[j].hi == hes[i].hi) ++j;
+    if (j - i == 2) {
+      const bool same = hes[i].forward == hes[i + 1].forward;
+      nbr[hes[i].face].emplace_back(hes[i + 1].face, same);
+      nbr[hes[i + 1].face].emplace_back(hes[i].face, same);
+    } else if (j - i > 2) {
+      ++nonmanifold;
+    }
+    i = j;
+  }
+  if (nonmanifold)
+    report.warnings.push_back(what + ": " + std::to_string(nonmanifold) +
+                              " non-manifold edge(s); orientation is propagated across manifold edges only");
+  std::vector<int> flip(nf, -1);  // -1 unvisited, 0 keep, 1 flip
+  long conflicts = 0, propagated_flips = 0, outward_flips = 0;
+  std::vector<int> stack, component;
+  for (std::size_t seed = 0; seed < nf; ++seed) {
+    if (flip[seed] >= 0) continue;
+    component.clear();
+    flip[seed] = 0;
+    stack.push_back(static_cast<int>(seed));
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      component.push_back(f);
+      for (const auto& [g, same] : nbr[f]) {
+        const int want = same ? 1 - flip[f] : flip[f];
+        if (flip[g] < 0) {
+          flip[g] = want;
+          stack.push_back(g);
+        } else if (flip[g] != want) {
+          ++conflicts;
+        }
+      }
+    }
+    // Signed volume of the component with the chosen orientation, about its centroid.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int f : component) centre += m.vertices[m.faces[f][0]];
+    centre /= static_cast<double>(component.size());
+    double volume = 0;
+    for (int f : component) {
+      const Eigen::Vector3d a = m.vertices[m.faces[f][0]] - centre;
+      Eigen::Vector3d b = m.vertices[m.faces[f][1]] - centre, c = m.vertices[m.faces[f][2]] - centre;
+      if (flip[f]) std::swap(b, c);
+      volume += a.dot(b.cross(c));
+    }
+    const bool invert = volume < 0;
+    for (int f : component) {
+      if (flip[f]) ++propagated_flips;
+      const bool do_flip = (flip[f] == 1) != invert;
+      if (invert) ++outward_flips;
+      if (do_flip) {
+        std::swap(m.faces[f][1], m.faces[f][2]);
+        ++report.flipped_faces;
+      }
+    }
+  }
+  if (conflicts)
+    report.warnings.push_back(what + ": the surface is not orientable consistently (" +
+                              std::to_string(conflicts / 2) + " conflicting edge(s))");
+  if (propagated_flips)
+    report.warnings.push_back(what + ": inconsistent face orientation; re-oriented " +
+                              std::to_string(propagated_flips) + " face(s) consistently");
+  if (outward_flips)
+    report.warnings.push_back(what + ": " + std::to_string(outward_flips) +
+                              " face(s) were oriented inward; the orientation was turned outward");
+}
+
+}  // namespace
+
+bool isMeshFileName(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  return ext == "ply" || ext == "obj" || ext == "off" || ext == "stl";
+}
+
+TriangleMesh readMeshFile(const std::string& path, long* triangulated) {
+  const std::string ext = lowerExtension(path);
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": no such file");
+  if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
+  if (!isMeshFileName(path))
+    throw Error(path + ": unknown mesh file extension '" + ext + "' (expected .ply, .obj, .off or .stl)");
+  TriangleMesh m;
+  if (ext == "ply") {
+    readWholeFile(path);  // for the existence / directory checks with their messages
+    m = readPly(path, triangulated);
+  } else {
+    const std::string data = readWholeFile(path);
+    if (ext == "off") m = readOff(path, data, triangulated);
+    else if (ext == "obj") m = readObj(path, data, triangulated);
+    else m = readStl(path, data);
+  }
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (!m.vertices[i].allFinite())
+      throw Error(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
+  return m;
+}
+
+void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& what) {
+  report.input_vertices = static_cast<long>(m.vertices.size());
+  report.input_faces = static_cast<long>(m.faces.size());
+  if (m.vertices.empty()) throw Error(what + ": the mesh is empty (no vertices)");
+  if (m.faces.empty()) throw Error(what + ": the mesh has no faces (a point cloud is not a closed surface)");
+
+  // 1. Merge exact duplicate positions where they open the surface: a vertex on a boundary edge
+  //    (a triangle soup such as STL, or a seam) is stitched to its coincident twins; coincident
+  //    vertices inside a closed surface are distinct vertices of it and are kept apart.
+  const std::size_t nv = m.vertices.size();
+  std::vector<char> on_boundary(nv, 0);
+  for (const MeshEdge& e : computeEdges(m))
+    if (e.face_count == 1) on_boundary[e.a] = on_boundary[e.b] = 1;
+  std::vector<int> order;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (on_boundary[v]) order.push_back(static_cast<int>(v));
+  auto less = [&](int a, int b) {
+    const auto &p = m.vertices[a], &q = m.vertices[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<int> rep(nv);
+  std::iota(rep.begin(), rep.end(), 0);
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j < order.size() && m.vertices[order[j]] == m.vertices[order[i]]) rep[order[j++]] = order[i];
+    report.merged_vertices += static_cast<long>(j - i - 1);
+    i = j;
+  }
+  for (Face& f : m.faces)
+    for (int& v : f) v = rep[v];
+
+  // 2. Drop degenerate (repeated vertex or zero area) and duplicate faces.
+  std::vector<Face> kept;
+  kept.reserve(m.faces.size());
+  std::map<std::array<int, 3>, int> seen;
+  for (const Face& f : m.faces) {
+    const auto& a = m.vertices[f[0]];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2] ||
+        (m.vertices[f[1]] - a).cross(m.vertices[f[2]] - a).squaredNorm() == 0.0) {
+      ++report.dropped_degenerate_faces;
+      continue;
+    }
+    std::array<int, 3> key = f;
+    std::sort(key.begin(), key.end());
+    if (!seen.emplace(key, 1).second) {
+      ++report.dropped_duplicate_faces;
+      continue;
+    }
+    kept.push_back(f);
+  }
+  m.faces.swap(kept);
+  if (m.faces.empty()) throw Error(what + ": no face with non-zero area is left");
+
+  // 3. Drop vertices no face uses (including merged duplicates), renumbering compactly.
+  std::vector<int> new_index(nv, -1);
+  for (const Face& f : m.faces)
+    for (int v : f) new_index[v] = 0;
+  std::vector<Eigen::Vector3d> vertices;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (new_index[v] == 0) {
+      new_index[v] = static_cast<int>(vertices.size());
+      vertices.push_back(m.vertices[v]);
+    }
+  for (Face& f : m.faces)
+    for (int& v : f) v = new_index[v];
+  report.dropped_unused_vertices =
+      static_cast<long>(nv) - report.merged_vertices - static_cast<long>(vertices.size());
+  m.vertices.swap(vertices);
+
+  // 4. Orientation, 5. normals.
+  orientConsistently(m, report, what);
+  const MeshStatistics stats = computeStatistics(m);
+  if (stats.boundary_edges > 0)
+    report.warnings.push_back(what + ": the mesh is not closed (" + std::to_string(stats.boundary_edges) +
+                              " boundary edges); inside and outside are not well defined");
+  computeVertexNormals(m);
+}
+
+TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report) {
+  MeshCleaningReport local;
+  MeshCleaningReport& r = report ? *report : local;
+  TriangleMesh m = readMeshFile(path, &r.triangulated_polygons);
+  cleanMesh(m, r, path);
+  return m;
+}
+
+std::string MeshCleaningReport::toString() const {
+  std::ostringstream o;
+  o << "read " << input_vertices << " vertices, " << input_faces << " faces";
+  if (triangulated_polygons) o << "; triangulated " << triangulated_polygons << " polygon(s)";
+  if (merged_vertices) o << "; merged " << merged_vertices << " duplicate vertex(es)";
+  if (dropped_degenerate_faces) o << "; dropped " << dropped_degenerate_faces << " degenerate face(s)";
+  if (dropped_duplicate_faces) o << "; dropped " << dropped_duplicate_faces << " duplicate face(s)";
+  if (dropped_unused_vertices) o << "; dropped " << dropped_unused_vertices << " unused vertex(es)";
+  if (flipped_faces) o << "; flipped " << flipped_faces << " face(s)";
+  return o.str();
+}
+
+void saveMesh(const std::string& path, const TriangleMesh& mesh) {
+  const std::string ext = lowerExtension(path);
+  if (ext == "ply") {
+    PlyData ply;
+    ply.num_vertices = mesh.vertices.size();
+    const char* names[3] = {"x", "y", "z"};
+    for (int d = 0; d < 3; ++d) {
+      std::vector<double> col(mesh.vertices.size());
+      for (std::size_t i = 0; i < col.size(); ++i) col[i] = mesh.vertices[i][d];
+      ply.addColumn(names[d], PlyData::Type::Float32, std::move(col));
+    }
+    if (mesh.normals.size() == mesh.vertices.size()) {
+      const char* nn[3] = {"nx", "ny", "nz"};
+      for (int d = 0; d < 3; ++d) {
+        std::vector<double> col(mesh.vertices.size());
+        for (std::size_t i = 0; i < col.size(); ++i) col[i] = mesh.normals[i][d];
+        ply.addColumn(nn[d], PlyData::Type::Float32, std::move(col));
+      }
+    }
+    ply.faces = mesh.faces;
+    ply.write(path);
+    return;
+  }
+  if (ext != "obj" && ext != "off")
+    throw Error(path + ": cannot write meshes with extension '" + ext + "' (use .ply, .obj or .off)");
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.precision(9);
+    if (ext == "off") {
+      out << "OFF\n" << mesh.vertices.size() << " " << mesh.faces.size() << " 0\n";
+      for (const auto& v : mesh.vertices) out << v.x() << " " << v.y() << " " << v.z() << "\n";
+      for (const Face& f : mesh.faces) out << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
+    } else {
+      for (const auto& v : mesh.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+      for (const Face& f : mesh.faces) out << "f " << f[0] + 1 << " " << f[1] + 1 << " " << f[2] + 1 << "\n";
+    }
+  });
+}
+
+}  // namespace medskel

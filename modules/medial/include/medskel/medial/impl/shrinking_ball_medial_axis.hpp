@@ -1,0 +1,162 @@
+#pragma once
+#include "medskel/common/error.h"
+#include "medskel/medial/shrinking_ball.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
+
+#include <pcl/search/kdtree.h>
+
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <vector>
+
+namespace medskel {
+
+template <typename PointNT>
+bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
+  if (!input_ || input_->empty()) throw Error("ShrinkingBallMedialAxis: the input cloud is empty");
+  if (!pcl::PCLBase<PointNT>::initCompute())
+    throw Error("ShrinkingBallMedialAxis: invalid input cloud or indices");
+  if (max_iterations_ < 1)
+    throw Error("ShrinkingBallMedialAxis: max iterations must be >= 1, got " +
+                std::to_string(max_iterations_));
+  if (!search_) search_.reset(new pcl::search::KdTree<PointNT>(false));
+  search_->setInputCloud(input_);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = -lo;
+  for (const auto& p : *input_)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+      lo = lo.cwiseMin(p.getVector3fMap());
+      hi = hi.cwiseMax(p.getVector3fMap());
+    }
+  scale_ = (hi - lo).cast<double>().norm();
+  if (!(scale_ > 0.0)) throw Error("ShrinkingBallMedialAxis: the input has no extent");
+  effective_initial_radius_ = initial_radius_ > 0.0 ? initial_radius_ : scale_;
+  return true;
+}
+
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::compute(PointCloudOut& output) {
+  initCompute();
+  output.clear();
+  output.resize(indices_->size());
+  output.width = static_cast<std::uint32_t>(indices_->size());
+  output.height = 1;
+  output.header = input_->header;
+  computeImpl(output);
+  this->deinitCompute();
+}
+
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
+  const auto& cloud = *input_;
+  const int n = static_cast<int>(indices_->size());
+  // Distances are compared in double from float coordinates: the tolerance absorbs float noise.
+  const double tol = 1e-6 * scale_;
+  const double coincident2 = (1e-9 * scale_) * (1e-9 * scale_);
+  enum Outcome { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
+  std::vector<unsigned char> outcome(n);
+  std::vector<int> iterations(n, 0);
+  const auto point = [&](int idx) {
+    return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
+  };
+
+#pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
+  {
+    pcl::Indices nn(4);
+    std::vector<float> nn_d2(4);
+    PointNT query;
+#pragma omp for schedule(dynamic, 256)
+    for (int k = 0; k < n; ++k) {
+      const int i = (*indices_)[k];
+      const PointNT& src = cloud[i];
+      MedialPoint result = MedialPoint::invalid(i);
+      Eigen::Vector3d nrm(src.normal_x, src.normal_y, src.normal_z);
+      const Eigen::Vector3d p = point(i);
+      if (!p.allFinite() || !nrm.allFinite() || nrm.norm() < 1e-12) {
+        outcome[k] = kNoNormal;
+        output[k] = result;
+        continue;
+      }
+      nrm.normalize();
+      double r = effective_initial_radius_;
+      Eigen::Vector3d c = p - r * nrm;
+      int q_idx = -1;
+      Outcome out = kMaxIter;
+      int it = 0;
+      for (; it < max_iterations_; ++it) {
+        query.x = static_cast<float>(c.x());
+        query.y = static_cast<float>(c.y());
+        query.z = static_cast<float>(c.z());
+        const int found = search_->nearestKSearch(query, 4, nn, nn_d2);
+        int cand = -1;
+        for (int j = 0; j < found; ++j)
+          if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
+            cand = nn[j];
+            break;
+          }
+        if (cand < 0) {
+          out = kNeverShrank;
+          break;
+        }
+        const Eigen::Vector3d q = point(cand);
+        if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
+          out = q_idx >= 0 ? kValid : kNeverShrank;
+          break;
+        }
+        const double r_next = shrinkingBallRadius(p, nrm, q);
+        if (!std::isfinite(r_next)) {
+          out = q_idx >= 0 ? kValid : kNeverShrank;
+          break;
+        }
+        const Eigen::Vector3d c_next = p - r_next * nrm;
+        const double angle = separationAngle(c_next, p, q);
+        if (it == 0 && denoise_planar_angle_ > 0.0 && angle < denoise_planar_angle_) {
+          out = kDenoised;
+          break;
+        }
+        if (it > 0 && denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
+            r_next > (q - p).norm()) {
+          out = q_idx >= 0 ? kDenoised : kNeverShrank;
+          break;
+        }
+        r = r_next;
+        c = c_next;
+        q_idx = cand;
+      }
+      iterations[k] = it;
+      if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
+      if (out == kMaxIter && q_idx >= 0) out = kMaxIter;
+      if ((out == kValid || out == kMaxIter) && r < min_radius_) out = kTooSmall;
+      if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
+        result.x = static_cast<float>(c.x());
+        result.y = static_cast<float>(c.y());
+        result.z = static_cast<float>(c.z());
+        result.radius = static_cast<float>(r);
+        result.f2 = q_idx;
+      }
+      outcome[k] = static_cast<unsigned char>(out);
+      output[k] = result;
+    }
+  }
+
+  stats_ = ShrinkingBallStats();
+  stats_.points = static_cast<std::size_t>(n);
+  double iter_sum = 0;
+  for (int k = 0; k < n; ++k) {
+    iter_sum += iterations[k];
+    switch (outcome[k]) {
+      case kValid: ++stats_.valid; break;
+      case kNoNormal: ++stats_.no_normal; break;
+      case kNeverShrank: ++stats_.never_shrank; break;
+      case kDenoised: ++stats_.denoised; break;
+      case kTooSmall: ++stats_.below_min_radius; break;
+      case kMaxIter: ++stats_.hit_max_iterations; if (output[k].isValid()) ++stats_.valid; break;
+    }
+  }
+  stats_.mean_iterations = n ? iter_sum / n : 0.0;
+  output.is_dense = stats_.valid == stats_.points;
+}
+
+}  // namespace medskel

@@ -1,0 +1,99 @@
+#pragma once
+#include "medskel/common/point_types.h"
+
+#include <pcl/pcl_base.h>
+#include <pcl/point_cloud.h>
+#include <pcl/search/search.h>
+
+#include <memory>
+
+namespace medskel {
+
+/** Counters of the last ShrinkingBallMedialAxis::compute(). */
+struct ShrinkingBallStats {
+  std::size_t points = 0;
+  std::size_t valid = 0;
+  std::size_t no_normal = 0;       ///< zero or non-finite normal
+  std::size_t never_shrank = 0;    ///< the initial ball was already empty
+  std::size_t denoised = 0;        ///< stopped by a separation-angle rule
+  std::size_t below_min_radius = 0;
+  std::size_t hit_max_iterations = 0;
+  double mean_iterations = 0.0;
+};
+
+/** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), ALGORITHMS.md section 1.
+ *
+ *  Input: a cloud with consistent OUTWARD unit normals (a mesh's vertex normals). For every
+ *  input point p (or every index of setIndices) a ball tangent at p is shrunk until no other
+ *  sample lies strictly inside it; the output point is its centre, with radius, f1 = index of p
+ *  and f2 = index of the second contact. A point that yields no ball is MedialPoint::invalid(p)
+ *  (NaN position, f2 = -1) and the output cloud has is_dense = false.
+ *
+ *  Parameters (defaults in brackets):
+ *  - initial radius [<= 0: the bounding-box diagonal of the input]: larger than any thickness;
+ *  - max iterations [30]: cap of the shrinking loop;
+ *  - denoise planar angle [32 degrees]: at the first shrink, a candidate ball whose spokes
+ *    p-c, q-c are closer than this is rejected (p lies on a flat region facing nothing);
+ *  - denoise preserve angle [0 = off]: later, a candidate whose spokes are closer than this
+ *    and whose radius exceeds |p - q| stops the shrinking at the previous ball (noise balls);
+ *  - min radius [0]: balls smaller than this are marked invalid;
+ *  - number of threads [0 = OpenMP default]. The result does not depend on it. */
+template <typename PointNT>
+class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
+public:
+  using Ptr = std::shared_ptr<ShrinkingBallMedialAxis<PointNT>>;
+  using ConstPtr = std::shared_ptr<const ShrinkingBallMedialAxis<PointNT>>;
+  using PointCloudIn = pcl::PointCloud<PointNT>;
+  using PointCloudOut = pcl::PointCloud<MedialPoint>;
+  using SearchPtr = typename pcl::search::Search<PointNT>::Ptr;
+
+  ShrinkingBallMedialAxis() = default;
+  ~ShrinkingBallMedialAxis() override = default;
+
+  void setSearchMethod(const SearchPtr& search) { search_ = search; }
+  SearchPtr getSearchMethod() const { return search_; }
+
+  void setInitialRadius(double r) { initial_radius_ = r; }
+  double getInitialRadius() const { return initial_radius_; }
+  void setMaxIterations(int n) { max_iterations_ = n; }
+  int getMaxIterations() const { return max_iterations_; }
+  void setDenoisePlanarAngle(double radians) { denoise_planar_angle_ = radians; }
+  double getDenoisePlanarAngle() const { return denoise_planar_angle_; }
+  void setDenoisePreserveAngle(double radians) { denoise_preserve_angle_ = radians; }
+  double getDenoisePreserveAngle() const { return denoise_preserve_angle_; }
+  void setMinRadius(double r) { min_radius_ = r; }
+  double getMinRadius() const { return min_radius_; }
+  void setNumberOfThreads(unsigned n) { threads_ = n; }
+  unsigned getNumberOfThreads() const { return threads_; }
+
+  /** Fills `output` with one MedialPoint per input point (per index). Throws medskel::Error
+   *  when the stage cannot run (no input, bad parameters). */
+  void compute(PointCloudOut& output);
+
+  const ShrinkingBallStats& getStats() const { return stats_; }
+
+protected:
+  using pcl::PCLBase<PointNT>::input_;
+  using pcl::PCLBase<PointNT>::indices_;
+  bool initCompute();
+
+private:
+  virtual void computeImpl(PointCloudOut& output);
+
+  SearchPtr search_;
+  double initial_radius_ = 0.0;
+  int max_iterations_ = 30;
+  double denoise_planar_angle_ = 32.0 * 3.14159265358979323846 / 180.0;
+  double denoise_preserve_angle_ = 0.0;
+  double min_radius_ = 0.0;
+  unsigned threads_ = 0;
+  double effective_initial_radius_ = 0.0;
+  double scale_ = 0.0;
+  ShrinkingBallStats stats_;
+};
+
+}  // namespace medskel
+
+#ifdef MEDSKEL_NO_PRECOMPILE
+#include "medskel/medial/impl/shrinking_ball_medial_axis.hpp"
+#endif

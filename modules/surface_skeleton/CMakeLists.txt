@@ -1,0 +1,1 @@
+# surface_skeleton: added with its stage

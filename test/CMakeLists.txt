@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(MEDSKEL_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH
+    "Folder of the shared real test meshes")
+
+add_library(medskel_test_main STATIC test_main.cpp)
+target_link_libraries(medskel_test_main PUBLIC GTest::gtest)
+target_include_directories(medskel_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# medskel_add_test(<name> <source> <libraries...>): one gtest binary, each case a ctest test.
+function(medskel_add_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE medskel_test_main ${ARGN})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name} EXTRA_ARGS --mesh-dir=${MEDSKEL_MESH_DIR}
+                       DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900)
+endfunction()
+
+medskel_add_test(test_common common/test_common.cpp medskel::common)
+medskel_add_test(test_io io/test_io.cpp medskel::io)
+medskel_add_test(test_medial medial/test_shrinking_ball.cpp medskel::medial medskel::io)
+
+add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
+         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape>
+         -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_input.cmake)
+
+add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
+         -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer.cmake)
+set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)

@@ -1,0 +1,103 @@
+#include "medskel/common/geometry.h"
+#include "medskel/common/shapes.h"
+#include "medskel/common/triangle_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace medskel;
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(Geometry, ClosestPointOnTriangleRegions) {
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  // Interior: straight down onto the plane.
+  EXPECT_TRUE(closestPointOnTriangle({0.25, 0.25, 3}, a, b, c).isApprox(Eigen::Vector3d(0.25, 0.25, 0)));
+  // Vertex regions.
+  EXPECT_TRUE(closestPointOnTriangle({-1, -1, 0}, a, b, c).isApprox(a));
+  EXPECT_TRUE(closestPointOnTriangle({2, -0.5, 1}, a, b, c).isApprox(b));
+  // Edge region of the hypotenuse: (1,1,0) projects to (0.5,0.5,0).
+  EXPECT_TRUE(closestPointOnTriangle({1, 1, 0}, a, b, c).isApprox(Eigen::Vector3d(0.5, 0.5, 0)));
+  // Edge ab.
+  EXPECT_TRUE(closestPointOnTriangle({0.3, -2, 0}, a, b, c).isApprox(Eigen::Vector3d(0.3, 0, 0)));
+  // Degenerate (collinear) triangle falls back to its segments.
+  EXPECT_TRUE(closestPointOnTriangle({0.5, 1, 0}, a, b, Eigen::Vector3d(2, 0, 0))
+                  .isApprox(Eigen::Vector3d(0.5, 0, 0)));
+}
+
+TEST(Geometry, CornerAngle) {
+  EXPECT_NEAR(cornerAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), kPi / 2, 1e-12);
+  EXPECT_NEAR(cornerAngle({0, 0, 0}, {1, 0, 0}, {1, std::sqrt(3.0), 0}), kPi / 3, 1e-12);
+}
+
+TEST(TriangleMesh, TetrahedronTopology) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  const auto s = computeStatistics(m);
+  EXPECT_EQ(s.edges, 6);
+  EXPECT_EQ(s.euler_characteristic, 2);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_EQ(s.boundary_edges, 0);
+  EXPECT_NEAR(signedVolume(m), 1.0 / 6.0, 1e-12);
+  const auto adj = buildAdjacency(m);
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_EQ(adj.degree(v), 3);
+    EXPECT_EQ(adj.face_offsets[v + 1] - adj.face_offsets[v], 3);
+  }
+  // An open tetrahedron (one face removed) has 3 boundary edges and no genus.
+  m.faces.pop_back();
+  const auto open = computeStatistics(m);
+  EXPECT_EQ(open.boundary_edges, 3);
+  EXPECT_EQ(open.genus, -1);
+}
+
+struct ShapeCase {
+  const char* name;
+  TriangleMesh mesh;
+  int genus;
+  double volume;   // closed form
+  double rel_tol;  // polyhedral volume is below the smooth one by O(h^2)
+};
+
+TEST(Shapes, TopologyAndVolumeMatchClosedForms) {
+  const double a = 2, b = 1.2, c = 0.6;
+  std::vector<ShapeCase> cases;
+  cases.push_back({"sphere", shapes::sphere(1.0, 4), 0, 4.0 / 3 * kPi, 0.005});
+  cases.push_back({"ellipsoid", shapes::ellipsoid(a, b, c, 4), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
+  cases.push_back({"ellipsoidUV", shapes::ellipsoidUV(a, b, c, 96, 48), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
+  cases.push_back({"torus", shapes::torus(1.0, 0.3, 96, 32), 1, 2 * kPi * kPi * 1.0 * 0.09, 0.01});
+  cases.push_back({"capsule", shapes::capsule(0.3, 1.0, 48, 12, 24), 0,
+                   kPi * 0.09 * 2.0 + 4.0 / 3 * kPi * 0.027, 0.01});
+  cases.push_back({"cylinder", shapes::cylinder(0.5, 1.0, 64, 16, 4), 0, kPi * 0.25 * 2.0, 0.005});
+  cases.push_back({"box", shapes::box(1.0, 0.7, 0.4, 0.1), 0, 8 * 1.0 * 0.7 * 0.4, 1e-9});
+  // Two solid tori of tube radius r touching at the origin: volume of two tori minus the overlap,
+  // so only bounded above here; the genus is the point.
+  cases.push_back({"double_torus", shapes::doubleTorus(1.0, 0.35, 0.05), 2,
+                   2 * 2 * kPi * kPi * 1.0 * 0.35 * 0.35, 0.10});
+  for (auto& sc : cases) {
+    SCOPED_TRACE(sc.name);
+    const auto s = computeStatistics(sc.mesh);
+    EXPECT_EQ(s.components, 1);
+    EXPECT_EQ(s.boundary_edges, 0);
+    EXPECT_EQ(s.nonmanifold_edges, 0);
+    EXPECT_EQ(s.genus, sc.genus);
+    const double vol = signedVolume(sc.mesh);
+    EXPECT_GT(vol, 0.0) << "outward orientation";
+    EXPECT_NEAR(vol, sc.volume, sc.rel_tol * sc.volume);
+    ASSERT_EQ(sc.mesh.normals.size(), sc.mesh.vertices.size());
+    for (const auto& n : sc.mesh.normals) ASSERT_NEAR(n.norm(), 1.0, 1e-9);
+  }
+}
+
+TEST(Shapes, SphereNormalsPointOutward) {
+  const auto m = shapes::sphere(2.0, 3);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    EXPECT_NEAR(m.vertices[i].norm(), 2.0, 1e-12);
+    EXPECT_GT(m.normals[i].dot(m.vertices[i].normalized()), 0.999);
+  }
+}
+
+TEST(Shapes, IcosphereVertexCount) {
+  for (int k = 0; k <= 4; ++k) EXPECT_EQ(shapes::sphere(1, k).vertices.size(), 10u * (1u << (2 * k)) + 2u);
+}

@@ -1,0 +1,190 @@
+#include "medskel/common/error.h"
+#include "medskel/common/pcl_conversions.h"
+#include "medskel/common/shapes.h"
+#include "medskel/medial/shrinking_ball.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
+#include "medskel/io/mesh_io.h"
+#include "test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+using namespace medskel;
+
+namespace {
+pcl::PointCloud<MedialPoint> medialAxis(const TriangleMesh& mesh, unsigned threads = 0) {
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  sb.setInputCloud(toPointNormalCloud(mesh));
+  sb.setNumberOfThreads(threads);
+  pcl::PointCloud<MedialPoint> out;
+  sb.compute(out);
+  return out;
+}
+double fractionValid(const pcl::PointCloud<MedialPoint>& c) {
+  return static_cast<double>(std::count_if(c.begin(), c.end(), [](const MedialPoint& p) { return p.isValid(); })) / c.size();
+}
+}  // namespace
+
+TEST(ShrinkingBallKernel, ExactRadiusOnTinyInputs) {
+  const Eigen::Vector3d p(0, 0, 1), n(0, 0, 1);
+  EXPECT_DOUBLE_EQ(shrinkingBallRadius(p, n, {0, 0, -1}), 1.0);   // antipode of the unit ball
+  EXPECT_DOUBLE_EQ(shrinkingBallRadius(p, n, {1, 0, 0}), 1.0);    // (1,0,0) is on the unit sphere
+  EXPECT_DOUBLE_EQ(shrinkingBallRadius(p, n, {0, 2, 0}), 2.5);    // |p-q|^2 = 5, 2 n.(p-q) = 2
+  EXPECT_TRUE(std::isinf(shrinkingBallRadius(p, n, {1, 0, 1})));  // on the tangent plane
+  EXPECT_TRUE(std::isinf(shrinkingBallRadius(p, n, {0, 0, 2})));  // outside
+  EXPECT_NEAR(separationAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), M_PI / 2, 1e-12);
+}
+
+// Ellipsoid a,b,c = 2,1.2,0.6 (ALGORITHMS.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <= 1,
+// radius c*sqrt(1 - x^2/(a^2-c^2) - y^2/(b^2-c^2)). Tolerances are multiples of the mean edge
+// length h, so they tighten with resolution: |z| <= 0.1 h, region excess <= 0.15 h / B,
+// radius error <= 0.05 h, for every valid point; at least 99.5% of the points valid.
+TEST(ShrinkingBallMedialAxis, EllipsoidMatchesClosedForm) {
+  const double a = 2, b = 1.2, c = 0.6;
+  const double A = (a * a - c * c) / a, B = (b * b - c * c) / b;
+  double previous_h = 1e9;
+  for (int subdivisions : {4, 5}) {
+    SCOPED_TRACE(subdivisions);
+    const TriangleMesh mesh = shapes::ellipsoid(a, b, c, subdivisions);
+    const double h = meanEdgeLength(mesh);
+    ASSERT_LT(h, previous_h);
+    previous_h = h;
+    const auto cloud = medialAxis(mesh);
+    ASSERT_EQ(cloud.size(), mesh.vertices.size());
+    EXPECT_GE(fractionValid(cloud), 0.995);
+    double max_z = 0, max_region = 0, max_radius_err = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const MedialPoint& p = cloud[i];
+      if (!p.isValid()) continue;
+      EXPECT_EQ(p.f1, static_cast<int>(i));
+      max_z = std::max(max_z, std::abs(double(p.z)));
+      max_region = std::max(max_region, p.x * p.x / (A * A) + p.y * p.y / (B * B));
+      const double inside = 1 - p.x * p.x / (a * a - c * c) - p.y * p.y / (b * b - c * c);
+      max_radius_err = std::max(max_radius_err, std::abs(p.radius - c * std::sqrt(std::max(0.0, inside))));
+    }
+    EXPECT_LE(max_z, 0.1 * h);
+    EXPECT_LE(std::sqrt(max_region), 1.0 + 0.15 * h / B);
+    EXPECT_LE(max_radius_err, 0.05 * h);
+  }
+}
+
+// Torus R = 1, r = 0.3: every ball centre on the circle of radius R in z = 0, radius r.
+TEST(ShrinkingBallMedialAxis, TorusCentresOnCircle) {
+  const double R = 1.0, r = 0.3;
+  const TriangleMesh mesh = shapes::torus(R, r, 128, 40);
+  const double h = meanEdgeLength(mesh);
+  const auto cloud = medialAxis(mesh);
+  EXPECT_GE(fractionValid(cloud), 0.999);
+  for (const auto& p : cloud) {
+    if (!p.isValid()) continue;
+    const double d = std::hypot(std::hypot(p.x, p.y) - R, double(p.z));
+    ASSERT_LE(d, 0.1 * h);
+    ASSERT_NEAR(p.radius, r, 0.1 * h);
+  }
+}
+
+// Capsule (r, h): centres on the segment x = y = 0, |z| <= h, radius r. The mesh is a polygon
+// of `segments` sides around, and the fan-shaped poles bias the vertex normals there, which
+// moves cap centres along the axis (and shrinks their balls) by up to a third of an edge:
+// tolerance 0.35 h there.
+TEST(ShrinkingBallMedialAxis, CapsuleCentresOnSegment) {
+  const double r = 0.3, hl = 1.0;
+  const TriangleMesh mesh = shapes::capsule(r, hl, 64, 16, 64);
+  const double h = meanEdgeLength(mesh);
+  const auto cloud = medialAxis(mesh);
+  EXPECT_GE(fractionValid(cloud), 0.999);
+  for (const auto& p : cloud) {
+    if (!p.isValid()) continue;
+    ASSERT_LE(std::hypot(p.x, p.y), 0.2 * h);
+    ASSERT_LE(std::abs(p.z), hl + 0.35 * h);
+    ASSERT_NEAR(p.radius, r, 0.35 * h);
+  }
+}
+
+// Box: a skeleton point's two smallest face distances are equal; for a vertex inside a face
+// (axis-aligned normal) they also equal its radius. At edge and corner vertices the ball passes
+// through the sharp vertex and is larger than the inscribed ball at its centre, as sampled balls
+// are at sharp features, so only the centre is checked there.
+TEST(ShrinkingBallMedialAxis, BoxTwoSmallestFaceDistancesEqual) {
+  const double a = 1.0, b = 0.7, c = 0.4, spacing = 0.05;
+  const TriangleMesh mesh = shapes::box(a, b, c, spacing);
+  const auto cloud = medialAxis(mesh);
+  int checked = 0, face_interior = 0;
+  for (const auto& p : cloud) {
+    if (!p.isValid()) continue;
+    double d[6] = {a - p.x, a + p.x, b - p.y, b + p.y, c - p.z, c + p.z};
+    std::sort(d, d + 6);
+    ASSERT_GE(d[0], -1e-6);
+    ASSERT_NEAR(d[0], d[1], 1e-4) << p.x << " " << p.y << " " << p.z;
+    if (mesh.normals[p.f1].cwiseAbs().maxCoeff() > 1 - 1e-9) {
+      ASSERT_NEAR(p.radius, d[0], 1e-4);
+      ++face_interior;
+    }
+    ++checked;
+  }
+  EXPECT_GE(face_interior, static_cast<int>(0.8 * cloud.size()));
+  // Edge and corner vertices have no inner tangent ball direction that is unique; most are valid.
+  EXPECT_GE(checked, static_cast<int>(0.9 * cloud.size()));
+}
+
+TEST(ShrinkingBallMedialAxis, ResultDoesNotDependOnThreadCount) {
+  const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 4);
+  const auto one = medialAxis(mesh, 1), two = medialAxis(mesh, 2), four = medialAxis(mesh, 4);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(MedialPoint)), 0);
+  EXPECT_EQ(std::memcmp(one.data(), four.data(), one.size() * sizeof(MedialPoint)), 0);
+}
+
+TEST(ShrinkingBallMedialAxis, IndicesAndInvalidMarkers) {
+  TriangleMesh mesh = shapes::sphere(1.0, 3);
+  mesh.normals[5] = Eigen::Vector3d::Zero();  // no normal: no ball
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  sb.setInputCloud(toPointNormalCloud(mesh));
+  auto indices = pcl::make_shared<pcl::Indices>(pcl::Indices{5, 7, 11});
+  sb.setIndices(indices);
+  pcl::PointCloud<MedialPoint> out;
+  sb.compute(out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_FALSE(out.is_dense);
+  EXPECT_FALSE(out[0].isValid());
+  EXPECT_TRUE(std::isnan(out[0].x));
+  EXPECT_EQ(out[0].f1, 5);
+  EXPECT_EQ(out[0].f2, -1);
+  EXPECT_EQ(sb.getStats().no_normal, 1u);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(out[k].f1, (*indices)[k]);
+    EXPECT_LT(Eigen::Vector3f(out[k].x, out[k].y, out[k].z).norm(), 0.02f);  // centre of the sphere
+    EXPECT_NEAR(out[k].radius, 1.0, 0.01);
+  }
+}
+
+TEST(ShrinkingBallMedialAxis, RefusesToRunWithoutInputOrWithBadParameters) {
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  pcl::PointCloud<MedialPoint> out;
+  EXPECT_THROW(sb.compute(out), Error);
+  sb.setInputCloud(toPointNormalCloud(shapes::sphere(1.0, 1)));
+  sb.setMaxIterations(0);
+  EXPECT_THROW(sb.compute(out), Error);
+}
+
+// On every shared real mesh nearly every vertex gets a ball, and every ball is inside the
+// bounding box with a radius below half the diagonal.
+TEST(ShrinkingBallMedialAxis, RealMeshesGiveBallsForNearlyEveryVertex) {
+  for (const char* name : {"hand.off", "elk.off", "bob_tri.obj"}) {
+    const std::string path = test::sharedMesh(name);
+    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
+    SCOPED_TRACE(name);
+    const TriangleMesh mesh = loadSurfaceMesh(path);
+    const double diag = boundingBoxDiagonal(mesh.vertices);
+    const auto cloud = medialAxis(mesh);
+    EXPECT_GE(fractionValid(cloud), 0.98);
+    for (const auto& p : cloud) {
+      if (p.isValid()) {
+        ASSERT_LT(p.radius, 0.5 * diag);
+      }
+    }
+  }
+}

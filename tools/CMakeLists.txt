@@ -1,0 +1,14 @@
+add_library(medskel_tool_support STATIC tool_support.cpp)
+target_link_libraries(medskel_tool_support PUBLIC medskel::common)
+target_include_directories(medskel_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(medskel_tool_support PRIVATE -Wall -Wextra)
+
+function(medskel_add_tool name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE medskel_tool_support ${ARGN})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+medskel_add_tool(medskel_make_shape make_shape.cpp medskel::io)
+medskel_add_tool(medskel_medial_axis medial_axis.cpp medskel::io medskel::medial)
