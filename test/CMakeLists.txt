@@ -32,3 +32,4 @@ add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
          -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer.cmake)
 set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)
+medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic medskel::medial)

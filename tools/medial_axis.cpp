@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
         {{"initial-radius", "R", "initial ball radius; <= 0: bounding-box diagonal", "0"},
          {"max-iterations", "N", "cap of the shrinking loop", "30"},
          {"denoise-planar", "DEG", "first-shrink separation-angle threshold, 0 = off", "32"},
-         {"denoise-preserve", "DEG", "later separation-angle threshold, 0 = off", "0"},
+         {"denoise-preserve", "DEG", "later separation-angle threshold, 0 = off", "20"},
          {"min-radius", "R", "balls smaller than this are invalid", "0"},
          {"threads", "N", "threads, 0 = all cores", "0"}});
     if (!args.parse(argc, argv)) return 0;

@@ -18,6 +18,7 @@ struct ShrinkingBallStats {
   std::size_t denoised = 0;        ///< stopped by a separation-angle rule
   std::size_t below_min_radius = 0;
   std::size_t hit_max_iterations = 0;
+  std::size_t contact_moved = 0;   ///< f2 replaced by a farther contact (contact tolerance)
   double mean_iterations = 0.0;
 };
 
@@ -34,9 +35,14 @@ struct ShrinkingBallStats {
  *  - max iterations [30]: cap of the shrinking loop;
  *  - denoise planar angle [32 degrees]: at the first shrink, a candidate ball whose spokes
  *    p-c, q-c are closer than this is rejected (p lies on a flat region facing nothing);
- *  - denoise preserve angle [0 = off]: later, a candidate whose spokes are closer than this
+ *  - denoise preserve angle [20 degrees]: later, a candidate whose spokes are closer than this
  *    and whose radius exceeds |p - q| stops the shrinking at the previous ball (noise balls);
  *  - min radius [0]: balls smaller than this are marked invalid;
+ *  - contact tolerance [0.01]: once the ball is final, f2 is the sample FARTHEST from p among
+ *    those within (1 + tolerance) * r of the centre. A ball can touch a whole circle of samples
+ *    (a tube's cross-section); then a tiny normal error decides which one stopped the shrinking,
+ *    and the farthest contact is the one whose geodesic measures the skeleton's importance.
+ *    0 keeps the sample that stopped the shrinking;
  *  - number of threads [0 = OpenMP default]. The result does not depend on it. */
 template <typename PointNT>
 class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
@@ -61,6 +67,8 @@ public:
   double getDenoisePlanarAngle() const { return denoise_planar_angle_; }
   void setDenoisePreserveAngle(double radians) { denoise_preserve_angle_ = radians; }
   double getDenoisePreserveAngle() const { return denoise_preserve_angle_; }
+  void setContactTolerance(double fraction) { contact_tolerance_ = fraction; }
+  double getContactTolerance() const { return contact_tolerance_; }
   void setMinRadius(double r) { min_radius_ = r; }
   double getMinRadius() const { return min_radius_; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
@@ -84,8 +92,9 @@ private:
   double initial_radius_ = 0.0;
   int max_iterations_ = 30;
   double denoise_planar_angle_ = 32.0 * 3.14159265358979323846 / 180.0;
-  double denoise_preserve_angle_ = 0.0;
+  double denoise_preserve_angle_ = 20.0 * 3.14159265358979323846 / 180.0;
   double min_radius_ = 0.0;
+  double contact_tolerance_ = 0.01;
   unsigned threads_ = 0;
   double effective_initial_radius_ = 0.0;
   double scale_ = 0.0;

@@ -58,14 +58,15 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   enum Outcome { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
   std::vector<unsigned char> outcome(n);
   std::vector<int> iterations(n, 0);
+  std::vector<char> moved(n, 0);
   const auto point = [&](int idx) {
     return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
   };
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
-    pcl::Indices nn(4);
-    std::vector<float> nn_d2(4);
+    pcl::Indices nn(4), shell;
+    std::vector<float> nn_d2(4), shell_d2;
     PointNT query;
 #pragma omp for schedule(dynamic, 256)
     for (int k = 0; k < n; ++k) {
@@ -135,6 +136,21 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         result.z = static_cast<float>(c.z());
         result.radius = static_cast<float>(r);
         result.f2 = q_idx;
+        if (contact_tolerance_ > 0.0) {
+          query.x = result.x;
+          query.y = result.y;
+          query.z = result.z;
+          search_->radiusSearch(query, (1.0 + contact_tolerance_) * r + tol, shell, shell_d2);
+          double far2 = (point(q_idx) - p).squaredNorm();
+          for (const auto j : shell) {
+            const double d2 = (point(j) - p).squaredNorm();
+            if (j != i && d2 > far2) {
+              far2 = d2;
+              result.f2 = j;
+            }
+          }
+          moved[k] = result.f2 != q_idx;
+        }
       }
       outcome[k] = static_cast<unsigned char>(out);
       output[k] = result;
@@ -146,6 +162,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   double iter_sum = 0;
   for (int k = 0; k < n; ++k) {
     iter_sum += iterations[k];
+    stats_.contact_moved += moved[k];
     switch (outcome[k]) {
       case kValid: ++stats_.valid; break;
       case kNoNormal: ++stats_.no_normal; break;

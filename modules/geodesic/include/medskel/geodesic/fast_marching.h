@@ -1,0 +1,107 @@
+#pragma once
+#include "medskel/common/triangle_mesh.h"
+
+#include <Eigen/Core>
+
+#include <limits>
+#include <memory>
+#include <vector>
+
+namespace medskel {
+
+/** Fast-marching update of a triangle corner (Kimmel & Sethian 1998), as a plane wave.
+ *  The corner A has edges e1 = B - A and e2 = C - A given by their Gram entries
+ *  g11 = |e1|^2, g12 = e1.e2, g22 = |e2|^2; tB, tC are the known distances at B and C.
+ *  Returns the distance at A carried by a plane wave through B and C whose direction enters A
+ *  from inside the angle (B, A, C); when no such wave exists (the wave would come from outside
+ *  the angle, or tB and tC are too far apart) it returns the better of the two edge updates
+ *  min(tB + |e1|, tC + |e2|). An infinite tB or tC gives the edge update from the other. */
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC);
+
+/** One shortest path on the mesh, as fast marching from `source` and gradient descent from
+ *  `target` back to it, across faces. */
+struct GeodesicPath {
+  double length = std::numeric_limits<double>::infinity();  ///< FMM distance at target
+  std::vector<Eigen::Vector3d> polyline;                     ///< from target to source
+  Eigen::Vector3d source_tangent = Eigen::Vector3d::Zero();  ///< unit, at source, into the path
+  Eigen::Vector3d target_tangent = Eigen::Vector3d::Zero();  ///< unit, at target, into the path
+  bool traced = false;  ///< the descent reached the source across faces (else an edge path)
+};
+
+/** The mesh-side precomputation shared by all queries (read-only, thread-safe to share):
+ *  per vertex, its corner triangles for the update, with obtuse corners split by unfolding
+ *  (Kimmel & Sethian, section 4) into two acute virtual triangles. */
+class FastMarchingMesh {
+public:
+  using Ptr = std::shared_ptr<FastMarchingMesh>;
+  using ConstPtr = std::shared_ptr<const FastMarchingMesh>;
+
+  /** `mesh` must have unit normals (they are used for the end tangents). */
+  explicit FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_steps = 12);
+
+  const TriangleMesh& mesh() const { return mesh_; }
+  const MeshAdjacency& adjacency() const { return adjacency_; }
+  /** Number of obtuse corners that were split by unfolding / that could not be split. */
+  std::size_t splitObtuseCorners() const { return split_obtuse_; }
+  std::size_t unsplitObtuseCorners() const { return unsplit_obtuse_; }
+
+  struct Corner {
+    int b, c;  ///< the other two vertices (c may be a virtual neighbour from unfolding)
+    double g11, g12, g22;
+  };
+  const std::vector<int>& cornerOffsets() const { return corner_offsets_; }
+  const std::vector<Corner>& corners() const { return corners_; }
+  const std::vector<double>& edgeLengths() const { return edge_lengths_; }  ///< per CSR neighbour
+  /** Vertices whose split corners use v as their virtual (non-adjacent) vertex: they must be
+   *  updated when v is accepted, like its neighbours. CSR like the adjacency. */
+  const std::vector<int>& dependentOffsets() const { return dependent_offsets_; }
+  const std::vector<int>& dependents() const { return dependents_; }
+  /** Face across edge k (vertices f[k], f[k+1]) of face f, or -1 on a boundary. */
+  int faceAcross(int f, int k) const { return face_across_[3 * f + k]; }
+
+private:
+  void buildCorners(int max_unfold_steps);
+  TriangleMesh mesh_;
+  MeshAdjacency adjacency_;
+  std::vector<int> face_across_;
+  std::vector<int> corner_offsets_;
+  std::vector<Corner> corners_;
+  std::vector<double> edge_lengths_;
+  std::vector<int> dependent_offsets_, dependents_;
+  std::size_t split_obtuse_ = 0, unsplit_obtuse_ = 0;
+};
+
+/** Per-thread query workspace: distances and states are reset lazily by a time stamp, so a
+ *  query costs in proportion to the vertices it visits, not to the mesh size. */
+class FastMarchingQuery {
+public:
+  explicit FastMarchingQuery(FastMarchingMesh::ConstPtr mesh);
+
+  /** Marches from `source` until `target` is accepted (target < 0: the whole component) (exact FMM order by distance), or, with
+   *  `euclidean_guidance`, in A* order by distance + |x - target| (an approximation: the
+   *  result can differ, measured in the tests). Returns the distance at target. */
+  double march(int source, int target, bool euclidean_guidance = false);
+
+  /** march() and trace the path back from target to source. */
+  GeodesicPath path(int source, int target, bool euclidean_guidance = false);
+
+  /** Distance of vertex v after the last march (infinity if never reached). */
+  double distance(int v) const { return stamp_[v] == current_ ? dist_[v] : kInf; }
+  std::size_t visitedVertices() const { return visited_; }
+
+private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  bool alive(int v) const { return stamp_[v] == current_ && alive_[v]; }
+  void trace(int source, int target, GeodesicPath& out) const;
+
+  FastMarchingMesh::ConstPtr fm_;
+  double mean_edge_ = 0;
+  std::vector<double> dist_;
+  std::vector<unsigned> stamp_;
+  std::vector<char> alive_;
+  unsigned current_ = 0;
+  std::size_t visited_ = 0;
+  std::vector<std::pair<double, int>> heap_;
+};
+
+}  // namespace medskel

@@ -1,0 +1,65 @@
+#pragma once
+#include "medskel/common/point_types.h"
+#include "medskel/geodesic/fast_marching.h"
+
+#include <pcl/pcl_base.h>
+#include <pcl/point_cloud.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+namespace medskel {
+
+/** The end tangents of each skeleton point's shortest geodesic (stage 4 needs them): t1 at f1
+ *  and t2 at f2, unit, tangent to the surface, both pointing INTO the path (away from their
+ *  feature point). (t1 + t2)/2 then points towards the nearest skeleton boundary, so the
+ *  advection direction is -(t1 + t2). Zero vectors for points without a geodesic. */
+struct GeodesicTangents {
+  std::vector<Eigen::Vector3f> t1, t2;
+};
+
+struct GeodesicImportanceStats {
+  std::size_t points = 0, valid = 0;
+  std::size_t unique_pairs = 0;      ///< geodesics actually computed ((a,b) and (b,a) once)
+  std::size_t traced = 0;            ///< paths traced across faces to the source
+  std::size_t unreachable = 0;       ///< feature points in different components
+  double mean_visited_vertices = 0;  ///< vertices accepted per march
+};
+
+/** Importance rho of every surface-skeleton point (ALGORITHMS.md section 2): the geodesic
+ *  length on the input mesh between its feature points f1 and f2, by fast marching from one
+ *  and tracing back from the other, with the path's end tangents.
+ *
+ *  Exact by default: each march runs in distance order and stops as soon as the other feature
+ *  point is accepted; each unordered pair is marched once; marches run in parallel over pairs
+ *  with one reusable workspace per thread. Euclidean guidance (A* order) is an option that
+ *  visits fewer vertices but can change rho slightly (measured in test_geodesic). */
+class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
+public:
+  using Ptr = std::shared_ptr<GeodesicImportance>;
+  using ConstPtr = std::shared_ptr<const GeodesicImportance>;
+  using PointCloud = pcl::PointCloud<MedialPoint>;
+
+  /** The surface the feature points index (its vertices, with unit normals). */
+  void setSurface(const FastMarchingMesh::ConstPtr& surface) { surface_ = surface; }
+  FastMarchingMesh::ConstPtr getSurface() const { return surface_; }
+  void setEuclideanGuidance(bool on) { euclidean_guidance_ = on; }
+  bool getEuclideanGuidance() const { return euclidean_guidance_; }
+  void setNumberOfThreads(unsigned n) { threads_ = n; }
+  unsigned getNumberOfThreads() const { return threads_; }
+
+  /** output = input with importance filled (points without a geodesic keep 0 and are marked
+   *  invalid); tangents sized like output. Throws medskel::Error if it cannot run. */
+  void compute(PointCloud& output, GeodesicTangents& tangents);
+
+  const GeodesicImportanceStats& getStats() const { return stats_; }
+
+private:
+  FastMarchingMesh::ConstPtr surface_;
+  bool euclidean_guidance_ = false;
+  unsigned threads_ = 0;
+  GeodesicImportanceStats stats_;
+};
+
+}  // namespace medskel

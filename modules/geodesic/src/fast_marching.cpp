@@ -1,0 +1,376 @@
+#include "medskel/geodesic/fast_marching.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <unordered_map>
+
+namespace medskel {
+
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double edge_b = std::isfinite(tB) ? tB + std::sqrt(g11) : inf;
+  const double edge_c = std::isfinite(tC) ? tC + std::sqrt(g22) : inf;
+  const double edge = std::min(edge_b, edge_c);
+  if (!std::isfinite(tB) || !std::isfinite(tC)) return edge;
+  const double det = g11 * g22 - g12 * g12;
+  if (!(det > 1e-300)) return edge;
+  // Q = G^-1 times det; quadratic (1'Q1) T^2 - 2 (1'Qt) T + t'Qt - det = 0 (all times det).
+  const double a = g11 + g22 - 2 * g12;
+  const double b = (g22 - g12) * tB + (g11 - g12) * tC;
+  const double c = g22 * tB * tB - 2 * g12 * tB * tC + g11 * tC * tC - det;
+  const double disc = b * b - a * c;
+  if (!(disc >= 0) || !(a > 0)) return edge;
+  const double T = (b + std::sqrt(disc)) / a;
+  // Upwind: the wave must enter A from inside the angle, i.e. -grad = E(-w) with w <= 0.
+  const double w1 = g22 * (tB - T) - g12 * (tC - T);
+  const double w2 = -g12 * (tB - T) + g11 * (tC - T);
+  if (w1 > 0 || w2 > 0 || T < std::max(tB, tC)) return edge;
+  return std::min(T, edge);
+}
+
+namespace {
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+}  // namespace
+
+FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_steps)
+    : mesh_(mesh), adjacency_(buildAdjacency(mesh)) {
+  const int nf = static_cast<int>(mesh_.faces.size());
+  const long long nv = static_cast<long long>(mesh_.vertices.size());
+  std::unordered_map<long long, int> directed;
+  directed.reserve(static_cast<std::size_t>(nf) * 3);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      directed.emplace(mesh_.faces[f][k] * nv + mesh_.faces[f][(k + 1) % 3], f);
+  face_across_.assign(static_cast<std::size_t>(nf) * 3, -1);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto it = directed.find(mesh_.faces[f][(k + 1) % 3] * nv + mesh_.faces[f][k]);
+      if (it != directed.end()) face_across_[3 * f + k] = it->second;
+    }
+  edge_lengths_.resize(adjacency_.neighbours.size());
+  for (std::size_t v = 0; v + 1 < adjacency_.neighbour_offsets.size(); ++v)
+    for (int k = adjacency_.neighbour_offsets[v]; k < adjacency_.neighbour_offsets[v + 1]; ++k)
+      edge_lengths_[k] = (mesh_.vertices[adjacency_.neighbours[k]] - mesh_.vertices[v]).norm();
+  buildCorners(max_unfold_steps);
+}
+
+void FastMarchingMesh::buildCorners(int max_unfold_steps) {
+  const int nv = static_cast<int>(mesh_.vertices.size());
+  std::vector<std::vector<Corner>> per_vertex(nv);
+  const auto& V = mesh_.vertices;
+  for (int f = 0; f < static_cast<int>(mesh_.faces.size()); ++f) {
+    const Face& F = mesh_.faces[f];
+    for (int k = 0; k < 3; ++k) {
+      const int A = F[k], B = F[(k + 1) % 3], C = F[(k + 2) % 3];
+      const Eigen::Vector3d e1 = V[B] - V[A], e2 = V[C] - V[A];
+      const double g12 = e1.dot(e2);
+      if (g12 >= 0) {
+        per_vertex[A].push_back({B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
+        continue;
+      }
+      // Obtuse at A: unfold the faces beyond edge BC into the plane of ABC until a vertex X
+      // falls inside the section where both (A,B,X) and (A,X,C) are acute at A.
+      const double l1 = e1.norm();
+      if (!(l1 > 0)) continue;
+      const Eigen::Vector2d B2(l1, 0), C2(g12 / l1, e1.cross(e2).norm() / l1);
+      int P = B, Q = C, cur = f, edge = (k + 1) % 3;
+      Eigen::Vector2d P2 = B2, Q2 = C2, O2(0, 0);
+      bool done = false;
+      for (int step = 0; step < max_unfold_steps && !done; ++step) {
+        const int g = face_across_[3 * cur + edge];
+        if (g < 0) break;
+        const Face& G = mesh_.faces[g];
+        int X = -1;
+        for (int j = 0; j < 3; ++j)
+          if (G[j] != P && G[j] != Q) X = G[j];
+        if (X < 0 || X == A) break;
+        const double lp = (V[X] - V[P]).norm(), lq = (V[X] - V[Q]).norm();
+        const Eigen::Vector2d pq = Q2 - P2;
+        const double d = pq.norm();
+        if (!(d > 0)) break;
+        const double along = (lp * lp - lq * lq + d * d) / (2 * d);
+        const double h = std::sqrt(std::max(0.0, lp * lp - along * along));
+        const Eigen::Vector2d u = pq / d, perp(-u.y(), u.x());
+        Eigen::Vector2d X2 = P2 + along * u + h * perp;
+        if ((cross2(pq, O2 - P2) > 0) == (cross2(pq, X2 - P2) > 0)) X2 = P2 + along * u - h * perp;
+        const bool ok_b = B2.dot(X2) >= 0, ok_c = C2.dot(X2) >= 0;
+        if (ok_b && ok_c) {
+          per_vertex[A].push_back({B, X, B2.squaredNorm(), B2.dot(X2), X2.squaredNorm()});
+          per_vertex[A].push_back({X, C, X2.squaredNorm(), X2.dot(C2), C2.squaredNorm()});
+          done = true;
+          break;
+        }
+        // Continue across the edge of G that the section still lies beyond.
+        int next_p, next_q;
+        Eigen::Vector2d np, nq, no;
+        if (!ok_b) { next_p = P; next_q = X; np = P2; nq = X2; no = Q2; }   // X leans to C
+        else { next_p = X; next_q = Q; np = X2; nq = Q2; no = P2; }        // X leans to B
+        int next_edge = -1;
+        for (int j = 0; j < 3; ++j) {
+          const int a = G[j], b = G[(j + 1) % 3];
+          if ((a == next_p && b == next_q) || (a == next_q && b == next_p)) next_edge = j;
+        }
+        if (next_edge < 0) break;
+        P = next_p; Q = next_q; P2 = np; Q2 = nq; O2 = no; cur = g; edge = next_edge;
+      }
+      if (done) {
+        ++split_obtuse_;
+      } else {
+        ++unsplit_obtuse_;
+        per_vertex[A].push_back({B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
+      }
+    }
+  }
+  corner_offsets_.assign(nv + 1, 0);
+  for (int v = 0; v < nv; ++v) corner_offsets_[v + 1] = corner_offsets_[v] + static_cast<int>(per_vertex[v].size());
+  corners_.reserve(corner_offsets_[nv]);
+  for (auto& list : per_vertex) corners_.insert(corners_.end(), list.begin(), list.end());
+  std::vector<std::pair<int, int>> dep;  // (virtual vertex, dependent)
+  for (int v = 0; v < nv; ++v)
+    for (int c = corner_offsets_[v]; c < corner_offsets_[v + 1]; ++c)
+      for (int x : {corners_[c].b, corners_[c].c}) {
+        const auto nb = adjacency_.neighbours.begin();
+        if (!std::binary_search(nb + adjacency_.neighbour_offsets[v], nb + adjacency_.neighbour_offsets[v + 1], x))
+          dep.emplace_back(x, v);
+      }
+  std::sort(dep.begin(), dep.end());
+  dep.erase(std::unique(dep.begin(), dep.end()), dep.end());
+  dependent_offsets_.assign(nv + 1, 0);
+  for (const auto& d : dep) ++dependent_offsets_[d.first + 1];
+  for (int v = 0; v < nv; ++v) dependent_offsets_[v + 1] += dependent_offsets_[v];
+  dependents_.resize(dep.size());
+  for (std::size_t i = 0; i < dep.size(); ++i) dependents_[i] = dep[i].second;
+}
+
+FastMarchingQuery::FastMarchingQuery(FastMarchingMesh::ConstPtr mesh)
+    : fm_(std::move(mesh)),
+      mean_edge_(meanEdgeLength(fm_->mesh())),
+      dist_(fm_->mesh().vertices.size(), kInf),
+      stamp_(fm_->mesh().vertices.size(), 0),
+      alive_(fm_->mesh().vertices.size(), 0) {}
+
+double FastMarchingQuery::march(int source, int target, bool guided) {
+  if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    current_ = 1;
+  }
+  const auto& V = fm_->mesh().vertices;
+  const auto& adj = fm_->adjacency();
+  const auto& offsets = fm_->cornerOffsets();
+  const auto& corners = fm_->corners();
+  const auto& lengths = fm_->edgeLengths();
+  const auto& dep_offsets = fm_->dependentOffsets();
+  const auto& deps = fm_->dependents();
+  const Eigen::Vector3d goal = target >= 0 ? V[target] : Eigen::Vector3d::Zero();
+  auto key = [&](int v, double t) { return guided && target >= 0 ? t + (V[v] - goal).norm() : t; };
+  auto touch = [&](int v) {
+    if (stamp_[v] != current_) {
+      stamp_[v] = current_;
+      dist_[v] = kInf;
+      alive_[v] = 0;
+    }
+  };
+  heap_.clear();
+  visited_ = 0;
+  touch(source);
+  dist_[source] = 0;
+  heap_.emplace_back(key(source, 0), source);
+  const auto cmp = std::greater<std::pair<double, int>>();
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), cmp);
+    const int v = heap_.back().second;
+    heap_.pop_back();
+    if (alive_[v]) continue;
+    alive_[v] = 1;
+    ++visited_;
+    auto relax = [&](int w, double edge_candidate) {
+      touch(w);
+      if (alive_[w]) return;
+      double best = std::min(dist_[w], edge_candidate);
+      for (int c = offsets[w]; c < offsets[w + 1]; ++c) {
+        const auto& cn = corners[c];
+        if (cn.b != v && cn.c != v) continue;
+        const double tb = alive(cn.b) ? dist_[cn.b] : kInf;
+        const double tc = alive(cn.c) ? dist_[cn.c] : kInf;
+        best = std::min(best, fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc));
+      }
+      if (best < dist_[w]) {
+        dist_[w] = best;
+        heap_.emplace_back(key(w, best), w);
+        std::push_heap(heap_.begin(), heap_.end(), cmp);
+      }
+    };
+    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
+      relax(adj.neighbours[k], dist_[v] + lengths[k]);
+    for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf);
+    if (v == target) break;
+  }
+  return distance(target);
+}
+
+GeodesicPath FastMarchingQuery::path(int source, int target, bool guided) {
+  GeodesicPath out;
+  out.length = march(source, target, guided);
+  if (!std::isfinite(out.length)) return out;
+  trace(source, target, out);
+  const auto& mesh = fm_->mesh();
+  // The end tangent is the chord to the first path point a few edge lengths away, projected
+  // onto the tangent plane (at least 3 edges or 15% of the path away): near its source the
+  // marched distance is least accurate and the traced path bends onto mesh edges, and on a
+  // smooth surface the projected chord of a geodesic points along its tangent.
+  const double reach = std::min(0.5 * out.length, std::max(3.0 * mean_edge_, 0.15 * out.length));
+  auto tangent = [&](int vertex, const Eigen::Vector3d& from, bool forward) {
+    const Eigen::Vector3d n = mesh.normals.empty() ? Eigen::Vector3d::Zero() : mesh.normals[vertex];
+    const auto& pl = out.polyline;
+    const int count = static_cast<int>(pl.size());
+    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    for (int i = 1; i < count; ++i) {
+      const Eigen::Vector3d& q = forward ? pl[i] : pl[count - 1 - i];
+      Eigen::Vector3d d = q - from;
+      d -= d.dot(n) * n;
+      if (d.norm() > 1e-12 * (1 + from.norm())) best = d.normalized();
+      if ((q - from).norm() >= reach && best.squaredNorm() > 0) break;
+    }
+    return best;
+  };
+  out.target_tangent = tangent(target, mesh.vertices[target], true);
+  out.source_tangent = tangent(source, mesh.vertices[source], false);
+  return out;
+}
+
+void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
+  const auto& mesh = fm_->mesh();
+  const auto& V = mesh.vertices;
+  const auto& F = mesh.faces;
+  const auto& adj = fm_->adjacency();
+  auto T = [&](int v) { return distance(v); };
+  auto gradient = [&](int f, Eigen::Vector3d& g) {
+    const double t0 = T(F[f][0]), t1 = T(F[f][1]), t2 = T(F[f][2]);
+    if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(t2)) return false;
+    const Eigen::Vector3d e1 = V[F[f][1]] - V[F[f][0]], e2 = V[F[f][2]] - V[F[f][0]];
+    const double a = e1.dot(e1), b = e1.dot(e2), c = e2.dot(e2), det = a * c - b * b;
+    if (!(det > 0)) return false;
+    const double d1 = t1 - t0, d2 = t2 - t0;
+    g = ((c * d1 - b * d2) / det) * e1 + ((a * d2 - b * d1) / det) * e2;
+    return true;
+  };
+  out.polyline.clear();
+  out.polyline.push_back(V[target]);
+  // State: at a vertex (vertex >= 0), or on edge (ea, eb) at parameter lambda, entered from face.
+  int vertex = target, ea = -1, eb = -1, from_face = -1;
+  double lambda = 0;
+  const std::size_t max_steps = 4 * visited_ + 1000;
+  bool ok = false;
+  for (std::size_t step = 0; step < max_steps; ++step) {
+    if (vertex == source) { ok = true; break; }
+    if (vertex >= 0) {
+      const Eigen::Vector3d& pv = V[vertex];
+      const double tv = T(vertex);
+      double best_rate = 0;
+      int best_vertex = -1, best_face = -1, fb = -1, fc = -1;
+      double best_lambda = 0;
+      for (int k = adj.neighbour_offsets[vertex]; k < adj.neighbour_offsets[vertex + 1]; ++k) {
+        const int w = adj.neighbours[k];
+        const double rate = (tv - T(w)) / fm_->edgeLengths()[k];
+        if (std::isfinite(rate) && rate > best_rate) { best_rate = rate; best_vertex = w; best_face = -1; }
+      }
+      for (int k = adj.face_offsets[vertex]; k < adj.face_offsets[vertex + 1]; ++k) {
+        const int f = adj.vertex_faces[k];
+        Eigen::Vector3d g;
+        if (!gradient(f, g)) continue;
+        int j = 0;
+        while (F[f][j] != vertex) ++j;
+        const int b = F[f][(j + 1) % 3], c = F[f][(j + 2) % 3];
+        const Eigen::Vector3d e1 = V[b] - pv, e2 = V[c] - pv, d = -g;
+        const double a11 = e1.dot(e1), a12 = e1.dot(e2), a22 = e2.dot(e2), det = a11 * a22 - a12 * a12;
+        if (!(det > 0)) continue;
+        const double r1 = e1.dot(d), r2 = e2.dot(d);
+        const double alpha = (a22 * r1 - a12 * r2) / det, beta = (a11 * r2 - a12 * r1) / det;
+        if (alpha < 0 || beta < 0 || alpha + beta <= 0) continue;
+        const double rate = g.norm();
+        if (rate > best_rate) {
+          best_rate = rate; best_face = f; best_vertex = -1; fb = b; fc = c;
+          best_lambda = beta / (alpha + beta);
+        }
+      }
+      if (best_face >= 0) {
+        ea = fb; eb = fc; lambda = best_lambda; from_face = best_face; vertex = -1;
+        out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
+      } else if (best_vertex >= 0) {
+        vertex = best_vertex;
+        out.polyline.push_back(V[vertex]);
+      } else {
+        break;  // a local minimum other than the source: give up on the face walk
+      }
+      continue;
+    }
+    // On edge (ea, eb), entered from from_face.
+    if (ea == source || eb == source || lambda <= 1e-12 || lambda >= 1 - 1e-12) {
+      if (ea == source) vertex = ea;
+      else if (eb == source) vertex = eb;
+      else vertex = lambda <= 1e-12 ? ea : eb;
+      out.polyline.push_back(V[vertex]);
+      continue;
+    }
+    int k = 0;
+    while (!((F[from_face][k] == ea && F[from_face][(k + 1) % 3] == eb) ||
+             (F[from_face][k] == eb && F[from_face][(k + 1) % 3] == ea)))
+      ++k;
+    const int g_face = fm_->faceAcross(from_face, k);
+    const Eigen::Vector3d x = (1 - lambda) * V[ea] + lambda * V[eb];
+    auto slide = [&]() {
+      vertex = T(ea) <= T(eb) ? ea : eb;
+      out.polyline.push_back(V[vertex]);
+    };
+    Eigen::Vector3d g;
+    if (g_face < 0 || !gradient(g_face, g)) { slide(); continue; }
+    int c = -1;
+    for (int j = 0; j < 3; ++j)
+      if (F[g_face][j] != ea && F[g_face][j] != eb) c = F[g_face][j];
+    if (c == source) {
+      vertex = source;
+      out.polyline.push_back(V[source]);
+      continue;
+    }
+    const Eigen::Vector3d d = -g, ab = V[eb] - V[ea];
+    Eigen::Vector3d inward = V[c] - V[ea];
+    inward -= inward.dot(ab) / ab.squaredNorm() * ab;
+    if (d.dot(inward) <= 0) { slide(); continue; }
+    const Eigen::Vector3d N = ab.cross(V[c] - V[ea]);
+    bool moved = false;
+    for (const auto& [p, q] : {std::make_pair(ea, c), std::make_pair(eb, c)}) {
+      const Eigen::Vector3d pq = V[q] - V[p];
+      const double denom = d.cross(pq).dot(N);
+      if (std::abs(denom) < 1e-300) continue;
+      const double s = (V[p] - x).cross(pq).dot(N) / denom;
+      const double u = (V[p] - x).cross(d).dot(N) / denom;
+      if (s > 0 && u >= -1e-9 && u <= 1 + 1e-9) {
+        ea = p; eb = q; lambda = std::clamp(u, 0.0, 1.0); from_face = g_face;
+        out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
+        moved = true;
+        break;
+      }
+    }
+    if (!moved) slide();
+  }
+  if (!ok) {
+    // Fallback: steepest descent over vertices from where the walk stopped.
+    int v = vertex >= 0 ? vertex : (T(ea) <= T(eb) ? ea : eb);
+    if (vertex < 0) out.polyline.push_back(V[v]);
+    for (std::size_t guard = 0; v != source && guard < visited_ + 10; ++guard) {
+      int next = -1;
+      double tn = T(v);
+      for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
+        if (T(adj.neighbours[k]) < tn) { tn = T(adj.neighbours[k]); next = adj.neighbours[k]; }
+      if (next < 0) break;
+      v = next;
+      out.polyline.push_back(V[v]);
+    }
+    if (v != source) out.polyline.push_back(V[source]);
+  }
+  out.traced = ok;
+}
+
+}  // namespace medskel

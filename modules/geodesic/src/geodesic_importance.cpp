@@ -1,0 +1,94 @@
+#include "medskel/geodesic/geodesic_importance.h"
+
+#include "medskel/common/error.h"
+
+#include <pcl/impl/pcl_base.hpp>
+
+#include <omp.h>
+
+#include <algorithm>
+
+template class pcl::PCLBase<medskel::MedialPoint>;
+
+namespace medskel {
+
+void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents) {
+  if (!input_) throw Error("GeodesicImportance: no input cloud");
+  if (!surface_) throw Error("GeodesicImportance: no surface mesh");
+  if (!initCompute()) throw Error("GeodesicImportance: invalid input cloud or indices");
+  const int nv = static_cast<int>(surface_->mesh().vertices.size());
+  output = *input_;
+  const std::size_t n = output.size();
+  tangents.t1.assign(n, Eigen::Vector3f::Zero());
+  tangents.t2.assign(n, Eigen::Vector3f::Zero());
+  stats_ = GeodesicImportanceStats();
+  stats_.points = n;
+
+  // Unordered feature pairs, each marched once from its smaller index.
+  struct Job {
+    int a, b;
+  };
+  std::vector<std::pair<long long, int>> keyed;  // (pair key, point)
+  for (int idx : *indices_) {
+    const MedialPoint& p = output[idx];
+    if (!p.isValid()) continue;
+    if (p.f1 < 0 || p.f1 >= nv || p.f2 < 0 || p.f2 >= nv)
+      throw Error("GeodesicImportance: point " + std::to_string(idx) + " has feature points (" +
+                  std::to_string(p.f1) + ", " + std::to_string(p.f2) + ") outside the surface's " +
+                  std::to_string(nv) + " vertices");
+    const long long a = std::min(p.f1, p.f2), b = std::max(p.f1, p.f2);
+    keyed.emplace_back(a * nv + b, idx);
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Job> jobs;
+  std::vector<int> job_of(keyed.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    if (i == 0 || keyed[i].first != keyed[i - 1].first)
+      jobs.push_back({static_cast<int>(keyed[i].first / nv), static_cast<int>(keyed[i].first % nv)});
+    job_of[i] = static_cast<int>(jobs.size()) - 1;
+  }
+  stats_.unique_pairs = jobs.size();
+  std::vector<double> length(jobs.size());
+  std::vector<Eigen::Vector3f> ta(jobs.size()), tb(jobs.size());
+  std::vector<char> traced(jobs.size());
+  std::vector<std::size_t> visited(jobs.size());
+
+#pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
+  {
+    FastMarchingQuery query(surface_);
+#pragma omp for schedule(dynamic, 8)
+    for (long j = 0; j < static_cast<long>(jobs.size()); ++j) {
+      const GeodesicPath path = query.path(jobs[j].a, jobs[j].b, euclidean_guidance_);
+      length[j] = path.length;
+      ta[j] = path.source_tangent.cast<float>();
+      tb[j] = path.target_tangent.cast<float>();
+      traced[j] = path.traced;
+      visited[j] = query.visitedVertices();
+    }
+  }
+
+  double visited_sum = 0;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    visited_sum += static_cast<double>(visited[j]);
+    stats_.traced += traced[j] ? 1 : 0;
+  }
+  stats_.mean_visited_vertices = jobs.empty() ? 0 : visited_sum / jobs.size();
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    const int idx = keyed[i].second, j = job_of[i];
+    MedialPoint& p = output[idx];
+    if (!std::isfinite(length[j])) {
+      ++stats_.unreachable;
+      p = MedialPoint::invalid(p.f1);
+      continue;
+    }
+    p.importance = static_cast<float>(length[j]);
+    const bool forward = p.f1 == jobs[j].a;  // the march ran from f1
+    tangents.t1[idx] = forward ? ta[j] : tb[j];
+    tangents.t2[idx] = forward ? tb[j] : ta[j];
+    ++stats_.valid;
+  }
+  output.is_dense = stats_.valid == n;
+  deinitCompute();
+}
+
+}  // namespace medskel

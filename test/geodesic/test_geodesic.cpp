@@ -1,0 +1,244 @@
+#include "medskel/common/pcl_conversions.h"
+#include "medskel/common/shapes.h"
+#include "medskel/geodesic/fast_marching.h"
+#include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+using namespace medskel;
+
+TEST(FmmKernel, PlaneWaveOnTinyTriangles) {
+  // Right corner at A = origin, B = (1,0), C = (0,1); a wave travelling along -(1,1)/sqrt2
+  // that reaches A at 1 passes B and C at 1 - 1/sqrt2.
+  const double t = 1 - 1 / std::sqrt(2.0);
+  EXPECT_NEAR(fmmTriangleUpdate(1, 0, 1, t, t), 1.0, 1e-12);
+  // Equilateral corner, front along BC (tB = tC = 0): the height.
+  EXPECT_NEAR(fmmTriangleUpdate(1, 0.5, 1, 0, 0), std::sqrt(3.0) / 2, 1e-12);
+  // Wave along e1 (tC - tB = 0 - ... ) : tB = 0, tC = 1/2 at the equilateral corner? A wave along
+  // the direction B->A reaches C at 1/2: T_A = 1.
+  EXPECT_NEAR(fmmTriangleUpdate(1, 0.5, 1, 0, 0.5), 1.0, 1e-12);
+  // Not upwind: the wave would enter from outside the angle, so the edge update wins.
+  EXPECT_NEAR(fmmTriangleUpdate(1, 0, 1, 0, 5), 1.0, 1e-12);
+  // One side unknown: edge update from the other.
+  EXPECT_NEAR(fmmTriangleUpdate(4, 0, 1, std::numeric_limits<double>::infinity(), 2), 3.0, 1e-12);
+}
+
+namespace {
+// Flat grid in z = 0 sheared so that every triangle is obtuse.
+TriangleMesh shearedGrid(int n, double shear) {
+  TriangleMesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(double(i) / n + shear * double(j) / n, double(j) / n, 0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      m.faces.push_back({a, b, c});
+      m.faces.push_back({a, c, d});
+    }
+  computeVertexNormals(m);
+  return m;
+}
+double maxPlanarError(const FastMarchingMesh::ConstPtr& fm, int source) {
+  FastMarchingQuery q(fm);
+  q.march(source, -1);
+  double worst = 0;
+  const auto& V = fm->mesh().vertices;
+  for (std::size_t v = 0; v < V.size(); ++v) worst = std::max(worst, std::abs(q.distance(v) - (V[v] - V[source]).norm()));
+  return worst;
+}
+}  // namespace
+
+// On a flat mesh the geodesic distance is Euclidean. With obtuse triangles (a grid sheared by
+// 1.5: corners up to ~150 degrees), splitting the obtuse corners by unfolding (Kimmel & Sethian)
+// must beat the plain update clearly. Measured: worst error 0.46 plain, 0.15 split.
+TEST(FastMarching, ObtuseTrianglesAreSplitByUnfolding) {
+  const TriangleMesh grid = shearedGrid(30, 1.5);
+  auto split = std::make_shared<FastMarchingMesh>(grid, 12);
+  auto plain = std::make_shared<FastMarchingMesh>(grid, 0);
+  EXPECT_GT(split->splitObtuseCorners(), grid.faces.size() / 2);
+  const int source = 15 * 31 + 15;
+  const double e_split = maxPlanarError(split, source), e_plain = maxPlanarError(plain, source);
+  EXPECT_LT(e_split, 0.4 * e_plain);
+  EXPECT_LT(e_split, 0.2);  // domain about 2.5 x 1 wide
+}
+
+// Sphere of radius 1: geodesic between vertices u, w is acos(u.w). FMM is first order: the
+// worst relative error over 40 random pairs is below 3% at 10242 vertices and shrinks when the
+// resolution doubles.
+TEST(FastMarching, SphereGeodesicsMatchGreatCircles) {
+  std::mt19937 rng(7);
+  double previous = 1e9;
+  for (int subdivisions : {4, 5}) {
+    const TriangleMesh sphere = shapes::sphere(1.0, subdivisions);
+    auto fm = std::make_shared<FastMarchingMesh>(sphere);
+    FastMarchingQuery q(fm);
+    std::uniform_int_distribution<int> pick(0, static_cast<int>(sphere.vertices.size()) - 1);
+    double worst = 0;
+    for (int k = 0; k < 40; ++k) {
+      const int a = pick(rng), b = pick(rng);
+      if (a == b) continue;
+      const Eigen::Vector3d u = sphere.vertices[a], w = sphere.vertices[b];
+      const double exact = std::acos(std::clamp(u.dot(w), -1.0, 1.0));
+      if (exact > 3.0) continue;  // near-antipodal pairs have no unique path
+      const GeodesicPath path = q.path(a, b);
+      worst = std::max(worst, std::abs(path.length - exact) / exact);
+      // The path lies on the surface (chords sag by at most h^2/8 inside the unit sphere).
+      for (const auto& x : path.polyline) ASSERT_NEAR(x.norm(), 1.0, 0.01);
+      EXPECT_TRUE(path.traced);
+      // Polyline length agrees with the marched length.
+      double len = 0;
+      for (std::size_t i = 1; i < path.polyline.size(); ++i) len += (path.polyline[i] - path.polyline[i - 1]).norm();
+      EXPECT_NEAR(len, exact, 0.03 * exact + 0.02);
+      // End tangents are tangent to the sphere and point along the great circle.
+      const Eigen::Vector3d ts = (w - u.dot(w) * u).normalized(), tt = (u - u.dot(w) * w).normalized();
+      EXPECT_NEAR(path.source_tangent.dot(sphere.normals[a]), 0.0, 1e-9);
+      EXPECT_NEAR(path.target_tangent.dot(sphere.normals[b]), 0.0, 1e-9);
+      if (exact > 0.3) {
+        EXPECT_GT(path.source_tangent.dot(ts), std::cos(0.2)) << a << " " << b;
+        EXPECT_GT(path.target_tangent.dot(tt), std::cos(0.2)) << a << " " << b;
+      }
+    }
+    SCOPED_TRACE(subdivisions);
+    EXPECT_LT(worst, subdivisions == 4 ? 0.05 : 0.03);
+    EXPECT_LT(worst, previous);
+    previous = worst;
+  }
+}
+
+// Cylinder (a prism of `segments` sides, so developable): between two side vertices away from
+// the caps the geodesic is the straight line of the unrolled side.
+TEST(FastMarching, CylinderMatchesUnrolledDistance) {
+  const double r = 0.5, h = 1.5;
+  const int segments = 96, rings = 96;
+  const TriangleMesh cyl = shapes::cylinder(r, h, segments, rings, 4);
+  auto fm = std::make_shared<FastMarchingMesh>(cyl);
+  FastMarchingQuery q(fm);
+  const double width = 2 * r * std::sin(M_PI / segments);  // one side of the prism
+  // Side vertices: rings from the revolve; find them by position.
+  auto find = [&](int seg, double z) {
+    int best = -1;
+    double bd = 1e9;
+    const Eigen::Vector3d target(r * std::cos(2 * M_PI * seg / segments), r * std::sin(2 * M_PI * seg / segments), z);
+    for (std::size_t v = 0; v < cyl.vertices.size(); ++v) {
+      const double d = (cyl.vertices[v] - target).norm();
+      if (d < bd) { bd = d; best = static_cast<int>(v); }
+    }
+    return best;
+  };
+  double worst = 0;
+  for (auto [s1, z1, s2, z2] : {std::make_tuple(0, -0.5, 20, 0.5), std::make_tuple(5, 0.0, 35, 0.2),
+                                std::make_tuple(10, -0.8, 12, 0.8), std::make_tuple(0, 0.0, 40, 0.0)}) {
+    const int a = find(s1, z1), b = find(s2, z2);
+    const Eigen::Vector3d pa = cyl.vertices[a], pb = cyl.vertices[b];
+    const double unrolled = std::hypot((s2 - s1) * width, pb.z() - pa.z());
+    const double d = q.march(a, b);
+    worst = std::max(worst, std::abs(d - unrolled) / unrolled);
+  }
+  EXPECT_LT(worst, 0.02);
+}
+
+TEST(FastMarching, EuclideanGuidanceVisitsLessAndStaysClose) {
+  const TriangleMesh sphere = shapes::sphere(1.0, 5);
+  auto fm = std::make_shared<FastMarchingMesh>(sphere);
+  FastMarchingQuery q(fm);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(sphere.vertices.size()) - 1);
+  std::size_t exact_visits = 0, guided_visits = 0;
+  double worst = 0;
+  for (int k = 0; k < 30; ++k) {
+    const int a = pick(rng), b = pick(rng);
+    const double exact = q.march(a, b);
+    exact_visits += q.visitedVertices();
+    const double guided = q.march(a, b, true);
+    guided_visits += q.visitedVertices();
+    EXPECT_GE(guided, exact - 1e-9);  // A* order can only miss improvements, never invent them
+    worst = std::max(worst, (guided - exact) / std::max(exact, 1e-9));
+  }
+  EXPECT_LT(guided_visits, exact_visits);
+  // Measured on this sphere: about 15% of the visits, up to 6% longer rho. That is why the
+  // option is off by default.
+  EXPECT_LT(worst, 0.1);
+  std::printf("guided/exact visits %.3f, worst relative rho change %.2e\n",
+              double(guided_visits) / exact_visits, worst);
+}
+
+// Ellipsoid 2, 1.2, 0.6: rho grows from the skeleton's rim towards its centre. Binned by the
+// elliptic radius e = sqrt(x^2/A^2 + y^2/B^2), the mean rho decreases from bin to bin.
+TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
+  const double a = 2, b = 1.2, c = 0.6, A = (a * a - c * c) / a, B = (b * b - c * c) / b;
+  const TriangleMesh mesh = shapes::ellipsoid(a, b, c, 4);
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  sb.setInputCloud(toPointNormalCloud(mesh));
+  auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+  sb.compute(*medial);
+  GeodesicImportance gi;
+  gi.setInputCloud(medial);
+  gi.setSurface(std::make_shared<FastMarchingMesh>(mesh));
+  pcl::PointCloud<MedialPoint> out;
+  GeodesicTangents tangents;
+  gi.compute(out, tangents);
+  ASSERT_EQ(out.size(), medial->size());
+  EXPECT_EQ(gi.getStats().valid, sb.getStats().valid);
+  EXPECT_LT(gi.getStats().unique_pairs, out.size());  // mirror pairs are shared
+  double sum[4] = {0}, count[4] = {0};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const auto& p = out[i];
+    if (!p.isValid()) continue;
+    // rho is at least the chord |f1 - f2| and at most half the ellipse's girth in x-z.
+    const double chord = (mesh.vertices[p.f1] - mesh.vertices[p.f2]).norm();
+    ASSERT_GE(p.importance, chord * 0.999);
+    ASSERT_LE(p.importance, 0.5 * M_PI * (3 * (a + c) - std::sqrt((3 * a + c) * (a + 3 * c))) + 0.05);
+    // tangents are unit and tangent at their feature points
+    ASSERT_NEAR(tangents.t1[i].norm(), 1.0f, 1e-4);
+    ASSERT_NEAR(tangents.t1[i].cast<double>().dot(mesh.normals[p.f1]), 0.0, 1e-4);
+    ASSERT_NEAR(tangents.t2[i].cast<double>().dot(mesh.normals[p.f2]), 0.0, 1e-4);
+    const double e = std::sqrt(p.x * p.x / (A * A) + p.y * p.y / (B * B));
+    const int bin = std::min(3, static_cast<int>(e * 4));
+    sum[bin] += p.importance;
+    count[bin] += 1;
+  }
+  for (int k = 0; k + 1 < 4; ++k) {
+    ASSERT_GT(count[k], 0);
+    EXPECT_GT(sum[k] / count[k], sum[k + 1] / count[k + 1]) << "bin " << k;
+  }
+  // The centre's rho: the half-girth of the ellipse through f1 and f2 (around x = 0, over y):
+  // at the centre, f1, f2 = (0, 0, +-c), and the shortest way over the rim goes through y = +-b.
+  double centre_rho = 0;
+  for (const auto& p : out)
+    if (p.isValid() && std::hypot(p.x, p.y) < 0.05) centre_rho = std::max(centre_rho, double(p.importance));
+  const double half_girth_yz = 0.5 * M_PI * (3 * (b + c) - std::sqrt((3 * b + c) * (b + 3 * c)));
+  EXPECT_NEAR(centre_rho, half_girth_yz, 0.04 * half_girth_yz);
+}
+
+TEST(GeodesicImportance, ThreadCountInvariant) {
+  const TriangleMesh mesh = shapes::torus(1.0, 0.3, 128, 40);
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  sb.setInputCloud(toPointNormalCloud(mesh));
+  auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+  sb.compute(*medial);
+  auto fm = std::make_shared<FastMarchingMesh>(mesh);
+  pcl::PointCloud<MedialPoint> out1, out2;
+  GeodesicTangents t1, t2;
+  GeodesicImportance gi;
+  gi.setInputCloud(medial);
+  gi.setSurface(fm);
+  gi.setNumberOfThreads(1);
+  gi.compute(out1, t1);
+  gi.setNumberOfThreads(2);
+  gi.compute(out2, t2);
+  for (std::size_t i = 0; i < out1.size(); ++i) {
+    ASSERT_EQ(out1[i].importance, out2[i].importance);
+    ASSERT_EQ(t1.t1[i], t2.t1[i]);
+  }
+  // Torus: every ball touches a whole cross-section circle; with the farthest contact as f2,
+  // every geodesic goes half around the tube: rho = pi r, the contact at most one of the
+  // tube's 40 segments (5% of pi r) short of the antipode, plus 1% for the polygon.
+  for (const auto& p : out1) {
+    if (p.isValid()) ASSERT_NEAR(p.importance, M_PI * 0.3, 0.06 * M_PI * 0.3);
+  }
+}
