@@ -32,6 +32,7 @@ add_subdirectory(modules/medial)
 add_subdirectory(modules/geodesic)
 add_subdirectory(modules/surface_skeleton)
 add_subdirectory(modules/curve_skeleton)
+add_subdirectory(modules/pipeline)
 
 if(MEDSKEL_BUILD_TOOLS)
   add_subdirectory(tools)

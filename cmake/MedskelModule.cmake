@@ -2,7 +2,7 @@
 # One shared library per module, target medskel_<name>, alias medskel::<name>.
 function(medskel_add_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPENDS" ${ARGN})
-  set(target medskel_${name})
+  set(target medskel_module_${name})
   add_library(${target} ${ARG_SOURCES})
   add_library(medskel::${name} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME medskel_${name})

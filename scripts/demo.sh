@@ -7,6 +7,6 @@ OUT="${1:-$ROOT/out/demo}"
 mkdir -p "$OUT"
 for sample in ellipsoid torus; do
   echo "== $sample"
-  "$BUILD_DIR/tools/medskel_medial_axis" "$ROOT/samples/$sample.ply" "$OUT/${sample}_medial_points.ply"
+  "$BUILD_DIR/tools/medskel_curve_skeleton" "$ROOT/samples/$sample.ply" "$OUT/$sample"
 done
 echo "results are in $OUT"

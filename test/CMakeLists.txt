@@ -33,3 +33,4 @@ add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer.cmake)
 set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)
 medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic medskel::medial)
+medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp medskel::pipeline)

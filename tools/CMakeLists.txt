@@ -12,3 +12,7 @@ endfunction()
 
 medskel_add_tool(medskel_make_shape make_shape.cpp medskel::io)
 medskel_add_tool(medskel_medial_axis medial_axis.cpp medskel::io medskel::medial)
+medskel_add_tool(medskel_curve_skeleton curve_skeleton.cpp medskel::pipeline)
+medskel_add_tool(medskel_surface_skeleton curve_skeleton.cpp medskel::pipeline)
+target_compile_definitions(medskel_surface_skeleton PRIVATE MEDSKEL_TOOL_NAME="medskel_surface_skeleton"
+                           MEDSKEL_LAST_STAGE=PipelineStage::SurfaceSkeleton)

@@ -2,13 +2,9 @@
 
 #include "medskel/common/error.h"
 
-#include <pcl/impl/pcl_base.hpp>
-
 #include <omp.h>
 
 #include <algorithm>
-
-template class pcl::PCLBase<medskel::MedialPoint>;
 
 namespace medskel {
 

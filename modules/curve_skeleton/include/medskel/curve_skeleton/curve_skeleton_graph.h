@@ -1,0 +1,71 @@
+#pragma once
+#include "medskel/common/triangle_mesh.h"
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace medskel {
+
+/** The 1D curve skeleton: nodes with position and radius (distance to the input surface),
+ *  edges, and for every input-mesh vertex the node it belongs to. */
+struct CurveSkeleton {
+  std::vector<Eigen::Vector3d> nodes;
+  std::vector<double> radius;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<int> vertex_to_node;
+
+  int components() const;
+  /** Independent cycles: E - V + C. */
+  int cycles() const;
+};
+
+struct CurveSkeletonGraphStats {
+  std::size_t collapsed_edges = 0;
+  int spurious_cycles_removed = 0;
+  int branches_pruned = 0;
+  std::size_t nodes_before_resampling = 0;
+};
+
+/** Turns the collapsed mesh of CurveSkeletonAdvection into a graph (beyond the paper):
+ *  1. edge collapse, shortest edge first, of every edge that still bounds a face, until no face
+ *     is left (mesh contraction's connectivity surgery); merged nodes sit at the centroid of
+ *     their vertices, and every vertex keeps the node it collapsed into;
+ *  2. loops that a sheet left behind when its faces vanished before its boundary contracted
+ *     are contracted, shortest first, while the graph has more independent cycles than the
+ *     surface's genus (the skeleton of a solid of genus g has exactly g);
+ *  3. leaf branches shorter than max(min_branch_length * diagonal, branch_radius_factor *
+ *     junction radius) are pruned into their junction, repeatedly;
+ *  4. every branch is resampled with nodes `node_spacing * diagonal` apart.
+ *  Parameters [defaults]: min branch length [0.03], branch radius factor [1.0], node spacing
+ *  [0.01], all relative to the surface's bounding-box diagonal. */
+class CurveSkeletonGraph {
+public:
+  using Ptr = std::shared_ptr<CurveSkeletonGraph>;
+
+  void setMinBranchLength(double fraction) { min_branch_length_ = fraction; }
+  double getMinBranchLength() const { return min_branch_length_; }
+  void setBranchRadiusFactor(double f) { branch_radius_factor_ = f; }
+  double getBranchRadiusFactor() const { return branch_radius_factor_; }
+  void setNodeSpacing(double fraction) { node_spacing_ = fraction; }
+  double getNodeSpacing() const { return node_spacing_; }
+
+  /** `collapsed`: the advected M_S (same connectivity as `surface`); `surface`: the input mesh
+   *  (radii and genus). */
+  void extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out);
+
+  const CurveSkeletonGraphStats& getStats() const { return stats_; }
+
+private:
+  double min_branch_length_ = 0.03, branch_radius_factor_ = 1.0, node_spacing_ = 0.01;
+  CurveSkeletonGraphStats stats_;
+};
+
+/** Distance from each point to the surface (nearest triangle among those around the k nearest
+ *  vertices, FLANN kd-tree). */
+std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface);
+
+/** Winding-number inside test (robust for closed meshes). */
+bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface);
+
+}  // namespace medskel

@@ -1,0 +1,144 @@
+#include "medskel/curve_skeleton/curve_skeleton_advection.h"
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
+
+namespace medskel {
+
+Eigen::Vector3f advectionDirection(const Eigen::Vector3f& t1, const Eigen::Vector3f& t2) {
+  const Eigen::Vector3f g = -(t1 + t2);
+  const float len = g.norm();
+  return len > 1e-3f ? Eigen::Vector3f(g / len) : Eigen::Vector3f::Zero();
+}
+
+Eigen::Vector3d projectOntoFan(const Eigen::Vector3d& p, const TriangleMesh& mesh, const int* begin,
+                               const int* end) {
+  Eigen::Vector3d best = p;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (const int* f = begin; f != end; ++f) {
+    const Face& F = mesh.faces[*f];
+    const Eigen::Vector3d q = closestPointOnTriangle(p, mesh.vertices[F[0]], mesh.vertices[F[1]], mesh.vertices[F[2]]);
+    const double d2 = (q - p).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = q;
+    }
+  }
+  return best;
+}
+
+void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
+  if (!cloud_ || !tangents_) throw Error("CurveSkeletonAdvection: no skeleton cloud or tangents");
+  if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size())
+    throw Error("CurveSkeletonAdvection: tangents do not match the skeleton cloud");
+  if (max_iterations_ < 0) throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
+  auto& X = ms.mesh.vertices;
+  const int nv = static_cast<int>(X.size());
+  const MeshAdjacency adj = buildAdjacency(ms.mesh);
+
+  // Kd-tree over the original (valid) skeleton points, with their directions.
+  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  std::vector<Eigen::Vector3f> direction;
+  for (std::size_t i = 0; i < cloud_->size(); ++i) {
+    const MedialPoint& p = (*cloud_)[i];
+    if (!p.isValid()) continue;
+    points->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    Eigen::Vector3f g = advectionDirection(tangents_->t1[i], tangents_->t2[i]);
+    if (g.squaredNorm() == 0 && surface_) {
+      // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
+      // the way in, the skeleton point lies inwards of its feature points' midpoint.
+      const Eigen::Vector3f mid = 0.5f * (surface_->vertices[p.f1] + surface_->vertices[p.f2]).cast<float>();
+      const Eigen::Vector3f in = Eigen::Vector3f(p.x, p.y, p.z) - mid;
+      if (in.norm() > 1e-6f * p.radius) g = in.normalized();
+    }
+    direction.push_back(g);
+  }
+  if (points->empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
+  pcl::search::KdTree<pcl::PointXYZ> tree(false);
+  tree.setInputCloud(points);
+
+  const double scale = scale_ > 0 ? scale_ : boundingBoxDiagonal(X);
+  const double tol = tolerance_ * scale;
+  std::vector<int> order(nv);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
+  std::vector<char> blocked(nv, 0);
+  std::vector<Eigen::Vector3d> last_direction(nv, Eigen::Vector3d::Zero());
+  const int* fan = adj.vertex_faces.data();
+  auto fanArea = [&](int v) {
+    double area = 0;
+    for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+      const Face& F = ms.mesh.faces[adj.vertex_faces[k]];
+      area += triangleArea(X[F[0]], X[F[1]], X[F[2]]);
+    }
+    return area;
+  };
+  std::vector<double> min_area(nv);
+  // A fan that starts below the threshold (M_S is folded and compressed along the skeleton's
+  // rim) has not collapsed onto the curve skeleton: it must first halve its area.
+  for (int v = 0; v < nv; ++v) {
+    const double initial = fanArea(v);
+    min_area[v] = relative_epsilon_ ? epsilon_ * initial : std::min(epsilon_ * scale * scale, 0.5 * initial);
+  }
+  stats_ = AdvectionStats();
+  pcl::Indices nn(1);
+  std::vector<float> nn_d2(1);
+  std::vector<Eigen::Vector3d> next(nv);
+  for (int it = 0; it < max_iterations_; ++it) {
+    double max_move = 0;
+    for (int v : order) {
+      if (blocked[v] || adj.degree(v) == 0) continue;
+      double mean_edge = 0;
+      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+        mean_edge += (X[adj.neighbours[j]] - X[v]).norm();
+      const double delta = 0.5 * mean_edge / adj.degree(v);
+      const pcl::PointXYZ query(static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z()));
+      if (tree.nearestKSearch(query, 1, nn, nn_d2) < 1) continue;
+      const Eigen::Vector3d g = direction[nn[0]].cast<double>();
+      // The field flips across the curve skeleton: a vertex whose direction turned back has
+      // reached it.
+      if (block_on_reversal_ && g.dot(last_direction[v]) < 0) {
+        blocked[v] = 1;
+        ++stats_.blocked;
+        continue;
+      }
+      last_direction[v] = g;
+      if (g.squaredNorm() > 0) {
+        const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
+        max_move = std::max(max_move, (moved - X[v]).norm());
+        X[v] = moved;
+      }
+      if (fanArea(v) < min_area[v]) {
+        blocked[v] = 1;
+        ++stats_.blocked;
+      }
+    }
+    // One Laplacian pass over the free vertices.
+    for (int v = 0; v < nv; ++v) {
+      next[v] = X[v];
+      if (blocked[v] || adj.degree(v) == 0) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
+      next[v] = (1 - smoothing_weight_) * X[v] + smoothing_weight_ * mean / adj.degree(v);
+    }
+    X.swap(next);
+    stats_.iterations = it + 1;
+    stats_.last_max_move = max_move;
+    if (stats_.blocked == static_cast<std::size_t>(nv)) {
+      stats_.stop = AdvectionStats::Stop::AllBlocked;
+      break;
+    }
+    if (max_move < tol) {
+      stats_.stop = AdvectionStats::Stop::Converged;
+      break;
+    }
+  }
+}
+
+}  // namespace medskel

@@ -1,0 +1,414 @@
+#include "medskel/curve_skeleton/curve_skeleton_graph.h"
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <tuple>
+
+namespace medskel {
+
+namespace {
+int findRoot(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// A plain graph used between the steps: node positions, member weights, adjacency sets.
+struct Graph {
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<double> weight;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<int> vertex_node;  // input vertex -> node
+
+  int components() const {
+    std::vector<int> parent(pos.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    int c = static_cast<int>(pos.size());
+    for (const auto& e : edges) {
+      const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
+      if (a != b) { parent[a] = b; --c; }
+    }
+    return c;
+  }
+  int cycles() const { return static_cast<int>(edges.size()) - static_cast<int>(pos.size()) + components(); }
+  std::vector<std::vector<int>> adjacency() const {
+    std::vector<std::vector<int>> adj(pos.size());
+    for (const auto& e : edges) {
+      adj[e.first].push_back(e.second);
+      adj[e.second].push_back(e.first);
+    }
+    return adj;
+  }
+  // Merges the nodes of `group` (label per node, -1 = keep) and renumbers.
+  void contract(const std::vector<int>& into) {
+    // into[n] = representative node of n (itself if kept).
+    std::vector<int> index(pos.size(), -1);
+    std::vector<Eigen::Vector3d> p;
+    std::vector<double> w;
+    for (std::size_t n = 0; n < pos.size(); ++n)
+      if (into[n] == static_cast<int>(n)) {
+        index[n] = static_cast<int>(p.size());
+        p.push_back(Eigen::Vector3d::Zero());
+        w.push_back(0);
+      }
+    for (std::size_t n = 0; n < pos.size(); ++n) {
+      const int r = index[into[n]];
+      p[r] += weight[n] * pos[n];
+      w[r] += weight[n];
+    }
+    for (std::size_t r = 0; r < p.size(); ++r) p[r] /= std::max(w[r], 1e-300);
+    std::set<std::pair<int, int>> unique;
+    for (const auto& e : edges) {
+      int a = index[into[e.first]], b = index[into[e.second]];
+      if (a == b) continue;
+      if (a > b) std::swap(a, b);
+      unique.emplace(a, b);
+    }
+    for (int& v : vertex_node) v = index[into[v]];
+    pos.swap(p);
+    weight.swap(w);
+    edges.assign(unique.begin(), unique.end());
+  }
+};
+
+Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<Eigen::Vector3d> sum(m.vertices);
+  std::vector<double> count(nv, 1.0);
+  std::vector<std::vector<int>> vfaces(nv), nbrs(nv);
+  std::vector<char> dead(m.faces.size(), 0);
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      vfaces[m.faces[f][k]].push_back(f);
+      nbrs[m.faces[f][k]].push_back(m.faces[f][(k + 1) % 3]);
+      nbrs[m.faces[f][(k + 1) % 3]].push_back(m.faces[f][k]);
+    }
+  auto pos = [&](int r) { return Eigen::Vector3d(sum[r] / count[r]); };
+  using Item = std::tuple<double, int, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  for (int v = 0; v < nv; ++v)
+    for (int w : nbrs[v])
+      if (v < w) pq.emplace((m.vertices[v] - m.vertices[w]).norm(), v, w);
+  auto hasFace = [&](int a, int b) {
+    auto& list = vfaces[a];
+    bool found = false;
+    std::size_t keep = 0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const int f = list[i];
+      if (dead[f]) continue;
+      const int x = findRoot(parent, m.faces[f][0]), y = findRoot(parent, m.faces[f][1]), z = findRoot(parent, m.faces[f][2]);
+      if (x == y || y == z || x == z) { dead[f] = 1; continue; }
+      list[keep++] = f;
+      if (x == b || y == b || z == b) found = true;
+    }
+    list.resize(keep);
+    return found;
+  };
+  *collapsed = 0;
+  while (!pq.empty()) {
+    auto [len, u, v] = pq.top();
+    pq.pop();
+    const int ru = findRoot(parent, u), rv = findRoot(parent, v);
+    if (ru == rv) continue;
+    const double now = (pos(ru) - pos(rv)).norm();
+    if (now > len * (1 + 1e-9) + 1e-15) {
+      pq.emplace(now, ru, rv);
+      continue;
+    }
+    const bool face = vfaces[ru].size() <= vfaces[rv].size() ? hasFace(ru, rv) : hasFace(rv, ru);
+    if (!face) continue;  // a skeleton edge: kept
+    const int keep = vfaces[ru].size() >= vfaces[rv].size() ? ru : rv, drop = keep == ru ? rv : ru;
+    parent[drop] = keep;
+    sum[keep] += sum[drop];
+    count[keep] += count[drop];
+    vfaces[keep].insert(vfaces[keep].end(), vfaces[drop].begin(), vfaces[drop].end());
+    std::vector<int>().swap(vfaces[drop]);
+    for (int w : nbrs[drop]) nbrs[keep].push_back(w);
+    std::vector<int>().swap(nbrs[drop]);
+    auto& nk = nbrs[keep];
+    for (int& w : nk) w = findRoot(parent, w);
+    std::sort(nk.begin(), nk.end());
+    nk.erase(std::unique(nk.begin(), nk.end()), nk.end());
+    nk.erase(std::remove(nk.begin(), nk.end(), keep), nk.end());
+    const Eigen::Vector3d pk = pos(keep);
+    for (int w : nk) pq.emplace((pk - pos(w)).norm(), keep, w);
+    ++*collapsed;
+  }
+  Graph g;
+  std::vector<int> index(nv, -1);
+  for (int v = 0; v < nv; ++v) {
+    const int r = findRoot(parent, v);
+    if (index[r] < 0) {
+      index[r] = static_cast<int>(g.pos.size());
+      g.pos.push_back(pos(r));
+      g.weight.push_back(count[r]);
+    }
+  }
+  std::set<std::pair<int, int>> unique;
+  for (int v = 0; v < nv; ++v) {
+    const int a = index[findRoot(parent, v)];
+    for (int w : nbrs[v]) {
+      const int b = index[findRoot(parent, w)];
+      if (a != b) unique.emplace(std::min(a, b), std::max(a, b));
+    }
+  }
+  g.edges.assign(unique.begin(), unique.end());
+  g.vertex_node.resize(nv);
+  for (int v = 0; v < nv; ++v) g.vertex_node[v] = index[findRoot(parent, v)];
+  return g;
+}
+
+// Contracts the shortest fundamental cycle (of a minimum spanning forest) while there are
+// more cycles than `target`.
+int removeSpuriousCycles(Graph& g, int target) {
+  int removed = 0;
+  while (g.cycles() > target) {
+    const int n = static_cast<int>(g.pos.size());
+    std::vector<int> order(g.edges.size());
+    std::iota(order.begin(), order.end(), 0);
+    auto length = [&](const std::pair<int, int>& e) { return (g.pos[e.first] - g.pos[e.second]).norm(); };
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return length(g.edges[a]) < length(g.edges[b]); });
+    std::vector<int> uf(n);
+    std::iota(uf.begin(), uf.end(), 0);
+    std::vector<std::vector<std::pair<int, double>>> tree(n);
+    std::vector<int> non_tree;
+    for (int i : order) {
+      const auto& e = g.edges[i];
+      const int a = findRoot(uf, e.first), b = findRoot(uf, e.second);
+      if (a == b) { non_tree.push_back(i); continue; }
+      uf[a] = b;
+      tree[e.first].emplace_back(e.second, length(e));
+      tree[e.second].emplace_back(e.first, length(e));
+    }
+    // Root each tree; depth and distance from root.
+    std::vector<int> up(n, -1), depth(n, -1);
+    std::vector<double> dist(n, 0);
+    for (int r = 0; r < n; ++r) {
+      if (depth[r] >= 0) continue;
+      depth[r] = 0;
+      std::vector<int> stack{r};
+      while (!stack.empty()) {
+        const int x = stack.back();
+        stack.pop_back();
+        for (auto [y, l] : tree[x])
+          if (depth[y] < 0) { depth[y] = depth[x] + 1; dist[y] = dist[x] + l; up[y] = x; stack.push_back(y); }
+      }
+    }
+    auto cyclePath = [&](int a, int b) {
+      std::vector<int> left, right;
+      while (a != b) {
+        if (depth[a] >= depth[b]) { left.push_back(a); a = up[a]; }
+        else { right.push_back(b); b = up[b]; }
+      }
+      left.push_back(a);
+      left.insert(left.end(), right.rbegin(), right.rend());
+      return left;
+    };
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<int> best_cycle;
+    for (int i : non_tree) {
+      const auto& e = g.edges[i];
+      const auto cyc = cyclePath(e.first, e.second);
+      double len = length(e);
+      for (std::size_t k = 1; k < cyc.size(); ++k) len += (g.pos[cyc[k]] - g.pos[cyc[k - 1]]).norm();
+      if (len < best) { best = len; best_cycle = cyc; }
+    }
+    if (best_cycle.empty()) break;
+    std::vector<int> into(n);
+    std::iota(into.begin(), into.end(), 0);
+    for (int x : best_cycle) into[x] = best_cycle.front();
+    g.contract(into);
+    ++removed;
+  }
+  return removed;
+}
+
+int pruneBranches(Graph& g, const std::function<double(const std::vector<double>&, int)>& threshold,
+                  const std::function<std::vector<double>(const Graph&)>& radii) {
+  int pruned = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    const std::vector<double> radius = radii(g);
+    const auto adj = g.adjacency();
+    const int n = static_cast<int>(g.pos.size());
+    std::vector<int> into(n);
+    std::iota(into.begin(), into.end(), 0);
+    std::vector<char> taken(n, 0);
+    for (int leaf = 0; leaf < n; ++leaf) {
+      if (adj[leaf].size() != 1 || taken[leaf]) continue;
+      std::vector<int> branch{leaf};
+      int prev = leaf, cur = adj[leaf][0];
+      double len = (g.pos[leaf] - g.pos[cur]).norm();
+      while (adj[cur].size() == 2) {
+        branch.push_back(cur);
+        const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+        len += (g.pos[cur] - g.pos[next]).norm();
+        prev = cur;
+        cur = next;
+      }
+      if (adj[cur].size() < 3 || taken[cur]) continue;  // a bare path, or a junction already edited
+      if (len >= threshold(radius, cur)) continue;
+      for (int x : branch) { into[x] = cur; taken[x] = 1; }
+      taken[cur] = 1;
+      ++pruned;
+      changed = true;
+    }
+    if (changed) {
+      // Pruned nodes carry their vertices to the junction without moving it.
+      for (int x = 0; x < n; ++x)
+        if (into[x] != x) g.weight[x] = 0;
+      g.contract(into);
+      for (auto& w : g.weight) w = std::max(w, 1e-12);
+    }
+  }
+  return pruned;
+}
+
+Graph resample(const Graph& g, double spacing) {
+  const auto adj = g.adjacency();
+  const int n = static_cast<int>(g.pos.size());
+  Graph out;
+  std::vector<int> key_index(n, -1);
+  auto isKey = [&](int x) { return adj[x].size() != 2; };
+  auto addNode = [&](const Eigen::Vector3d& p) {
+    out.pos.push_back(p);
+    out.weight.push_back(1);
+    return static_cast<int>(out.pos.size()) - 1;
+  };
+  std::vector<int> node_map(n, -1);
+  for (int x = 0; x < n; ++x)
+    if (isKey(x)) node_map[x] = key_index[x] = addNode(g.pos[x]);
+  std::set<std::pair<int, int>> used;  // directed edges walked
+  std::set<std::pair<int, int>> edges;
+  auto walk = [&](int start, int first) {
+    std::vector<int> chain{start};
+    int prev = start, cur = first;
+    used.emplace(start, first);
+    while (!isKey(cur) && cur != start) {
+      chain.push_back(cur);
+      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      used.emplace(cur, next);
+      prev = cur;
+      cur = next;
+    }
+    used.emplace(cur, prev);
+    chain.push_back(cur);
+    std::vector<double> arc(chain.size(), 0);
+    for (std::size_t i = 1; i < chain.size(); ++i) arc[i] = arc[i - 1] + (g.pos[chain[i]] - g.pos[chain[i - 1]]).norm();
+    const double L = arc.back();
+    const bool loop = chain.front() == chain.back();
+    int m = std::max(1, static_cast<int>(std::lround(L / spacing)));
+    m = std::max(m, loop ? 3 : 2);
+    std::vector<int> ids(m + 1);
+    ids[0] = key_index[chain.front()];
+    ids[m] = key_index[chain.back()];
+    std::size_t seg = 1;
+    for (int k = 1; k < m; ++k) {
+      const double s = L * k / m;
+      while (seg + 1 < chain.size() && arc[seg] < s) ++seg;
+      const double t = arc[seg] > arc[seg - 1] ? (s - arc[seg - 1]) / (arc[seg] - arc[seg - 1]) : 0;
+      ids[k] = addNode((1 - t) * g.pos[chain[seg - 1]] + t * g.pos[chain[seg]]);
+    }
+    for (int k = 0; k < m; ++k) edges.emplace(std::min(ids[k], ids[k + 1]), std::max(ids[k], ids[k + 1]));
+    for (std::size_t i = 1; i + 1 < chain.size(); ++i)
+      node_map[chain[i]] = ids[std::clamp(static_cast<int>(std::lround(arc[i] / (L / m))), 0, m)];
+  };
+  for (int x = 0; x < n; ++x)
+    if (isKey(x))
+      for (int y : adj[x])
+        if (!used.count({x, y})) walk(x, y);
+  // Pure cycles (components without a key node).
+  for (int x = 0; x < n; ++x)
+    if (node_map[x] < 0) {
+      key_index[x] = node_map[x] = addNode(g.pos[x]);
+      walk(x, adj[x][0]);
+    }
+  out.edges.assign(edges.begin(), edges.end());
+  out.vertex_node.resize(g.vertex_node.size());
+  for (std::size_t v = 0; v < g.vertex_node.size(); ++v) out.vertex_node[v] = node_map[g.vertex_node[v]];
+  return out;
+}
+}  // namespace
+
+int CurveSkeleton::components() const {
+  Graph g;
+  g.pos = nodes;
+  g.edges = edges;
+  return g.components();
+}
+int CurveSkeleton::cycles() const {
+  return static_cast<int>(edges.size()) - static_cast<int>(nodes.size()) + components();
+}
+
+std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface) {
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& v : surface.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
+  pcl::search::KdTree<pcl::PointXYZ> tree(false);
+  tree.setInputCloud(cloud);
+  const MeshAdjacency adj = buildAdjacency(surface);
+  std::vector<double> out(points.size());
+  pcl::Indices nn;
+  std::vector<float> d2;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
+    tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 8, nn, d2);
+    double best = std::numeric_limits<double>::infinity();
+    for (auto v : nn)
+      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+        const Face& F = surface.faces[adj.vertex_faces[k]];
+        best = std::min(best, (closestPointOnTriangle(p, surface.vertices[F[0]], surface.vertices[F[1]], surface.vertices[F[2]]) - p).norm());
+      }
+    out[i] = best;
+  }
+  return out;
+}
+
+bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
+  double omega = 0;  // solid angle sum (Van Oosterom & Strackee)
+  for (const Face& F : surface.faces) {
+    const Eigen::Vector3d a = surface.vertices[F[0]] - p, b = surface.vertices[F[1]] - p, c = surface.vertices[F[2]] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    omega += 2 * std::atan2(num, den);
+  }
+  return omega / (4 * M_PI) > 0.5;
+}
+
+void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out) {
+  if (collapsed.vertices.size() != surface.vertices.size() || collapsed.faces.size() != surface.faces.size())
+    throw Error("CurveSkeletonGraph: the collapsed mesh does not have the surface's connectivity");
+  if (!(node_spacing_ > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
+  stats_ = CurveSkeletonGraphStats();
+  const double diag = boundingBoxDiagonal(surface.vertices);
+  Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
+  const MeshStatistics topo = computeStatistics(surface);
+  if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
+  stats_.branches_pruned = pruneBranches(
+      g,
+      [&](const std::vector<double>& radius, int junction) {
+        return std::max(min_branch_length_ * diag, branch_radius_factor_ * radius[junction]);
+      },
+      [&](const Graph& current) { return distanceToSurface(current.pos, surface); });
+  stats_.nodes_before_resampling = g.pos.size();
+  Graph r = resample(g, node_spacing_ * diag);
+  out.nodes = r.pos;
+  out.edges = r.edges;
+  out.vertex_to_node = r.vertex_node;
+  out.radius = distanceToSurface(out.nodes, surface);
+}
+
+}  // namespace medskel

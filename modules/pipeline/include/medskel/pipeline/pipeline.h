@@ -1,0 +1,76 @@
+#pragma once
+#include "medskel/common/point_types.h"
+#include "medskel/common/triangle_mesh.h"
+#include "medskel/curve_skeleton/curve_skeleton_advection.h"
+#include "medskel/curve_skeleton/curve_skeleton_graph.h"
+#include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace medskel {
+
+/** Every parameter of every stage, defaults in place (documented at each stage's class). */
+struct PipelineParameters {
+  struct Medial {
+    double initial_radius = 0;        ///< <= 0: bounding-box diagonal
+    int max_iterations = 30;
+    double denoise_planar_deg = 32;
+    double denoise_preserve_deg = 20;
+    double min_radius = 0;
+    double contact_tolerance = 0.01;
+  } medial;
+  struct Geodesic {
+    bool euclidean_guidance = false;  ///< approximate (A* order); off = exact
+  } geodesic;
+  struct Surface {
+    int smoothing_iterations = 3;
+    double importance_threshold = 0.1;  ///< tau, fraction of the largest rho
+  } surface;
+  struct Curve {
+    int max_iterations = 40;
+    double epsilon = 1e-5;
+    bool relative_epsilon = false;
+    bool block_on_reversal = false;
+    double smoothing_weight = 0.1;
+    double tolerance = 1e-5;
+    double min_branch_length = 0.03;
+    double branch_radius_factor = 1.0;
+    double node_spacing = 0.01;
+  } curve;
+  unsigned threads = 0;
+};
+
+/** All outputs of the four stages, for one mesh. */
+struct PipelineResult {
+  pcl::PointCloud<MedialPoint>::Ptr medial;      ///< stage 1+2: with importance
+  std::shared_ptr<GeodesicTangents> tangents;    ///< stage 2
+  SurfaceSkeletonMesh surface_skeleton;          ///< stage 3 (smoothed)
+  SurfaceSkeletonMesh collapsed;                 ///< stage 4: advected M_S
+  CurveSkeleton curve_skeleton;                  ///< stage 4: graph
+  struct Timing {
+    std::string stage;
+    double seconds;
+    std::string detail;
+  };
+  std::vector<Timing> timings;
+};
+
+enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, CurveSkeleton = 4 };
+
+/** Runs stages 1..`last` on a cleaned mesh with unit normals. `on_stage` (optional) is called
+ *  after each stage with its timing. Throws medskel::Error. */
+PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& params,
+                           PipelineStage last = PipelineStage::CurveSkeleton,
+                           const std::function<void(const PipelineResult::Timing&)>& on_stage = {});
+
+/** Writers for the PLY outputs (atomic). */
+void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms);
+void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs);
+/** The mesh the pipeline used: x y z nx ny nz, plus skeleton_node when `vertex_to_node` is given. */
+void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface,
+                            const std::vector<int>* vertex_to_node);
+
+}  // namespace medskel

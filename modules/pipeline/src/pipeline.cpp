@@ -1,0 +1,144 @@
+#include "medskel/pipeline/pipeline.h"
+
+#include "medskel/common/error.h"
+#include "medskel/common/pcl_conversions.h"
+#include "medskel/io/ply.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
+
+#include <chrono>
+
+namespace medskel {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+class Clock {
+public:
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+}  // namespace
+
+PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& P, PipelineStage last,
+                           const std::function<void(const PipelineResult::Timing&)>& on_stage) {
+  if (surface.normals.size() != surface.vertices.size()) throw Error("runPipeline: the surface has no vertex normals");
+  PipelineResult R;
+  const auto surface_ptr = std::make_shared<const TriangleMesh>(surface);
+  auto done = [&](const std::string& stage, const Clock& c, const std::string& detail) {
+    R.timings.push_back({stage, c.seconds(), detail});
+    if (on_stage) on_stage(R.timings.back());
+  };
+  {
+    Clock c;
+    ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+    sb.setInitialRadius(P.medial.initial_radius);
+    sb.setMaxIterations(P.medial.max_iterations);
+    sb.setDenoisePlanarAngle(P.medial.denoise_planar_deg * kDeg);
+    sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDeg);
+    sb.setMinRadius(P.medial.min_radius);
+    sb.setContactTolerance(P.medial.contact_tolerance);
+    sb.setNumberOfThreads(P.threads);
+    sb.setInputCloud(toPointNormalCloud(surface));
+    R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+    sb.compute(*R.medial);
+    done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) + " valid");
+  }
+  if (last == PipelineStage::Medial) return R;
+  {
+    Clock c;
+    GeodesicImportance gi;
+    gi.setInputCloud(R.medial);
+    gi.setSurface(std::make_shared<FastMarchingMesh>(surface));
+    gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
+    gi.setNumberOfThreads(P.threads);
+    auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+    R.tangents = std::make_shared<GeodesicTangents>();
+    gi.compute(*with_rho, *R.tangents);
+    R.medial = with_rho;
+    const auto& s = gi.getStats();
+    done("geodesic importance", c, std::to_string(s.unique_pairs) + " geodesics, " +
+                                       std::to_string(static_cast<long>(s.mean_visited_vertices)) + " vertices per march");
+  }
+  if (last == PipelineStage::Importance) return R;
+  {
+    Clock c;
+    SurfaceSkeletonReconstruction rec;
+    rec.setInputCloud(R.medial);
+    rec.setSurface(surface_ptr);
+    rec.setSmoothingIterations(P.surface.smoothing_iterations);
+    rec.setImportanceThreshold(P.surface.importance_threshold);
+    rec.reconstruct(R.surface_skeleton);
+    done("surface skeleton", c, std::to_string(rec.smoothedVertices()) + " vertices smoothed");
+  }
+  if (last == PipelineStage::SurfaceSkeleton) return R;
+  {
+    Clock c;
+    CurveSkeletonAdvection adv;
+    adv.setSkeletonCloud(R.medial, R.tangents);
+    adv.setSurface(surface_ptr);
+    adv.setMaxIterations(P.curve.max_iterations);
+    adv.setEpsilon(P.curve.epsilon);
+    adv.setRelativeEpsilon(P.curve.relative_epsilon);
+    adv.setBlockOnReversal(P.curve.block_on_reversal);
+    adv.setSmoothingWeight(P.curve.smoothing_weight);
+    adv.setConvergenceTolerance(P.curve.tolerance);
+    adv.setScale(boundingBoxDiagonal(surface.vertices));
+    R.collapsed = R.surface_skeleton;
+    adv.extract(R.collapsed);
+    done("advection", c, std::to_string(adv.getStats().iterations) + " iterations, " +
+                             std::to_string(adv.getStats().blocked) + " blocked");
+  }
+  {
+    Clock c;
+    CurveSkeletonGraph graph;
+    graph.setMinBranchLength(P.curve.min_branch_length);
+    graph.setBranchRadiusFactor(P.curve.branch_radius_factor);
+    graph.setNodeSpacing(P.curve.node_spacing);
+    graph.extract(R.collapsed.mesh, surface, R.curve_skeleton);
+    done("skeleton graph", c, std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
+                                  std::to_string(R.curve_skeleton.cycles()) + " cycles");
+  }
+  return R;
+}
+
+namespace {
+void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y, const char* z) {
+  const char* names[3] = {x, y, z};
+  for (int d = 0; d < 3; ++d) {
+    std::vector<double> col(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) col[i] = v[i][d];
+    ply.addColumn(names[d], PlyData::Type::Float32, std::move(col));
+  }
+}
+}  // namespace
+
+void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms) {
+  PlyData ply;
+  ply.num_vertices = ms.mesh.vertices.size();
+  addXyz(ply, ms.mesh.vertices, "x", "y", "z");
+  ply.addColumn("radius", PlyData::Type::Float32, ms.radius);
+  ply.addColumn("importance", PlyData::Type::Float32, ms.importance);
+  ply.faces = ms.mesh.faces;
+  ply.write(path);
+}
+
+void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs) {
+  PlyData ply;
+  ply.num_vertices = cs.nodes.size();
+  addXyz(ply, cs.nodes, "x", "y", "z");
+  ply.addColumn("radius", PlyData::Type::Float32, cs.radius);
+  ply.edges = cs.edges;
+  ply.write(path);
+}
+
+void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface, const std::vector<int>* map) {
+  PlyData ply;
+  ply.num_vertices = surface.vertices.size();
+  addXyz(ply, surface.vertices, "x", "y", "z");
+  if (surface.normals.size() == surface.vertices.size()) addXyz(ply, surface.normals, "nx", "ny", "nz");
+  if (map) ply.addColumn("skeleton_node", PlyData::Type::Int32, *map);
+  ply.faces = surface.faces;
+  ply.write(path);
+}
+
+}  // namespace medskel
