@@ -34,7 +34,9 @@ int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a.rfind("--mesh-dir=", 0) == 0) medskel::test::g_mesh_dir = a.substr(11);
+    struct stat st;
+    if (a.rfind("--mesh-dir=", 0) == 0 && ::stat(a.c_str() + 11, &st) == 0 && S_ISDIR(st.st_mode))
+      medskel::test::g_mesh_dir = a.substr(11);
   }
   return RUN_ALL_TESTS();
 }

@@ -210,7 +210,9 @@ TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
   // at the centre, f1, f2 = (0, 0, +-c), and the shortest way over the rim goes through y = +-b.
   double centre_rho = 0;
   for (const auto& p : out)
-    if (p.isValid() && std::hypot(p.x, p.y) < 0.05) centre_rho = std::max(centre_rho, double(p.importance));
+    if (p.isValid() && std::hypot(p.x, p.y) < 0.05) {
+      centre_rho = std::max(centre_rho, double(p.importance));
+    }
   const double half_girth_yz = 0.5 * M_PI * (3 * (b + c) - std::sqrt((3 * b + c) * (b + 3 * c)));
   EXPECT_NEAR(centre_rho, half_girth_yz, 0.04 * half_girth_yz);
 }
@@ -239,6 +241,8 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
   // every geodesic goes half around the tube: rho = pi r, the contact at most one of the
   // tube's 40 segments (5% of pi r) short of the antipode, plus 1% for the polygon.
   for (const auto& p : out1) {
-    if (p.isValid()) ASSERT_NEAR(p.importance, M_PI * 0.3, 0.06 * M_PI * 0.3);
+    if (p.isValid()) {
+      ASSERT_NEAR(p.importance, M_PI * 0.3, 0.06 * M_PI * 0.3);
+    }
   }
 }

@@ -86,6 +86,18 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
     const double initial = fanArea(v);
     min_area[v] = relative_epsilon_ ? epsilon_ * initial : std::min(epsilon_ * scale * scale, 0.5 * initial);
   }
+  // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
+  // is where the direction field breaks: some nearby original points point against others.
+  pcl::Indices around;
+  std::vector<float> around_d2;
+  auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
+    const pcl::PointXYZ q(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()));
+    const int found = tree.nearestKSearch(q, singular_neighbours_, around, around_d2);
+    for (int a = 0; a < found; ++a)
+      for (int b = a + 1; b < found; ++b)
+        if (direction[around[a]].dot(direction[around[b]]) < singular_cosine_) return true;
+    return false;
+  };
   stats_ = AdvectionStats();
   pcl::Indices nn(1);
   std::vector<float> nn_d2(1);
@@ -114,7 +126,12 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
         max_move = std::max(max_move, (moved - X[v]).norm());
         X[v] = moved;
       }
-      if (fanArea(v) < min_area[v]) {
+      const double area = fanArea(v);
+      double spokes2 = 0;
+      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+        spokes2 += (X[adj.neighbours[j]] - X[v]).squaredNorm();
+      const bool collapsed = area < min_area[v] || area < thinness_ * spokes2;
+      if (collapsed && (!singular_only_ || fieldIsSingular(X[v]))) {
         blocked[v] = 1;
         ++stats_.blocked;
       }

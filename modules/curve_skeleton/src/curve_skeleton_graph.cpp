@@ -157,6 +157,16 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
       g.weight.push_back(count[r]);
     }
   }
+  // A node sits on its member vertex nearest to the members' centroid: a cluster around a bend
+  // has its centroid off the collapsed mesh, possibly outside the shape; its members are on it.
+  std::vector<double> best(g.pos.size(), std::numeric_limits<double>::infinity());
+  std::vector<Eigen::Vector3d> medoid(g.pos.size());
+  for (int v = 0; v < nv; ++v) {
+    const int k = index[findRoot(parent, v)];
+    const double d = (m.vertices[v] - g.pos[k]).squaredNorm();
+    if (d < best[k]) { best[k] = d; medoid[k] = m.vertices[v]; }
+  }
+  g.pos = medoid;
   std::set<std::pair<int, int>> unique;
   for (int v = 0; v < nv; ++v) {
     const int a = index[findRoot(parent, v)];

@@ -39,9 +39,12 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setContactTolerance(P.medial.contact_tolerance);
     sb.setNumberOfThreads(P.threads);
     sb.setInputCloud(toPointNormalCloud(surface));
+    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPolygonMesh(surface).polygons);
+    sb.setInputPolygons(polygons);
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
-    done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) + " valid");
+    done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) +
+                                   " valid, " + std::to_string(sb.getStats().face_shrunk) + " shrunk against triangles");
   }
   if (last == PipelineStage::Medial) return R;
   {

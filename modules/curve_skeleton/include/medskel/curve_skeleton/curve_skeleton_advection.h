@@ -60,6 +60,17 @@ public:
   void setRelativeEpsilon(bool on) { relative_epsilon_ = on; }
   /** Also block a vertex when its advection direction turns back (it crossed the curve skeleton). */
   void setBlockOnReversal(bool on) { block_on_reversal_ = on; }
+  /** Block on area only where the direction field is singular: among the `neighbours` original
+   *  points nearest to the vertex, two point against each other (dot < -0.2). Off: the paper's
+   *  area rule alone. */
+  /** A fan also counts as collapsed when its area is below `ratio` times the sum of its squared
+   *  spoke lengths (0.43 for a regular fan, 0 on a line); 0 = off. */
+  void setThinness(double ratio) { thinness_ = ratio; }
+  void setBlockOnlyWhereSingular(bool on, int neighbours = 8, float cosine = 0.0f) {
+    singular_only_ = on;
+    singular_neighbours_ = neighbours;
+    singular_cosine_ = cosine;
+  }
   /** Length scale for epsilon and the tolerance; <= 0: the bounding-box diagonal of M_S. */
   void setScale(double s) { scale_ = s; }
 
@@ -74,7 +85,10 @@ private:
   std::shared_ptr<const TriangleMesh> surface_;
   int max_iterations_ = 40;
   double epsilon_ = 1e-5, smoothing_weight_ = 0.1, tolerance_ = 1e-5, scale_ = 0;
-  bool relative_epsilon_ = false, block_on_reversal_ = false;
+  bool relative_epsilon_ = false, block_on_reversal_ = false, singular_only_ = true;
+  int singular_neighbours_ = 8;
+  double thinness_ = 0.1;
+  float singular_cosine_ = 0.0f;
   AdvectionStats stats_;
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 #include "medskel/common/point_types.h"
 
+#include <pcl/Vertices.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/search/search.h>
@@ -19,6 +20,7 @@ struct ShrinkingBallStats {
   std::size_t below_min_radius = 0;
   std::size_t hit_max_iterations = 0;
   std::size_t contact_moved = 0;   ///< f2 replaced by a farther contact (contact tolerance)
+  std::size_t face_shrunk = 0;     ///< balls shrunk further against a crossing triangle
   double mean_iterations = 0.0;
 };
 
@@ -43,7 +45,12 @@ struct ShrinkingBallStats {
  *    (a tube's cross-section); then a tiny normal error decides which one stopped the shrinking,
  *    and the farthest contact is the one whose geodesic measures the skeleton's importance.
  *    0 keeps the sample that stopped the shrinking;
- *  - number of threads [0 = OpenMP default]. The result does not depend on it. */
+ *  - number of threads [0 = OpenMP default]. The result does not depend on it.
+ *
+ *  With the mesh's triangles (setInputPolygons), a ball that is empty of samples but crosses a
+ *  triangle (a thin part sampled more coarsely than its thickness: the centre would land
+ *  outside the shape) keeps shrinking against the closest point of that triangle; triangles
+ *  around p itself, and intrusions shallower than the contact tolerance, are ignored. */
 template <typename PointNT>
 class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
 public:
@@ -57,6 +64,8 @@ public:
   ~ShrinkingBallMedialAxis() override = default;
 
   void setSearchMethod(const SearchPtr& search) { search_ = search; }
+  /** Optional triangles over the input points (indices into the input cloud). */
+  void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) { polygons_ = polygons; }
   SearchPtr getSearchMethod() const { return search_; }
 
   void setInitialRadius(double r) { initial_radius_ = r; }
@@ -89,6 +98,8 @@ private:
   virtual void computeImpl(PointCloudOut& output);
 
   SearchPtr search_;
+  std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
+  std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
   double initial_radius_ = 0.0;
   int max_iterations_ = 30;
   double denoise_planar_angle_ = 32.0 * 3.14159265358979323846 / 180.0;

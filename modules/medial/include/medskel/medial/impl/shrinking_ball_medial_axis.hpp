@@ -1,5 +1,6 @@
 #pragma once
 #include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
 #include "medskel/medial/shrinking_ball.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
@@ -33,6 +34,24 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   scale_ = (hi - lo).cast<double>().norm();
   if (!(scale_ > 0.0)) throw Error("ShrinkingBallMedialAxis: the input has no extent");
   effective_initial_radius_ = initial_radius_ > 0.0 ? initial_radius_ : scale_;
+  face_offsets_.clear();
+  vertex_faces_.clear();
+  if (polygons_) {
+    const std::size_t nv = input_->size();
+    face_offsets_.assign(nv + 1, 0);
+    for (const auto& poly : *polygons_) {
+      if (poly.vertices.size() != 3) throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
+      for (auto v : poly.vertices) {
+        if (static_cast<std::size_t>(v) >= nv) throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
+        ++face_offsets_[v + 1];
+      }
+    }
+    for (std::size_t v = 0; v < nv; ++v) face_offsets_[v + 1] += face_offsets_[v];
+    vertex_faces_.resize(face_offsets_[nv]);
+    std::vector<int> cursor(face_offsets_.begin(), face_offsets_.end() - 1);
+    for (std::size_t f = 0; f < polygons_->size(); ++f)
+      for (auto v : (*polygons_)[f].vertices) vertex_faces_[cursor[v]++] = static_cast<int>(f);
+  }
   return true;
 }
 
@@ -58,15 +77,15 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   enum Outcome { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
   std::vector<unsigned char> outcome(n);
   std::vector<int> iterations(n, 0);
-  std::vector<char> moved(n, 0);
+  std::vector<char> moved(n, 0), face_shrunk(n, 0);
   const auto point = [&](int idx) {
     return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
   };
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
-    pcl::Indices nn(4), shell;
-    std::vector<float> nn_d2(4), shell_d2;
+    pcl::Indices nn(4), shell, near(8);
+    std::vector<float> nn_d2(4), shell_d2, near_d2(8);
     PointNT query;
 #pragma omp for schedule(dynamic, 256)
     for (int k = 0; k < n; ++k) {
@@ -129,6 +148,37 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       iterations[k] = it;
       if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
       if (out == kMaxIter && q_idx >= 0) out = kMaxIter;
+      // Shrink further against triangles that cross the sample-empty ball.
+      if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
+        for (int refine = 0; refine < max_iterations_; ++refine) {
+          query.x = static_cast<float>(c.x());
+          query.y = static_cast<float>(c.y());
+          query.z = static_cast<float>(c.z());
+          const int found = search_->nearestKSearch(query, 8, near, near_d2);
+          double best = std::numeric_limits<double>::infinity();
+          Eigen::Vector3d best_point;
+          int best_face = -1;
+          for (int j = 0; j < found; ++j)
+            for (int e = face_offsets_[near[j]]; e < face_offsets_[near[j] + 1]; ++e) {
+              const auto& tri = (*polygons_)[vertex_faces_[e]].vertices;
+              if (static_cast<int>(tri[0]) == i || static_cast<int>(tri[1]) == i || static_cast<int>(tri[2]) == i) continue;
+              const Eigen::Vector3d x = closestPointOnTriangle(c, point(tri[0]), point(tri[1]), point(tri[2]));
+              const double d = (x - c).norm();
+              if (d < best) { best = d; best_point = x; best_face = vertex_faces_[e]; }
+            }
+          if (best_face < 0 || best >= (1.0 - contact_tolerance_) * r - tol) break;
+          const double r_next = shrinkingBallRadius(p, nrm, best_point);
+          if (!(r_next < r) || !(r_next > 0)) break;
+          r = r_next;
+          c = p - r * nrm;
+          const auto& tri = (*polygons_)[best_face].vertices;
+          int closest = static_cast<int>(tri[0]);
+          for (auto v : tri)
+            if ((point(v) - best_point).squaredNorm() < (point(closest) - best_point).squaredNorm()) closest = static_cast<int>(v);
+          q_idx = closest;
+          face_shrunk[k] = 1;
+        }
+      }
       if ((out == kValid || out == kMaxIter) && r < min_radius_) out = kTooSmall;
       if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
         result.x = static_cast<float>(c.x());
@@ -163,6 +213,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   for (int k = 0; k < n; ++k) {
     iter_sum += iterations[k];
     stats_.contact_moved += moved[k];
+    stats_.face_shrunk += face_shrunk[k];
     switch (outcome[k]) {
       case kValid: ++stats_.valid; break;
       case kNoNormal: ++stats_.no_normal; break;
