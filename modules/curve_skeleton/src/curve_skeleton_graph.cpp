@@ -90,6 +90,7 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
   std::vector<double> count(nv, 1.0);
   std::vector<std::vector<int>> vfaces(nv), nbrs(nv);
   std::vector<char> dead(m.faces.size(), 0);
+  std::vector<std::size_t> compacted(nv, 0);
   for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
     for (int k = 0; k < 3; ++k) {
       vfaces[m.faces[f][k]].push_back(f);
@@ -136,15 +137,24 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     count[keep] += count[drop];
     vfaces[keep].insert(vfaces[keep].end(), vfaces[drop].begin(), vfaces[drop].end());
     std::vector<int>().swap(vfaces[drop]);
-    for (int w : nbrs[drop]) nbrs[keep].push_back(w);
-    std::vector<int>().swap(nbrs[drop]);
-    auto& nk = nbrs[keep];
-    for (int& w : nk) w = findRoot(parent, w);
-    std::sort(nk.begin(), nk.end());
-    nk.erase(std::unique(nk.begin(), nk.end()), nk.end());
-    nk.erase(std::remove(nk.begin(), nk.end(), keep), nk.end());
+    // New edges of `keep` come from `drop`'s neighbours; the lengths of its old edges changed
+    // too, which the lazy re-check at pop time handles. Lists are compacted when they double.
     const Eigen::Vector3d pk = pos(keep);
-    for (int w : nk) pq.emplace((pk - pos(w)).norm(), keep, w);
+    auto& nk = nbrs[keep];
+    for (int w : nbrs[drop]) {
+      const int rw = findRoot(parent, w);
+      if (rw == keep) continue;
+      nk.push_back(rw);
+      pq.emplace((pk - pos(rw)).norm(), keep, rw);
+    }
+    std::vector<int>().swap(nbrs[drop]);
+    if (nk.size() > 2 * compacted[keep] + 16) {
+      for (int& w : nk) w = findRoot(parent, w);
+      std::sort(nk.begin(), nk.end());
+      nk.erase(std::unique(nk.begin(), nk.end()), nk.end());
+      nk.erase(std::remove(nk.begin(), nk.end(), keep), nk.end());
+      compacted[keep] = nk.size();
+    }
     ++*collapsed;
   }
   Graph g;
@@ -363,26 +373,31 @@ int CurveSkeleton::cycles() const {
   return static_cast<int>(edges.size()) - static_cast<int>(nodes.size()) + components();
 }
 
-std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface) {
+SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
+    : surface_(surface), adjacency_(buildAdjacency(surface)),
+      tree_(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>(false)) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& v : surface.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
-  pcl::search::KdTree<pcl::PointXYZ> tree(false);
-  tree.setInputCloud(cloud);
-  const MeshAdjacency adj = buildAdjacency(surface);
-  std::vector<double> out(points.size());
+  tree_->setInputCloud(cloud);
+}
+
+double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
   pcl::Indices nn;
   std::vector<float> d2;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d& p = points[i];
-    tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 8, nn, d2);
-    double best = std::numeric_limits<double>::infinity();
-    for (auto v : nn)
-      for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-        const Face& F = surface.faces[adj.vertex_faces[k]];
-        best = std::min(best, (closestPointOnTriangle(p, surface.vertices[F[0]], surface.vertices[F[1]], surface.vertices[F[2]]) - p).norm());
-      }
-    out[i] = best;
-  }
+  tree_->nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 8, nn, d2);
+  double best = std::numeric_limits<double>::infinity();
+  for (auto v : nn)
+    for (int k = adjacency_.face_offsets[v]; k < adjacency_.face_offsets[v + 1]; ++k) {
+      const Face& F = surface_.faces[adjacency_.vertex_faces[k]];
+      best = std::min(best, (closestPointOnTriangle(p, surface_.vertices[F[0]], surface_.vertices[F[1]], surface_.vertices[F[2]]) - p).norm());
+    }
+  return best;
+}
+
+std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface) {
+  const SurfaceDistance distance(surface);
+  std::vector<double> out(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) out[i] = distance(points[i]);
   return out;
 }
 
@@ -404,6 +419,7 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
   if (!(node_spacing_ > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
   stats_ = CurveSkeletonGraphStats();
   const double diag = boundingBoxDiagonal(surface.vertices);
+  const SurfaceDistance distance(surface);
   Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
@@ -412,13 +428,18 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
       [&](const std::vector<double>& radius, int junction) {
         return std::max(min_branch_length_ * diag, branch_radius_factor_ * radius[junction]);
       },
-      [&](const Graph& current) { return distanceToSurface(current.pos, surface); });
+      [&](const Graph& current) {
+        std::vector<double> r(current.pos.size());
+        for (std::size_t i = 0; i < r.size(); ++i) r[i] = distance(current.pos[i]);
+        return r;
+      });
   stats_.nodes_before_resampling = g.pos.size();
   Graph r = resample(g, node_spacing_ * diag);
   out.nodes = r.pos;
   out.edges = r.edges;
   out.vertex_to_node = r.vertex_node;
-  out.radius = distanceToSurface(out.nodes, surface);
+  out.radius.resize(out.nodes.size());
+  for (std::size_t i = 0; i < out.nodes.size(); ++i) out.radius[i] = distance(out.nodes[i]);
 }
 
 }  // namespace medskel

@@ -1,6 +1,9 @@
 #pragma once
 #include "medskel/common/triangle_mesh.h"
 
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
 #include <memory>
 #include <utility>
 #include <vector>
@@ -61,8 +64,20 @@ private:
   CurveSkeletonGraphStats stats_;
 };
 
-/** Distance from each point to the surface (nearest triangle among those around the k nearest
- *  vertices, FLANN kd-tree). */
+/** Distance from a point to the surface: the nearest triangle among those around the 8 nearest
+ *  vertices (FLANN kd-tree, built once). */
+class SurfaceDistance {
+public:
+  explicit SurfaceDistance(const TriangleMesh& surface);
+  double operator()(const Eigen::Vector3d& p) const;
+
+private:
+  const TriangleMesh& surface_;
+  MeshAdjacency adjacency_;
+  std::shared_ptr<pcl::search::KdTree<pcl::PointXYZ>> tree_;
+};
+
+/** SurfaceDistance for many points. */
 std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface);
 
 /** Winding-number inside test (robust for closed meshes). */
