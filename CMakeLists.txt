@@ -33,6 +33,8 @@ add_subdirectory(modules/geodesic)
 add_subdirectory(modules/surface_skeleton)
 add_subdirectory(modules/curve_skeleton)
 add_subdirectory(modules/pipeline)
+add_subdirectory(modules/config)
+add_subdirectory(modules/render)
 
 if(MEDSKEL_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -16,3 +16,7 @@ medskel_add_tool(medskel_curve_skeleton curve_skeleton.cpp medskel::pipeline)
 medskel_add_tool(medskel_surface_skeleton curve_skeleton.cpp medskel::pipeline)
 target_compile_definitions(medskel_surface_skeleton PRIVATE MEDSKEL_TOOL_NAME="medskel_surface_skeleton"
                            MEDSKEL_LAST_STAGE=PipelineStage::SurfaceSkeleton)
+add_library(medskel_tool_progress STATIC progress.cpp)
+target_include_directories(medskel_tool_progress PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+medskel_add_tool(medskel_pipeline pipeline.cpp medskel_tool_progress medskel::config medskel::render medskel::pipeline)
+target_compile_definitions(medskel_pipeline PRIVATE MEDSKEL_VERSION="${PROJECT_VERSION}")

@@ -32,8 +32,6 @@ int main(int argc, char** argv) {
       options.push_back({"advection-iterations", "N", "stage 4: max advection iterations", std::to_string(d.curve.max_iterations)});
       options.push_back({"epsilon", "E", "stage 4: blocking fan area / diagonal^2", str(d.curve.epsilon)});
       options.push_back({"advection-smoothing", "W", "stage 4: Laplacian weight after each iteration", str(d.curve.smoothing_weight)});
-      options.push_back({"relative-epsilon", "", "stage 4: epsilon relative to each initial fan area", ""});
-      options.push_back({"block-on-reversal", "", "stage 4: block a vertex whose direction turns back", ""});
       options.push_back({"min-branch-length", "F", "stage 4: prune leaf branches shorter (x diagonal)", str(d.curve.min_branch_length)});
       options.push_back({"node-spacing", "F", "stage 4: node spacing along branches (x diagonal)", str(d.curve.node_spacing)});
     }
@@ -54,13 +52,11 @@ int main(int argc, char** argv) {
     p.geodesic.euclidean_guidance = args.flag("euclidean-guidance");
     p.surface.smoothing_iterations = args.getInt("smoothing-iterations");
     p.surface.importance_threshold = args.getDouble("importance-threshold");
-    p.threads = static_cast<unsigned>(std::max(0, args.getInt("threads")));
+    p.threads = std::max(0, args.getInt("threads"));
     if (curve) {
       p.curve.max_iterations = args.getInt("advection-iterations");
       p.curve.epsilon = args.getDouble("epsilon");
-      p.curve.relative_epsilon = args.flag("relative-epsilon");
       p.curve.smoothing_weight = args.getDouble("advection-smoothing");
-      p.curve.block_on_reversal = args.flag("block-on-reversal");
       p.curve.min_branch_length = args.getDouble("min-branch-length");
       p.curve.node_spacing = args.getDouble("node-spacing");
     }

@@ -51,6 +51,7 @@ bool Arguments::parse(int argc, char** argv) {
         value = argv[++i];
       }
       values_[name] = value;
+      all_values_.emplace(name, value);
     } else {
       positional_.push_back(a);
     }
@@ -69,6 +70,13 @@ std::string Arguments::get(const std::string& name) const {
   if (it != values_.end()) return it->second;
   const OptionSpec* spec = find(name);
   return spec ? spec->default_value : std::string();
+}
+
+std::vector<std::string> Arguments::getAll(const std::string& name) const {
+  std::vector<std::string> out;
+  auto range = all_values_.equal_range(name);
+  for (auto it = range.first; it != range.second; ++it) out.push_back(it->second);
+  return out;
 }
 
 double Arguments::getDouble(const std::string& name) const {

@@ -26,11 +26,14 @@ public:
   /** Parses argv. Returns false after printing help when -h/--help was given. Throws
    *  UsageError on an unknown option, a missing value or a wrong number of positionals. */
   bool parse(int argc, char** argv);
+  std::size_t positionalCount() const { return positional_.size(); }
 
   const std::string& positional(std::size_t i) const { return positional_[i]; }
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   bool flag(const std::string& name) const { return has(name); }
   std::string get(const std::string& name) const;
+  /** Every value given for a repeatable option, in order. */
+  std::vector<std::string> getAll(const std::string& name) const;
   double getDouble(const std::string& name) const;
   int getInt(const std::string& name) const;
   void printHelp() const;
@@ -42,6 +45,7 @@ private:
   std::vector<OptionSpec> options_;
   std::vector<std::string> positional_;
   std::map<std::string, std::string> values_;
+  std::multimap<std::string, std::string> all_values_;
 };
 
 struct UsageError : std::runtime_error {

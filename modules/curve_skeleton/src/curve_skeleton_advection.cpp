@@ -69,7 +69,6 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
   std::vector<char> blocked(nv, 0);
-  std::vector<Eigen::Vector3d> last_direction(nv, Eigen::Vector3d::Zero());
   const int* fan = adj.vertex_faces.data();
   auto fanArea = [&](int v) {
     double area = 0;
@@ -84,7 +83,7 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   // rim) has not collapsed onto the curve skeleton: it must first halve its area.
   for (int v = 0; v < nv; ++v) {
     const double initial = fanArea(v);
-    min_area[v] = relative_epsilon_ ? epsilon_ * initial : std::min(epsilon_ * scale * scale, 0.5 * initial);
+    min_area[v] = std::min(epsilon_ * scale * scale, 0.5 * initial);
   }
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.
@@ -113,14 +112,6 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
       const pcl::PointXYZ query(static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z()));
       if (tree.nearestKSearch(query, 1, nn, nn_d2) < 1) continue;
       const Eigen::Vector3d g = direction[nn[0]].cast<double>();
-      // The field flips across the curve skeleton: a vertex whose direction turned back has
-      // reached it.
-      if (block_on_reversal_ && g.dot(last_direction[v]) < 0) {
-        blocked[v] = 1;
-        ++stats_.blocked;
-        continue;
-      }
-      last_direction[v] = g;
       if (g.squaredNorm() > 0) {
         const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
         max_move = std::max(max_move, (moved - X[v]).norm());
@@ -146,6 +137,7 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
     }
     X.swap(next);
     stats_.iterations = it + 1;
+    if (progress_) progress_(double(it + 1) / max_iterations_);
     stats_.last_max_move = max_move;
     if (stats_.blocked == static_cast<std::size_t>(nv)) {
       stats_.stop = AdvectionStats::Stop::AllBlocked;

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 
 namespace medskel {
 
@@ -48,6 +49,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   std::vector<Eigen::Vector3f> ta(jobs.size()), tb(jobs.size());
   std::vector<char> traced(jobs.size());
   std::vector<std::size_t> visited(jobs.size());
+  std::atomic<long> finished{0};
+  const long total = static_cast<long>(jobs.size());
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
@@ -60,9 +63,12 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
       tb[j] = path.target_tangent.cast<float>();
       traced[j] = path.traced;
       visited[j] = query.visitedVertices();
+      const long done = ++finished;
+      if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
     }
   }
 
+  if (progress_) progress_(1.0);
   double visited_sum = 0;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     visited_sum += static_cast<double>(visited[j]);

@@ -5,7 +5,9 @@
 #include "medskel/io/ply.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
+#include <algorithm>
 #include <chrono>
+#include <sys/resource.h>
 
 namespace medskel {
 
@@ -20,12 +22,15 @@ private:
 }  // namespace
 
 PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& P, PipelineStage last,
-                           const std::function<void(const PipelineResult::Timing&)>& on_stage) {
+                           const std::function<void(const PipelineResult::Timing&)>& on_stage,
+                           const std::function<void(const std::string&, double)>& progress) {
   if (surface.normals.size() != surface.vertices.size()) throw Error("runPipeline: the surface has no vertex normals");
   PipelineResult R;
   const auto surface_ptr = std::make_shared<const TriangleMesh>(surface);
   auto done = [&](const std::string& stage, const Clock& c, const std::string& detail) {
-    R.timings.push_back({stage, c.seconds(), detail});
+    struct rusage usage;
+    ::getrusage(RUSAGE_SELF, &usage);
+    R.timings.push_back({stage, c.seconds(), detail, usage.ru_maxrss / 1024.0});
     if (on_stage) on_stage(R.timings.back());
   };
   {
@@ -37,7 +42,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDeg);
     sb.setMinRadius(P.medial.min_radius);
     sb.setContactTolerance(P.medial.contact_tolerance);
-    sb.setNumberOfThreads(P.threads);
+    sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     sb.setInputCloud(toPointNormalCloud(surface));
     auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPolygonMesh(surface).polygons);
     sb.setInputPolygons(polygons);
@@ -53,7 +58,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setInputCloud(R.medial);
     gi.setSurface(std::make_shared<FastMarchingMesh>(surface));
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
-    gi.setNumberOfThreads(P.threads);
+    gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
+    if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     R.tangents = std::make_shared<GeodesicTangents>();
     gi.compute(*with_rho, *R.tangents);
@@ -81,11 +87,12 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     adv.setSurface(surface_ptr);
     adv.setMaxIterations(P.curve.max_iterations);
     adv.setEpsilon(P.curve.epsilon);
-    adv.setRelativeEpsilon(P.curve.relative_epsilon);
-    adv.setBlockOnReversal(P.curve.block_on_reversal);
+    adv.setThinness(P.curve.thinness);
+    adv.setBlockOnlyWhereSingular(P.curve.singular_only);
     adv.setSmoothingWeight(P.curve.smoothing_weight);
     adv.setConvergenceTolerance(P.curve.tolerance);
     adv.setScale(boundingBoxDiagonal(surface.vertices));
+    if (progress) adv.setProgressCallback([&](double f) { progress("advection", f); });
     R.collapsed = R.surface_skeleton;
     adv.extract(R.collapsed);
     done("advection", c, std::to_string(adv.getStats().iterations) + " iterations, " +

@@ -1,5 +1,6 @@
 #pragma once
 #include "medskel/common/point_types.h"
+#include "medskel/common/progress.h"
 #include "medskel/geodesic/geodesic_importance.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 
@@ -56,10 +57,6 @@ public:
   void setSmoothingWeight(double w) { smoothing_weight_ = w; }
   double getSmoothingWeight() const { return smoothing_weight_; }
   void setConvergenceTolerance(double fraction_of_diagonal) { tolerance_ = fraction_of_diagonal; }
-  /** Epsilon relative to each vertex's initial fan area instead of the squared scale. */
-  void setRelativeEpsilon(bool on) { relative_epsilon_ = on; }
-  /** Also block a vertex when its advection direction turns back (it crossed the curve skeleton). */
-  void setBlockOnReversal(bool on) { block_on_reversal_ = on; }
   /** Block on area only where the direction field is singular: among the `neighbours` original
    *  points nearest to the vertex, two point against each other (dot < -0.2). Off: the paper's
    *  area rule alone. */
@@ -74,6 +71,8 @@ public:
   /** Length scale for epsilon and the tolerance; <= 0: the bounding-box diagonal of M_S. */
   void setScale(double s) { scale_ = s; }
 
+  void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
+
   /** Advects `mesh` (M_S) in place into the collapsed curve-skeleton mesh. */
   void extract(SurfaceSkeletonMesh& mesh);
 
@@ -83,9 +82,10 @@ private:
   pcl::PointCloud<MedialPoint>::ConstPtr cloud_;
   std::shared_ptr<const GeodesicTangents> tangents_;
   std::shared_ptr<const TriangleMesh> surface_;
+  ProgressCallback progress_;
   int max_iterations_ = 40;
   double epsilon_ = 1e-5, smoothing_weight_ = 0.1, tolerance_ = 1e-5, scale_ = 0;
-  bool relative_epsilon_ = false, block_on_reversal_ = false, singular_only_ = true;
+  bool singular_only_ = true;
   int singular_neighbours_ = 8;
   double thinness_ = 0.1;
   float singular_cosine_ = 0.0f;

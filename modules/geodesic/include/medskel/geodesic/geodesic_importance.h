@@ -1,5 +1,6 @@
 #pragma once
 #include "medskel/common/point_types.h"
+#include "medskel/common/progress.h"
 #include "medskel/geodesic/fast_marching.h"
 
 #include <pcl/pcl_base.h>
@@ -48,6 +49,7 @@ public:
   bool getEuclideanGuidance() const { return euclidean_guidance_; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
   unsigned getNumberOfThreads() const { return threads_; }
+  void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /** output = input with importance filled (points without a geodesic keep 0 and are marked
    *  invalid); tangents sized like output. Throws medskel::Error if it cannot run. */
@@ -59,6 +61,7 @@ private:
   FastMarchingMesh::ConstPtr surface_;
   bool euclidean_guidance_ = false;
   unsigned threads_ = 0;
+  ProgressCallback progress_;
   GeodesicImportanceStats stats_;
 };
 

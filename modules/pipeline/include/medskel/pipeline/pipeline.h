@@ -32,15 +32,15 @@ struct PipelineParameters {
   struct Curve {
     int max_iterations = 40;
     double epsilon = 1e-5;
-    bool relative_epsilon = false;
-    bool block_on_reversal = false;
+    double thinness = 0.1;
+    bool singular_only = true;
     double smoothing_weight = 0.1;
     double tolerance = 1e-5;
     double min_branch_length = 0.03;
     double branch_radius_factor = 1.0;
     double node_spacing = 0.01;
   } curve;
-  unsigned threads = 0;
+  int threads = 0;  ///< worker threads, 0 = all cores
 };
 
 /** All outputs of the four stages, for one mesh. */
@@ -54,6 +54,7 @@ struct PipelineResult {
     std::string stage;
     double seconds;
     std::string detail;
+    double peak_rss_mib = 0;  ///< peak resident memory of the process after the stage
   };
   std::vector<Timing> timings;
 };
@@ -64,7 +65,8 @@ enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, Curv
  *  after each stage with its timing. Throws medskel::Error. */
 PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& params,
                            PipelineStage last = PipelineStage::CurveSkeleton,
-                           const std::function<void(const PipelineResult::Timing&)>& on_stage = {});
+                           const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
+                           const std::function<void(const std::string& stage, double fraction)>& progress = {});
 
 /** Writers for the PLY outputs (atomic). */
 void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms);

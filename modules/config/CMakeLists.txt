@@ -1,0 +1,8 @@
+find_package(yaml-cpp REQUIRED)
+# config/default.yaml is compiled in, so the tools run with no file at all.
+file(READ ${PROJECT_SOURCE_DIR}/config/default.yaml MEDSKEL_DEFAULT_YAML)
+configure_file(src/default_yaml.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_yaml.cpp @ONLY)
+medskel_add_module(config
+  SOURCES src/config.cpp src/batch.cpp ${CMAKE_CURRENT_BINARY_DIR}/default_yaml.cpp
+  DEPENDS medskel::pipeline)
+target_link_libraries(medskel_module_config PRIVATE yaml-cpp)

@@ -1,0 +1,33 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace medskel {
+
+/** One input of a batch run, with its own "section.key=value" overrides. */
+struct BatchItem {
+  std::string input;
+  std::vector<std::string> overrides;
+};
+
+/** Reads a manifest: a YAML list whose entries are either a mesh path or a map
+ *  {input: PATH, set: {section.key: value, ...}}. Relative paths are relative to the
+ *  manifest's folder. Throws medskel::Error naming the file and line of a bad entry. */
+std::vector<BatchItem> loadBatchManifest(const std::string& path);
+
+/** The mesh files (.ply .obj .off .stl) directly inside `dir`, sorted by name. */
+std::vector<BatchItem> scanMeshDirectory(const std::string& dir);
+
+/** The numbers of a finished run, read back from its report.json. */
+struct ReportSummary {
+  bool ok = false;
+  long vertices = 0, faces = 0;
+  int genus = -1;
+  long medial_points = 0, graph_nodes = 0;
+  int graph_cycles = 0;
+  double seconds = 0;
+};
+/** Reads `path` (a report.json written by medskel_pipeline); ok = false if unreadable. */
+ReportSummary readReportSummary(const std::string& path);
+
+}  // namespace medskel

@@ -1,0 +1,215 @@
+#include "medskel/config/config.h"
+
+#include "medskel/common/error.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace medskel {
+
+namespace {
+
+enum class Kind { Int, Double, Bool };
+
+struct Field {
+  const char* section;
+  const char* key;
+  Kind kind;
+  double lo, hi;          // allowed range (inclusive unless open_lo)
+  bool open_lo;
+  std::function<double&(PipelineConfig&)> ref_double;
+  std::function<int&(PipelineConfig&)> ref_int;
+  std::function<bool&(PipelineConfig&)> ref_bool;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Field D(const char* s, const char* k, double lo, double hi, bool open_lo, std::function<double&(PipelineConfig&)> r) {
+  return {s, k, Kind::Double, lo, hi, open_lo, std::move(r), nullptr, nullptr};
+}
+Field I(const char* s, const char* k, double lo, double hi, std::function<int&(PipelineConfig&)> r) {
+  return {s, k, Kind::Int, lo, hi, false, nullptr, std::move(r), nullptr};
+}
+Field B(const char* s, const char* k, std::function<bool&(PipelineConfig&)> r) {
+  return {s, k, Kind::Bool, 0, 1, false, nullptr, nullptr, std::move(r)};
+}
+
+// The one place that maps the parameter structs to and from YAML, with the allowed ranges.
+const std::vector<Field>& schema() {
+  static const std::vector<Field> fields = {
+      D("medial", "initial_radius", -kInf, kInf, false, [](PipelineConfig& c) -> double& { return c.params.medial.initial_radius; }),
+      I("medial", "max_iterations", 1, 10000, [](PipelineConfig& c) -> int& { return c.params.medial.max_iterations; }),
+      D("medial", "denoise_planar_deg", 0, 180, false, [](PipelineConfig& c) -> double& { return c.params.medial.denoise_planar_deg; }),
+      D("medial", "denoise_preserve_deg", 0, 180, false, [](PipelineConfig& c) -> double& { return c.params.medial.denoise_preserve_deg; }),
+      D("medial", "min_radius", 0, kInf, false, [](PipelineConfig& c) -> double& { return c.params.medial.min_radius; }),
+      D("medial", "contact_tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.medial.contact_tolerance; }),
+      B("geodesic", "euclidean_guidance", [](PipelineConfig& c) -> bool& { return c.params.geodesic.euclidean_guidance; }),
+      I("surface", "smoothing_iterations", 0, 1000, [](PipelineConfig& c) -> int& { return c.params.surface.smoothing_iterations; }),
+      D("surface", "importance_threshold", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.surface.importance_threshold; }),
+      I("curve", "max_iterations", 0, 100000, [](PipelineConfig& c) -> int& { return c.params.curve.max_iterations; }),
+      D("curve", "epsilon", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.epsilon; }),
+      D("curve", "thinness", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.thinness; }),
+      B("curve", "singular_only", [](PipelineConfig& c) -> bool& { return c.params.curve.singular_only; }),
+      D("curve", "smoothing_weight", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.smoothing_weight; }),
+      D("curve", "tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.tolerance; }),
+      D("curve", "min_branch_length", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.min_branch_length; }),
+      D("curve", "branch_radius_factor", 0, 100, false, [](PipelineConfig& c) -> double& { return c.params.curve.branch_radius_factor; }),
+      D("curve", "node_spacing", 0, 1, true, [](PipelineConfig& c) -> double& { return c.params.curve.node_spacing; }),
+      I("run", "threads", 0, 1024, [](PipelineConfig& c) -> int& { return c.params.threads; }),
+      B("run", "render", [](PipelineConfig& c) -> bool& { return c.render; }),
+  };
+  return fields;
+}
+
+std::string where(const std::string& origin, const YAML::Mark& mark) {
+  return mark.line >= 0 ? origin + ":" + std::to_string(mark.line + 1) : origin;
+}
+
+std::string allowedKeys(const std::string& section) {
+  std::string out;
+  for (const auto& f : schema())
+    if (section == f.section) out += (out.empty() ? "" : ", ") + std::string(f.key);
+  return out;
+}
+
+std::string allowedSections() {
+  std::string out;
+  for (const auto& f : schema())
+    if (out.find(f.section) == std::string::npos) out += (out.empty() ? "" : ", ") + std::string(f.section);
+  return out;
+}
+
+std::string rangeText(const Field& f) {
+  auto num = [](double v) {
+    if (std::isinf(v)) return std::string(v < 0 ? "-inf" : "inf");
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  return (f.open_lo ? "(" : "[") + num(f.lo) + ", " + num(f.hi) + "]";
+}
+
+void assign(PipelineConfig& config, const Field& f, const std::string& text, const std::string& at) {
+  const std::string name = std::string(f.section) + "." + f.key;
+  if (f.kind == Kind::Bool) {
+    if (text == "true" || text == "yes" || text == "on") f.ref_bool(config) = true;
+    else if (text == "false" || text == "no" || text == "off") f.ref_bool(config) = false;
+    else throw Error(at + ": " + name + ": '" + text + "' is not a boolean (true or false)");
+    return;
+  }
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || std::isnan(v))
+    throw Error(at + ": " + name + ": '" + text + "' is not a number" +
+                (f.kind == Kind::Int ? " (an integer is expected)" : ""));
+  if (f.kind == Kind::Int && v != std::floor(v))
+    throw Error(at + ": " + name + ": '" + text + "' is not an integer");
+  const bool below = f.open_lo ? !(v > f.lo) : !(v >= f.lo);
+  if (below || v > f.hi)
+    throw Error(at + ": " + name + " = " + text + " is out of range; allowed " + rangeText(f));
+  if (f.kind == Kind::Int) f.ref_int(config) = static_cast<int>(v);
+  else f.ref_double(config) = v;
+}
+
+const Field* findField(const std::string& section, const std::string& key) {
+  for (const auto& f : schema())
+    if (section == f.section && key == f.key) return &f;
+  return nullptr;
+}
+
+}  // namespace
+
+void applyConfigYaml(PipelineConfig& config, const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(where(origin, e.mark) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root || root.IsNull()) return;
+  if (!root.IsMap()) throw Error(where(origin, root.Mark()) + ": the configuration must be a map of sections");
+  for (const auto& section : root) {
+    const std::string name = section.first.as<std::string>();
+    if (allowedKeys(name).empty())
+      throw Error(where(origin, section.first.Mark()) + ": unknown section '" + name + "'; allowed: " + allowedSections());
+    if (section.second.IsNull()) continue;
+    if (!section.second.IsMap())
+      throw Error(where(origin, section.second.Mark()) + ": section '" + name + "' must be a map of keys");
+    for (const auto& entry : section.second) {
+      const std::string key = entry.first.as<std::string>();
+      const Field* f = findField(name, key);
+      if (!f)
+        throw Error(where(origin, entry.first.Mark()) + ": unknown key '" + name + "." + key + "'; allowed in '" +
+                    name + "': " + allowedKeys(name));
+      if (!entry.second.IsScalar())
+        throw Error(where(origin, entry.second.Mark()) + ": " + name + "." + key + " needs a single value");
+      assign(config, *f, entry.second.Scalar(), where(origin, entry.second.Mark()));
+    }
+  }
+}
+
+PipelineConfig defaultConfig() {
+  PipelineConfig config;
+  applyConfigYaml(config, defaultConfigYaml(), "built-in default.yaml");
+  return config;
+}
+
+PipelineConfig loadConfigFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open configuration file");
+  std::stringstream text;
+  text << in.rdbuf();
+  PipelineConfig config = defaultConfig();
+  applyConfigYaml(config, text.str(), path);
+  return config;
+}
+
+void applyConfigOverride(PipelineConfig& config, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    throw Error("--set " + assignment + ": expected section.key=value");
+  const std::string section = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
+  const std::string value = assignment.substr(eq + 1);
+  if (allowedKeys(section).empty())
+    throw Error("--set " + assignment + ": unknown section '" + section + "'; allowed: " + allowedSections());
+  const Field* f = findField(section, key);
+  if (!f)
+    throw Error("--set " + assignment + ": unknown key '" + section + "." + key + "'; allowed in '" + section +
+                "': " + allowedKeys(section));
+  assign(config, *f, value, "--set");
+}
+
+void forEachParameter(const PipelineConfig& config,
+                      const std::function<void(const std::string&, const std::string&, const std::string&)>& visit) {
+  PipelineConfig copy = config;
+  for (const auto& f : schema()) {
+    std::ostringstream o;
+    if (f.kind == Kind::Bool) o << (f.ref_bool(copy) ? "true" : "false");
+    else if (f.kind == Kind::Int) o << f.ref_int(copy);
+    else {
+      o.precision(17);
+      o << f.ref_double(copy);
+    }
+    visit(f.section, f.key, o.str());
+  }
+}
+
+std::string toYaml(const PipelineConfig& config) {
+  std::ostringstream out;
+  std::string current;
+  forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
+    if (s != current) {
+      out << s << ":\n";
+      current = s;
+    }
+    out << "  " << k << ": " << v << "\n";
+  });
+  return out.str();
+}
+
+}  // namespace medskel

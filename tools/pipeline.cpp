@@ -1,0 +1,311 @@
+// medskel_pipeline: stages 1-4 on one mesh or on a batch, configured by YAML, with a report
+// and pictures.
+#include "medskel/common/error.h"
+#include "medskel/config/batch.h"
+#include "medskel/config/config.h"
+#include "medskel/io/medial_io.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
+#include "medskel/pipeline/pipeline.h"
+#include "medskel/render/render.h"
+#include "progress.h"
+#include "tool_support.h"
+
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+
+#ifndef MEDSKEL_VERSION
+#define MEDSKEL_VERSION "unknown"
+#endif
+
+using namespace medskel;
+
+namespace {
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+bool isDirectory(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+std::string stemOf(const std::string& path) {
+  std::string name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  const auto dot = name.find_last_of('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+
+std::string json(const std::string& s) {
+  std::ostringstream o;
+  o << '"';
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') o << '\\' << c;
+    else if (c == '\n') o << "\\n";
+    else if (c < 0x20) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
+    else o << c;
+  }
+  o << '"';
+  return o.str();
+}
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+struct ItemOutcome {
+  std::string error;
+  ReportSummary summary;
+};
+
+// Runs stages 1-4 on `input` into `out_dir`; report.json is written last, so its presence
+// marks a complete run. Throws medskel::Error.
+ReportSummary runOne(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
+                     bool quiet) {
+  tools::StageTimer total;
+  tools::ProgressReporter progress(quiet);
+  auto say = [&](const std::string& stage, double s, const std::string& detail) {
+    if (!quiet) tools::reportStage(stage, s, detail);
+  };
+  tools::StageTimer t_load;
+  MeshCleaningReport cleaning;
+  const TriangleMesh mesh = loadSurfaceMesh(input, &cleaning);
+  const MeshStatistics stats = computeStatistics(mesh);
+  say("load", t_load.seconds(), cleaning.toString());
+  std::vector<std::string> warnings = cleaning.warnings;
+  for (const auto& w : warnings) std::fprintf(stderr, "medskel_pipeline: warning: %s\n", w.c_str());
+  tools::makeDirectories(out_dir);
+  const PipelineResult r = runPipeline(
+      mesh, config.params, PipelineStage::CurveSkeleton,
+      [&](const PipelineResult::Timing& t) {
+        progress.finish();
+        say(t.stage, t.seconds, t.detail);
+      },
+      [&](const std::string& stage, double f) { progress.update(stage, f); });
+  progress.finish();
+
+  tools::StageTimer t_save;
+  saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
+  saveMedialPoints(out_dir + "/medial_points.ply", *r.medial);
+  saveSurfaceSkeleton(out_dir + "/surface_skeleton.ply", r.surface_skeleton);
+  saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
+  saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
+  say("save", t_save.seconds(), out_dir);
+
+  std::vector<std::string> pictures;
+  double render_seconds = 0;
+  if (config.render) {
+    tools::StageTimer t_render;
+    try {
+      pictures = renderPictures(out_dir, mesh, r.surface_skeleton, *r.medial, r.curve_skeleton);
+    } catch (const Error& e) {
+      warnings.push_back(std::string("no pictures: ") + e.what());
+      std::fprintf(stderr, "medskel_pipeline: warning: no pictures: %s\n", e.what());
+    }
+    render_seconds = t_render.seconds();
+    say("render", render_seconds, std::to_string(pictures.size()) + " picture(s)");
+  }
+  const CurveSkeleton& cs = r.curve_skeleton;
+  if (stats.genus >= 0 && cs.cycles() != stats.genus)
+    warnings.push_back("the curve skeleton has " + std::to_string(cs.cycles()) + " cycle(s) but the surface has genus " +
+                       std::to_string(stats.genus));
+  long valid = 0;
+  for (const auto& p : *r.medial) valid += p.isValid() ? 1 : 0;
+
+  ReportSummary summary;
+  summary.ok = true;
+  summary.vertices = stats.vertices;
+  summary.faces = stats.faces;
+  summary.genus = stats.genus;
+  summary.medial_points = valid;
+  summary.graph_nodes = static_cast<long>(cs.nodes.size());
+  summary.graph_cycles = cs.cycles();
+  summary.seconds = total.seconds();
+
+  std::ostringstream o;
+  o << "{\n  \"tool\": \"medskel_pipeline\",\n  \"version\": " << json(MEDSKEL_VERSION) << ",\n  \"status\": \"ok\",\n";
+  o << "  \"input\": {\"path\": " << json(input) << ", \"file_vertices\": " << cleaning.input_vertices
+    << ", \"file_faces\": " << cleaning.input_faces << ", \"vertices\": " << stats.vertices << ", \"faces\": " << stats.faces
+    << ", \"components\": " << stats.components << ", \"boundary_edges\": " << stats.boundary_edges
+    << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"euler_characteristic\": " << stats.euler_characteristic
+    << ", \"genus\": " << stats.genus << "},\n";
+  o << "  \"cleaning\": {\"triangulated_polygons\": " << cleaning.triangulated_polygons << ", \"merged_vertices\": "
+    << cleaning.merged_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
+    << ", \"dropped_duplicate_faces\": " << cleaning.dropped_duplicate_faces << ", \"dropped_unused_vertices\": "
+    << cleaning.dropped_unused_vertices << ", \"flipped_faces\": " << cleaning.flipped_faces << "},\n";
+  o << "  \"parameters\": {";
+  std::string section;
+  forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
+    if (s != section) {
+      o << (section.empty() ? "" : "}, ") << json(s) << ": {";
+      section = s;
+    } else {
+      o << ", ";
+    }
+    const bool literal = v == "true" || v == "false";
+    o << json(k) << ": " << (literal ? v : num(std::stod(v)));
+  });
+  o << "}},\n  \"stages\": [";
+  for (std::size_t i = 0; i < r.timings.size(); ++i) {
+    const auto& t = r.timings[i];
+    o << (i ? ",\n    " : "\n    ") << "{\"name\": " << json(t.stage) << ", \"seconds\": " << num(t.seconds)
+      << ", \"peak_rss_mib\": " << num(t.peak_rss_mib) << ", \"detail\": " << json(t.detail) << "}";
+  }
+  o << "\n  ],\n  \"render_seconds\": " << num(render_seconds) << ",\n";
+  o << "  \"outputs\": {\"medial_points\": " << r.medial->size() << ", \"valid_medial_points\": " << valid
+    << ", \"surface_skeleton_vertices\": " << r.surface_skeleton.mesh.vertices.size() << ", \"surface_skeleton_faces\": "
+    << r.surface_skeleton.mesh.faces.size() << ", \"graph_nodes\": " << cs.nodes.size() << ", \"graph_edges\": "
+    << cs.edges.size() << ", \"graph_components\": " << cs.components() << ", \"graph_cycles\": " << cs.cycles()
+    << ", \"pictures\": [";
+  for (std::size_t i = 0; i < pictures.size(); ++i) o << (i ? ", " : "") << json(pictures[i].substr(out_dir.size() + 1));
+  o << "]},\n  \"warnings\": [";
+  for (std::size_t i = 0; i < warnings.size(); ++i) o << (i ? ", " : "") << json(warnings[i]);
+  o << "],\n  \"total_seconds\": " << num(summary.seconds) << "\n}\n";
+  writeFileAtomically(out_dir + "/report.json", [&](std::ostream& out) { out << o.str(); });
+  return summary;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
+}
+
+std::string readFirstLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
+  const std::string source = args.positional(0), root = args.positional(1);
+  std::vector<BatchItem> items = isDirectory(source) ? scanMeshDirectory(source) : loadBatchManifest(source);
+  if (items.empty()) throw Error(source + ": no inputs");
+  // Validate everything before any work: per-item overrides and output folder names.
+  std::vector<PipelineConfig> configs;
+  std::map<std::string, std::string> stems;
+  for (const auto& item : items) {
+    PipelineConfig c = base;
+    for (const auto& o : item.overrides) {
+      try {
+        applyConfigOverride(c, o);
+      } catch (const Error& e) {
+        throw Error(source + ": item " + item.input + ": " + e.what());
+      }
+    }
+    configs.push_back(c);
+    const std::string stem = stemOf(item.input);
+    if (stems.count(stem))
+      throw Error(source + ": inputs " + stems[stem] + " and " + item.input + " would both write " + root + "/" + stem);
+    stems[stem] = item.input;
+  }
+  int shard = 1, shards = 1;
+  if (args.has("shard")) {
+    const std::string s = args.get("shard");
+    if (std::sscanf(s.c_str(), "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 1 || shard > shards)
+      throw tools::UsageError("--shard needs K/N with 1 <= K <= N, got '" + s + "'");
+  }
+  const bool force = args.flag("force"), quiet = args.flag("quiet");
+  tools::makeDirectories(root);
+  int failed = 0, ran = 0, skipped = 0;
+  std::map<std::size_t, std::string> errors;
+  auto writeSummary = [&]() {
+    std::ostringstream csv;
+    csv << "input,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds\n";
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string dir = root + "/" + stemOf(items[i].input);
+      const ReportSummary s = readReportSummary(dir + "/report.json");
+      std::string status = "pending", error;
+      if (s.ok) status = "ok";
+      else if (exists(dir + "/error.txt")) {
+        status = "failed";
+        error = readFirstLine(dir + "/error.txt");
+      }
+      csv << csvField(items[i].input) << "," << status << "," << csvField(error) << ",";
+      if (s.ok)
+        csv << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << "," << s.graph_nodes << ","
+            << s.graph_cycles << "," << num(s.seconds);
+      else
+        csv << ",,,,,,";
+      csv << "\n";
+    }
+    writeFileAtomically(root + "/summary.csv", [&](std::ostream& out) { out << csv.str(); });
+  };
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (static_cast<int>(i % shards) != shard - 1) continue;
+    const std::string dir = root + "/" + stemOf(items[i].input);
+    if (!force && readReportSummary(dir + "/report.json").ok) {
+      ++skipped;
+      if (!quiet) std::printf("== %s: complete, skipped (--force redoes it)\n", items[i].input.c_str());
+      continue;
+    }
+    if (!quiet) std::printf("== %s -> %s\n", items[i].input.c_str(), dir.c_str());
+    std::fflush(stdout);
+    ++ran;
+    try {
+      tools::makeDirectories(dir);
+      std::remove((dir + "/report.json").c_str());
+      std::remove((dir + "/error.txt").c_str());
+      runOne(items[i].input, dir, configs[i], quiet);
+    } catch (const std::exception& e) {
+      ++failed;
+      std::fprintf(stderr, "medskel_pipeline: error: %s\n", e.what());
+      try {
+        writeFileAtomically(dir + "/error.txt", [&](std::ostream& out) { out << e.what() << "\n"; });
+      } catch (const std::exception&) {
+      }
+    }
+    writeSummary();
+  }
+  writeSummary();
+  std::printf("batch: %d run, %d failed, %d skipped as complete; summary in %s/summary.csv\n", ran, failed, skipped,
+              root.c_str());
+  return failed ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return tools::runTool("medskel_pipeline", [&] {
+    tools::Arguments args(
+        "medskel_pipeline",
+        "INPUT OUT_DIR [options]\n       medskel_pipeline --batch MANIFEST_OR_DIR OUT_ROOT [options]",
+        "Runs the four stages (shrinking balls, geodesic importance, surface-skeleton mesh, curve\n"
+        "skeleton) and writes into OUT_DIR: surface.ply, medial_points.ply, surface_skeleton.ply,\n"
+        "curve_skeleton_mesh.ply, curve_skeleton.ply, report.json and PNG pictures.\n"
+        "With --batch, every mesh of a manifest (a YAML list of paths or {input, set} maps) or of a\n"
+        "folder runs into OUT_ROOT/<file stem>/, past failures, with OUT_ROOT/summary.csv.\n"
+        "Parameters: config/default.yaml (compiled in), then --config FILE, then each --set.",
+        {"INPUT", "OUT_DIR"},
+        {{"config", "FILE.yaml", "configuration file (keys as in config/default.yaml)", ""},
+         {"set", "SECTION.KEY=VALUE", "override one parameter; repeatable", ""},
+         {"batch", "", "batch mode: INPUT is a manifest or a folder, OUT_DIR the output root", ""},
+         {"force", "", "batch: redo items whose outputs are complete", ""},
+         {"shard", "K/N", "batch: run only the K-th of N disjoint slices of the items", ""},
+         {"no-render", "", "skip the pictures (same as --set run.render=false)", ""},
+         {"quiet", "", "no progress or stage lines", ""},
+         {"print-config", "", "print the configuration in effect and exit", ""}});
+    if (!args.parse(argc, argv)) return 0;
+    PipelineConfig config = args.has("config") ? loadConfigFile(args.get("config")) : defaultConfig();
+    for (const auto& o : args.getAll("set")) applyConfigOverride(config, o);
+    if (args.flag("no-render")) config.render = false;
+    if (args.flag("print-config")) {
+      std::printf("%s", toYaml(config).c_str());
+      return 0;
+    }
+    if (args.flag("batch")) return runBatch(args, config);
+    if (args.has("shard") || args.flag("force")) throw tools::UsageError("--shard and --force go with --batch");
+    runOne(args.positional(0), args.positional(1), config, args.flag("quiet"));
+    return 0;
+  });
+}
