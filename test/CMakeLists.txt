@@ -35,3 +35,19 @@ set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)
 medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic medskel::medial)
 medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp medskel::pipeline)
 medskel_add_test(test_surface_skeleton surface_skeleton/test_surface_skeleton.cpp medskel::pipeline)
+medskel_add_test(test_config config/test_config.cpp medskel::config)
+target_compile_definitions(test_config PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME tools_pipeline COMMAND ${CMAKE_COMMAND}
+         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_pipeline -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/pipeline.cmake)
+set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
+
+find_package(VTK REQUIRED COMPONENTS IOImage CommonDataModel)
+add_executable(test_render render/test_render.cpp)
+target_link_libraries(test_render PRIVATE medskel_test_main medskel::render medskel::pipeline ${VTK_LIBRARIES})
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  # VTK renders through X: each test runs inside its own virtual display.
+  set_property(TARGET test_render PROPERTY CROSSCOMPILING_EMULATOR ${XVFB_RUN} -a)
+endif()
+gtest_discover_tests(test_render DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

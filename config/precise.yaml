@@ -1,0 +1,9 @@
+# Preset: slower, finer. Only the keys that differ from default.yaml.
+medial:
+  max_iterations: 60
+surface:
+  smoothing_iterations: 5
+curve:
+  max_iterations: 80
+  tolerance: 1.0e-6
+  node_spacing: 0.005

@@ -1,0 +1,113 @@
+#include "medskel/common/error.h"
+#include "medskel/config/batch.h"
+#include "medskel/config/config.h"
+#include "test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace medskel;
+
+namespace {
+std::string writeFile(const std::string& name, const std::string& text) {
+  const std::string path = test::tempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+// The error message of applyConfigYaml on `text`, or "" if none.
+std::string errorOf(const std::string& text) {
+  PipelineConfig c;
+  try {
+    applyConfigYaml(c, text, "my.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+void expectContains(const std::string& msg, std::initializer_list<const char*> parts) {
+  EXPECT_FALSE(msg.empty());
+  for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+}
+}  // namespace
+
+// config/default.yaml (the file), the compiled-in copy and the structs' defaults agree.
+TEST(Config, DefaultYamlMatchesTheStructDefaults) {
+  const std::string from_structs = toYaml(PipelineConfig());
+  EXPECT_EQ(toYaml(defaultConfig()), from_structs);
+  const std::string file = std::string(MEDSKEL_SOURCE_DIR) + "/config/default.yaml";
+  EXPECT_EQ(toYaml(loadConfigFile(file)), from_structs);
+  // Every parameter is written out in the file (not merely defaulted).
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int count = 0;
+  forEachParameter(PipelineConfig(), [&](const std::string&, const std::string& key, const std::string&) {
+    EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
+    ++count;
+  });
+  EXPECT_EQ(count, 20);
+}
+
+TEST(Config, PresetsLoadAndDiffer) {
+  const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/config/";
+  const PipelineConfig fast = loadConfigFile(dir + "fast.yaml"), precise = loadConfigFile(dir + "precise.yaml");
+  EXPECT_NE(toYaml(fast), toYaml(defaultConfig()));
+  EXPECT_NE(toYaml(precise), toYaml(defaultConfig()));
+  EXPECT_GT(precise.params.curve.max_iterations, fast.params.curve.max_iterations);
+}
+
+TEST(Config, ValuesAreApplied) {
+  PipelineConfig c;
+  applyConfigYaml(c, "medial:\n  max_iterations: 12\ncurve:\n  node_spacing: 0.02\n  singular_only: false\nrun:\n  render: no\n", "x");
+  EXPECT_EQ(c.params.medial.max_iterations, 12);
+  EXPECT_DOUBLE_EQ(c.params.curve.node_spacing, 0.02);
+  EXPECT_FALSE(c.params.curve.singular_only);
+  EXPECT_FALSE(c.render);
+  applyConfigOverride(c, "surface.importance_threshold=0.25");
+  EXPECT_DOUBLE_EQ(c.params.surface.importance_threshold, 0.25);
+}
+
+TEST(Config, UnknownKeysNameKeyFileLineAndAllowedKeys) {
+  expectContains(errorOf("medial:\n  max_iterations: 3\n  max_iteration: 4\n"),
+                 {"my.yaml:3", "unknown key 'medial.max_iteration'", "allowed in 'medial'", "max_iterations",
+                  "contact_tolerance"});
+  expectContains(errorOf("curves:\n  epsilon: 1\n"), {"my.yaml:1", "unknown section 'curves'", "allowed", "curve"});
+}
+
+TEST(Config, WrongTypesAndRangesNameKeyValueAndAllowed) {
+  expectContains(errorOf("medial:\n  max_iterations: many\n"), {"my.yaml:2", "medial.max_iterations", "'many'", "integer"});
+  expectContains(errorOf("medial:\n  max_iterations: 2.5\n"), {"medial.max_iterations", "'2.5'", "integer"});
+  expectContains(errorOf("curve:\n  node_spacing: 0\n"), {"curve.node_spacing = 0", "out of range", "(0, 1]"});
+  expectContains(errorOf("surface:\n  importance_threshold: 1.5\n"), {"surface.importance_threshold = 1.5", "[0, 1]"});
+  expectContains(errorOf("geodesic:\n  euclidean_guidance: maybe\n"), {"geodesic.euclidean_guidance", "'maybe'", "boolean"});
+  expectContains(errorOf("medial: [1, 2\n"), {"my.yaml", "YAML syntax error"});
+  expectContains(errorOf("medial:\n  max_iterations: [1, 2]\n"), {"medial.max_iterations", "single value"});
+  PipelineConfig c;
+  try {
+    applyConfigOverride(c, "curve.nodes=3");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    expectContains(e.what(), {"--set curve.nodes=3", "unknown key 'curve.nodes'", "node_spacing"});
+  }
+  EXPECT_THROW(applyConfigOverride(c, "novalue"), Error);
+  EXPECT_THROW(applyConfigOverride(c, "run.threads=-1"), Error);
+}
+
+TEST(Batch, ManifestEntriesAndErrors) {
+  const std::string path = writeFile("manifest.yaml",
+                                     "- a.off\n- input: /abs/b.obj\n  set:\n    curve.node_spacing: 0.02\n");
+  const auto items = loadBatchManifest(path);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[0].input, test::tempDir() + "/a.off");
+  EXPECT_EQ(items[1].input, "/abs/b.obj");
+  ASSERT_EQ(items[1].overrides.size(), 1u);
+  EXPECT_EQ(items[1].overrides[0], "curve.node_spacing=0.02");
+  try {
+    loadBatchManifest(writeFile("bad.yaml", "- a.off\n- inpt: b.off\n"));
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    expectContains(e.what(), {"bad.yaml:2", "unknown key 'inpt'", "input, set"});
+  }
+  EXPECT_THROW(loadBatchManifest(writeFile("map.yaml", "input: a.off\n")), Error);
+  EXPECT_THROW(loadBatchManifest(test::tempDir() + "/missing.yaml"), Error);
+}
