@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the skeletonisation on the bundled samples.
+# Installs what is missing, builds, and runs the full pipeline (with pictures) on the bundled
+# samples; prints where the results are.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
 configure_and_build
 OUT="${1:-$ROOT/out/demo}"
 mkdir -p "$OUT"
-for sample in ellipsoid torus; do
-  echo "== $sample"
-  "$BUILD_DIR/tools/medskel_curve_skeleton" "$ROOT/samples/$sample.ply" "$OUT/$sample"
-done
-echo "results are in $OUT"
+# VTK draws through X: use a virtual display when there is none.
+RUN=()
+if [ -z "${DISPLAY:-}" ]; then RUN=(xvfb-run -a); fi
+"${RUN[@]}" "$BUILD_DIR/tools/medskel_pipeline" --batch "$ROOT/samples" "$OUT" --quiet
+echo
+cat "$OUT/summary.csv"
+echo
+echo "results are in $OUT/<sample>/ (PLY files, report.json, PNG pictures)"
