@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MEDSKEL_BUILD_TOOLS "Build the command-line tools" ON)
 option(MEDSKEL_BUILD_TESTS "Build the gtest suite" ON)
+option(MEDSKEL_BUILD_BENCH "Build the benchmark tools (needs CGAL, libcgal-dev)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -38,6 +39,9 @@ add_subdirectory(modules/render)
 
 if(MEDSKEL_BUILD_TOOLS)
   add_subdirectory(tools)
+endif()
+if(MEDSKEL_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
 if(MEDSKEL_BUILD_TESTS)
   enable_testing()

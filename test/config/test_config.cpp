@@ -45,7 +45,7 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
     ++count;
   });
-  EXPECT_EQ(count, 20);
+  EXPECT_EQ(count, 22);
 }
 
 TEST(Config, PresetsLoadAndDiffer) {

@@ -246,3 +246,59 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
     }
   }
 }
+
+namespace {
+pcl::PointCloud<MedialPoint> importance(const TriangleMesh& mesh, const pcl::PointCloud<MedialPoint>::Ptr& medial,
+                                        bool pruning, double anchors, GeodesicImportanceStats* stats = nullptr) {
+  GeodesicImportance gi;
+  gi.setInputCloud(medial);
+  gi.setSurface(std::make_shared<FastMarchingMesh>(mesh));
+  gi.setPruning(pruning);
+  gi.setAnchorSpacing(anchors);
+  pcl::PointCloud<MedialPoint> out;
+  GeodesicTangents t;
+  gi.compute(out, t);
+  if (stats) *stats = gi.getStats();
+  return out;
+}
+pcl::PointCloud<MedialPoint>::Ptr medialOf(const TriangleMesh& mesh) {
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  sb.setInputCloud(toPointNormalCloud(mesh));
+  auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+  sb.compute(*medial);
+  return medial;
+}
+}  // namespace
+
+// Pruning by the A* upper bound is an exact speed-up: rho is the same, bit for bit.
+TEST(GeodesicImportance, PruningDoesNotChangeRho) {
+  for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 96, 32),
+                                   shapes::doubleTorus(1.0, 0.35, 0.1)}) {
+    const auto medial = medialOf(mesh);
+    GeodesicImportanceStats pruned_stats, plain_stats;
+    const auto plain = importance(mesh, medial, false, 0, &plain_stats);
+    const auto pruned = importance(mesh, medial, true, 0, &pruned_stats);
+    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, pruned[i].importance) << i;
+    EXPECT_EQ(pruned_stats.pruning_fallbacks, 0u);
+  }
+}
+
+// Anchors are an approximation: on the ellipsoid at 10K vertices with cells of 1% of the
+// diagonal, measured errors relative to the largest rho: max 0.5%, mean 0.002%.
+TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
+  const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 5);
+  const auto medial = medialOf(mesh);
+  const auto exact = importance(mesh, medial, true, 0);
+  GeodesicImportanceStats stats;
+  const auto approx = importance(mesh, medial, true, 0.01, &stats);
+  EXPECT_LT(stats.marched_pairs, stats.unique_pairs);
+  double max_rho = 0, worst = 0, mean = 0;
+  for (const auto& p : exact) max_rho = std::max(max_rho, double(p.importance));
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    const double e = std::abs(approx[i].importance - exact[i].importance) / max_rho;
+    worst = std::max(worst, e);
+    mean += e / exact.size();
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(mean, 1e-4);
+}

@@ -52,7 +52,7 @@ FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_step
   edge_lengths_.resize(adjacency_.neighbours.size());
   for (std::size_t v = 0; v + 1 < adjacency_.neighbour_offsets.size(); ++v)
     for (int k = adjacency_.neighbour_offsets[v]; k < adjacency_.neighbour_offsets[v + 1]; ++k)
-      edge_lengths_[k] = (mesh_.vertices[adjacency_.neighbours[k]] - mesh_.vertices[v]).norm();
+      max_edge_ = std::max(max_edge_, edge_lengths_[k] = (mesh_.vertices[adjacency_.neighbours[k]] - mesh_.vertices[v]).norm());
   buildCorners(max_unfold_steps);
 }
 
@@ -151,7 +151,7 @@ FastMarchingQuery::FastMarchingQuery(FastMarchingMesh::ConstPtr mesh)
       stamp_(fm_->mesh().vertices.size(), 0),
       alive_(fm_->mesh().vertices.size(), 0) {}
 
-double FastMarchingQuery::march(int source, int target, bool guided) {
+double FastMarchingQuery::march(int source, int target, bool guided, double bound) {
   if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
     std::fill(stamp_.begin(), stamp_.end(), 0);
     current_ = 1;
@@ -172,6 +172,7 @@ double FastMarchingQuery::march(int source, int target, bool guided) {
       alive_[v] = 0;
     }
   };
+  const bool prune = target >= 0 && std::isfinite(bound);
   heap_.clear();
   visited_ = 0;
   touch(source);
@@ -198,6 +199,7 @@ double FastMarchingQuery::march(int source, int target, bool guided) {
       }
       if (best < dist_[w]) {
         dist_[w] = best;
+        if (prune && best + (V[w] - goal).norm() > bound) return;
         heap_.emplace_back(key(w, best), w);
         std::push_heap(heap_.begin(), heap_.end(), cmp);
       }
@@ -207,12 +209,12 @@ double FastMarchingQuery::march(int source, int target, bool guided) {
     for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf);
     if (v == target) break;
   }
-  return distance(target);
+  return target >= 0 && alive(target) ? dist_[target] : kInf;
 }
 
-GeodesicPath FastMarchingQuery::path(int source, int target, bool guided) {
+GeodesicPath FastMarchingQuery::path(int source, int target, bool guided, double bound) {
   GeodesicPath out;
-  out.length = march(source, target, guided);
+  out.length = march(source, target, guided, bound);
   if (!std::isfinite(out.length)) return out;
   trace(source, target, out);
   const auto& mesh = fm_->mesh();

@@ -58,6 +58,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setInputCloud(R.medial);
     gi.setSurface(std::make_shared<FastMarchingMesh>(surface));
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
+    gi.setPruning(P.geodesic.pruning);
+    gi.setAnchorSpacing(P.geodesic.anchor_spacing);
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
@@ -65,7 +67,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.compute(*with_rho, *R.tangents);
     R.medial = with_rho;
     const auto& s = gi.getStats();
-    done("geodesic importance", c, std::to_string(s.unique_pairs) + " geodesics, " +
+    done("geodesic importance", c, std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) + " pairs marched, " +
                                        std::to_string(static_cast<long>(s.mean_visited_vertices)) + " vertices per march");
   }
   if (last == PipelineStage::Importance) return R;

@@ -44,6 +44,7 @@ public:
   /** Number of obtuse corners that were split by unfolding / that could not be split. */
   std::size_t splitObtuseCorners() const { return split_obtuse_; }
   std::size_t unsplitObtuseCorners() const { return unsplit_obtuse_; }
+  double maxEdgeLength() const { return max_edge_; }
 
   struct Corner {
     int b, c;  ///< the other two vertices (c may be a virtual neighbour from unfolding)
@@ -69,6 +70,7 @@ private:
   std::vector<double> edge_lengths_;
   std::vector<int> dependent_offsets_, dependents_;
   std::size_t split_obtuse_ = 0, unsplit_obtuse_ = 0;
+  double max_edge_ = 0;
 };
 
 /** Per-thread query workspace: distances and states are reset lazily by a time stamp, so a
@@ -77,13 +79,19 @@ class FastMarchingQuery {
 public:
   explicit FastMarchingQuery(FastMarchingMesh::ConstPtr mesh);
 
-  /** Marches from `source` until `target` is accepted (target < 0: the whole component) (exact FMM order by distance), or, with
+  /** Marches from `source` until `target` is accepted (target < 0: the whole component)
+   *  `bound` (with a target) prunes the march: a vertex whose distance plus its Euclidean
+   *  distance to the target exceeds `bound` is never accepted. It lies off every path shorter
+   *  than `bound`, so with bound >= (the target's distance + a few edge lengths) the target's
+   *  distance does not change; a too small bound leaves the target unreached (infinity). (exact FMM order by distance), or, with
    *  `euclidean_guidance`, in A* order by distance + |x - target| (an approximation: the
    *  result can differ, measured in the tests). Returns the distance at target. */
-  double march(int source, int target, bool euclidean_guidance = false);
+  double march(int source, int target, bool euclidean_guidance = false,
+               double bound = std::numeric_limits<double>::infinity());
 
   /** march() and trace the path back from target to source. */
-  GeodesicPath path(int source, int target, bool euclidean_guidance = false);
+  GeodesicPath path(int source, int target, bool euclidean_guidance = false,
+                    double bound = std::numeric_limits<double>::infinity());
 
   /** Distance of vertex v after the last march (infinity if never reached). */
   double distance(int v) const { return stamp_[v] == current_ ? dist_[v] : kInf; }

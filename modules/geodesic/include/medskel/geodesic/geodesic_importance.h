@@ -1,6 +1,7 @@
 #pragma once
 #include "medskel/common/point_types.h"
 #include "medskel/common/progress.h"
+#include "medskel/common/triangle_mesh.h"
 #include "medskel/geodesic/fast_marching.h"
 
 #include <pcl/pcl_base.h>
@@ -22,10 +23,12 @@ struct GeodesicTangents {
 
 struct GeodesicImportanceStats {
   std::size_t points = 0, valid = 0;
-  std::size_t unique_pairs = 0;      ///< geodesics actually computed ((a,b) and (b,a) once)
+  std::size_t unique_pairs = 0;      ///< distinct feature pairs ((a,b) and (b,a) once)
+  std::size_t marched_pairs = 0;     ///< pairs actually marched (all of them unless anchors)
   std::size_t traced = 0;            ///< paths traced across faces to the source
   std::size_t unreachable = 0;       ///< feature points in different components
-  double mean_visited_vertices = 0;  ///< vertices accepted per march
+  double mean_visited_vertices = 0;  ///< vertices accepted per pair (all its marches)
+  std::size_t pruning_fallbacks = 0; ///< pruned marches that missed the target and were redone
 };
 
 /** Importance rho of every surface-skeleton point (ALGORITHMS.md section 2): the geodesic
@@ -34,8 +37,13 @@ struct GeodesicImportanceStats {
  *
  *  Exact by default: each march runs in distance order and stops as soon as the other feature
  *  point is accepted; each unordered pair is marched once; marches run in parallel over pairs
- *  with one reusable workspace per thread. Euclidean guidance (A* order) is an option that
- *  visits fewer vertices but can change rho slightly (measured in test_geodesic). */
+ *  with one reusable workspace per thread. With pruning (default on), a cheap A*-ordered march
+ *  first gives an upper bound U (A* order can only lengthen a fast-marching distance), then
+ *  the exact march skips every vertex whose distance plus Euclidean distance to the target
+ *  exceeds U plus four edge lengths: such vertices lie off every path that short, so rho is
+ *  unchanged (tests compare it with unpruned marches bit for bit). Euclidean guidance alone
+ *  (A* order for the answer itself) is an option that visits fewer vertices but can change rho
+ *  slightly (measured in test_geodesic). */
 class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
 public:
   using Ptr = std::shared_ptr<GeodesicImportance>;
@@ -49,6 +57,14 @@ public:
   bool getEuclideanGuidance() const { return euclidean_guidance_; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
   unsigned getNumberOfThreads() const { return threads_; }
+  void setPruning(bool on) { pruning_ = on; }
+  /** Approximation, off by default (0): march one pair per cell of size `fraction` x diagonal
+   *  in (f1, f2) position space, and give every other pair of the cell rho_anchor - t1.(f1 -
+   *  f1_anchor) - t2.(f2 - f2_anchor) (the first variation of the geodesic's length) and the
+   *  anchor's tangents. Error measured in test_geodesic. */
+  void setAnchorSpacing(double fraction) { anchor_spacing_ = fraction; }
+  double getAnchorSpacing() const { return anchor_spacing_; }
+  bool getPruning() const { return pruning_; }
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /** output = input with importance filled (points without a geodesic keep 0 and are marked
@@ -60,6 +76,8 @@ public:
 private:
   FastMarchingMesh::ConstPtr surface_;
   bool euclidean_guidance_ = false;
+  bool pruning_ = true;
+  double anchor_spacing_ = 0;
   unsigned threads_ = 0;
   ProgressCallback progress_;
   GeodesicImportanceStats stats_;

@@ -1,0 +1,51 @@
+// Quality of a curve-skeleton graph (medskel's or CGAL's) against its surface: cycles versus
+// genus, share of nodes inside, centredness (mean distance of nodes to the medial points).
+#include "medskel/common/error.h"
+#include "medskel/curve_skeleton/curve_skeleton_graph.h"
+#include "medskel/io/medial_io.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
+
+#include <pcl/search/kdtree.h>
+
+#include <cstdio>
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: medskel_bench_quality SURFACE_MESH SKELETON.ply MEDIAL_POINTS.ply\n");
+    return 2;
+  }
+  try {
+    const medskel::TriangleMesh surface = medskel::loadSurfaceMesh(argv[1]);
+    const medskel::PlyData ply = medskel::PlyData::read(argv[2]);
+    medskel::CurveSkeleton cs;
+    for (std::size_t i = 0; i < ply.num_vertices; ++i)
+      cs.nodes.emplace_back(ply.column("x")->values[i], ply.column("y")->values[i], ply.column("z")->values[i]);
+    cs.edges = ply.edges;
+    const auto medial = medskel::loadMedialPoints(argv[3]);
+    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (const auto& p : medial)
+      if (p.isValid()) cloud->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    pcl::search::KdTree<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    const double diag = medskel::boundingBoxDiagonal(surface.vertices);
+    std::size_t inside = 0;
+    double centred = 0;
+    pcl::Indices nn;
+    std::vector<float> d2;
+    for (const auto& n : cs.nodes) {
+      inside += medskel::insideClosedMesh(n, surface) ? 1 : 0;
+      tree.nearestKSearch(pcl::PointXYZ(n.x(), n.y(), n.z()), 1, nn, d2);
+      centred += std::sqrt(d2[0]);
+    }
+    const auto stats = medskel::computeStatistics(surface);
+    std::printf("{\"genus\": %d, \"nodes\": %zu, \"edges\": %zu, \"components\": %d, \"cycles\": %d, "
+                "\"inside_share\": %.4f, \"mean_distance_to_medial_rel\": %.5f}\n",
+                stats.genus, cs.nodes.size(), cs.edges.size(), cs.components(), cs.cycles(),
+                cs.nodes.empty() ? 0.0 : double(inside) / cs.nodes.size(), cs.nodes.empty() ? 0.0 : centred / cs.nodes.size() / diag);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "medskel_bench_quality: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
