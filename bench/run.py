@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""medskel benchmark: the full pipeline and CGAL's mean-curvature-flow skeletonisation on the
+shared meshes and on tori of growing size, with speed and quality side by side.
+Run through scripts/bench.sh (which builds the tools). Standard library only."""
+import json, math, os, subprocess, sys, time, datetime, platform
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+build = os.environ.get("MEDSKEL_BUILD_DIR", os.path.join(root, "build"))
+tools = os.path.join(build, "tools")
+bench_bin = os.path.join(build, "bench")
+work = os.environ.get("MEDSKEL_BENCH_DIR", os.path.join(root, "out", "bench"))
+mesh_dir = os.environ.get("MEDSKEL_MESH_DIR", os.path.join(root, "..", "shared", "data", "meshes"))
+sizes = [int(s) for s in os.environ.get("MEDSKEL_BENCH_SIZES", "10000 50000").split()]
+cgal_timeout = float(os.environ.get("MEDSKEL_BENCH_CGAL_TIMEOUT", "1800"))
+extra = os.environ.get("MEDSKEL_BENCH_SET", "").split()  # e.g. geodesic.anchor_spacing=0.01
+os.makedirs(work, exist_ok=True)
+
+def run(cmd, timeout=None):
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=timeout)
+    return p, time.time() - t0
+
+meshes = []
+if os.path.isdir(mesh_dir):
+    for name in sorted(os.listdir(mesh_dir)):
+        if name.lower().endswith((".off", ".obj", ".ply", ".stl")):
+            meshes.append((name.rsplit(".", 1)[0], os.path.join(mesh_dir, name), False))
+for n in sizes:
+    res = max(1, round(math.sqrt(n / 64.0)))  # torus: 16 res x 4 res vertices
+    path = os.path.join(work, "torus_%d.ply" % (64 * res * res))
+    if not os.path.exists(path):
+        run([os.path.join(tools, "medskel_make_shape"), "torus", path, "--resolution", str(res), "--r", "0.3"])
+    meshes.append(("torus_%d" % (64 * res * res), path, True))
+
+rows = []
+for name, path, generated in meshes:
+    out = os.path.join(work, name)
+    cmd = [os.path.join(tools, "medskel_pipeline"), path, out, "--no-render", "--quiet"]
+    for s in extra:
+        cmd += ["--set", s]
+    p, wall = run(cmd)
+    if p.returncode != 0:
+        print("medskel failed on %s: %s" % (name, p.stderr.strip()), file=sys.stderr)
+        continue
+    rep = json.load(open(os.path.join(out, "report.json")))
+    stages = {s["name"]: s["seconds"] for s in rep["stages"]}
+    peak = max(s["peak_rss_mib"] for s in rep["stages"])
+    q = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
+                        os.path.join(out, "medial_points.ply")])[0].stdout)
+    row = {"mesh": name, "vertices": rep["input"]["vertices"], "genus": rep["input"]["genus"], "stages": stages,
+           "total": sum(stages.values()), "peak_mib": peak, "quality": q, "generated": generated}
+    cgal_file = os.path.join(out, "cgal_skeleton.ply")
+    try:
+        pc, _ = run([os.path.join(bench_bin, "medskel_bench_cgal"), path, cgal_file], timeout=cgal_timeout)
+        if pc.returncode == 0:
+            row["cgal"] = json.loads(pc.stdout)
+            row["cgal_quality"] = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, cgal_file,
+                                                  os.path.join(out, "medial_points.ply")])[0].stdout)
+        else:
+            row["cgal_error"] = pc.stderr.strip()[:200]
+    except subprocess.TimeoutExpired:
+        row["cgal_error"] = "timeout after %.0f s" % cgal_timeout
+    rows.append(row)
+    print("%-22s %8d V  medskel %8.2f s  cgal %s" % (name, row["vertices"], row["total"],
+          "%.2f s" % row["cgal"]["seconds"] if "cgal" in row else row.get("cgal_error", "-")), flush=True)
+
+names = ["shrinking balls", "geodesic importance", "surface skeleton", "advection", "skeleton graph"]
+lines = ["Measured %s on %s (%d cores), medskel defaults%s." % (
+    datetime.date.today().isoformat(), platform.node() or "this machine", os.cpu_count(),
+    (" with " + " ".join(extra)) if extra else ""), "",
+    "| mesh | V | genus | balls s | geodesic s | M_S s | advection s | graph s | total s | peak MiB | CGAL s | CGAL MiB | medskel/CGAL | cycles medskel / CGAL | inside medskel / CGAL | centredness medskel / CGAL |",
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
+for r in rows:
+    s = r["stages"]
+    c = r.get("cgal")
+    cq = r.get("cgal_quality", {})
+    lines.append("| %s | %d | %d | %.2f | %.2f | %.3f | %.2f | %.2f | %.2f | %.0f | %s | %s | %s | %d / %s | %.1f%% / %s | %.4f / %s |" % (
+        r["mesh"], r["vertices"], r["genus"], s.get(names[0], 0), s.get(names[1], 0), s.get(names[2], 0),
+        s.get(names[3], 0), s.get(names[4], 0), r["total"], r["peak_mib"],
+        "%.2f" % c["seconds"] if c else r.get("cgal_error", "-"), "%.0f" % c["peak_rss_mib"] if c else "-",
+        "%.1f" % (r["total"] / c["seconds"]) if c and c["seconds"] > 0 else "-",
+        r["quality"]["cycles"], str(cq.get("cycles", "-")), 100 * r["quality"]["inside_share"],
+        "%.1f%%" % (100 * cq["inside_share"]) if cq else "-", r["quality"]["mean_distance_to_medial_rel"],
+        "%.4f" % cq["mean_distance_to_medial_rel"] if cq else "-"))
+series = [r for r in rows if r["generated"]]
+if len(series) >= 2:
+    lines += ["", "Growth exponent k in seconds ~ V^k over the torus series (least squares in log-log):", ""]
+    for st in names + ["total"]:
+        xs = [math.log(r["vertices"]) for r in series]
+        ys = [math.log(max(1e-4, r["total"] if st == "total" else r["stages"].get(st, 1e-4))) for r in series]
+        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+        k = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+        lines.append("- %s: %.2f" % (st, k))
+    big = series[-1]
+    lines.append("- peak memory at %d vertices: %.0f MiB = %.2f KiB per vertex" % (
+        big["vertices"], big["peak_mib"], big["peak_mib"] * 1024 / big["vertices"]))
+lines += ["", "centredness: mean distance from the graph's nodes to the nearest medial point, / diagonal;",
+          "inside: share of nodes inside the surface (winding number)."]
+text = "\n".join(lines) + "\n"
+open(os.path.join(work, "results.md"), "w").write(text)
+print()
+print(text)
