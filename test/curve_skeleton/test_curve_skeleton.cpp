@@ -117,3 +117,40 @@ TEST(CurveSkeleton, RealMeshesHaveTheirGenusInCycles) {
     EXPECT_GE(inside, 0.98 * cs.nodes.size());
   }
 }
+
+// The graph's nodes are evenly spaced along branches (node_spacing x diagonal: every edge at
+// most twice that, the median within 20% of it) and no leaf branch is shorter than
+// min_branch_length x diagonal.
+TEST(CurveSkeleton, NodesAreEvenlySpacedAndShortBranchesPruned) {
+  const TriangleMesh mesh = shapes::doubleTorus(1.0, 0.35, 1.0 / 12);
+  PipelineParameters p;
+  const auto res = runPipeline(mesh, p);
+  const CurveSkeleton& cs = res.curve_skeleton;
+  const double diag = boundingBoxDiagonal(mesh.vertices), spacing = p.curve.node_spacing * diag;
+  std::vector<double> lengths;
+  std::vector<std::vector<int>> adj(cs.nodes.size());
+  for (const auto& e : cs.edges) {
+    lengths.push_back((cs.nodes[e.first] - cs.nodes[e.second]).norm());
+    adj[e.first].push_back(e.second);
+    adj[e.second].push_back(e.first);
+  }
+  ASSERT_FALSE(lengths.empty());
+  for (double l : lengths) ASSERT_LE(l, 2 * spacing);
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  EXPECT_NEAR(lengths[lengths.size() / 2], spacing, 0.2 * spacing);
+  for (std::size_t leaf = 0; leaf < adj.size(); ++leaf) {
+    if (adj[leaf].size() != 1) continue;
+    double len = 0;
+    int prev = static_cast<int>(leaf), cur = adj[leaf][0];
+    len += (cs.nodes[prev] - cs.nodes[cur]).norm();
+    while (adj[cur].size() == 2) {
+      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      len += (cs.nodes[cur] - cs.nodes[next]).norm();
+      prev = cur;
+      cur = next;
+    }
+    if (adj[cur].size() >= 3) {
+      EXPECT_GE(len, p.curve.min_branch_length * diag);
+    }
+  }
+}
