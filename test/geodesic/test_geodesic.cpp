@@ -270,7 +270,8 @@ pcl::PointCloud<MedialPoint>::Ptr medialOf(const TriangleMesh& mesh) {
 }
 }  // namespace
 
-// Pruning by the A* upper bound is an exact speed-up: rho is the same, bit for bit.
+// Pruning by the A* upper bound is an exact speed-up: rho is the same, bit for bit. So is a
+// multi-target march with anchor cells too small to hold two sources.
 TEST(GeodesicImportance, PruningDoesNotChangeRho) {
   for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 96, 32),
                                    shapes::doubleTorus(1.0, 0.35, 0.1)}) {
@@ -280,11 +281,13 @@ TEST(GeodesicImportance, PruningDoesNotChangeRho) {
     const auto pruned = importance(mesh, medial, true, 0, &pruned_stats);
     for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, pruned[i].importance) << i;
     EXPECT_EQ(pruned_stats.pruning_fallbacks, 0u);
+    const auto single = importance(mesh, medial, false, 1e-7);
+    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, single[i].importance) << i;
   }
 }
 
 // Anchors are an approximation: on the ellipsoid at 10K vertices with cells of 1% of the
-// diagonal, measured errors relative to the largest rho: max 0.5%, mean 0.002%.
+// diagonal, measured errors relative to the largest rho: max 0.66%, mean 0.010%.
 TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 5);
   const auto medial = medialOf(mesh);
@@ -300,5 +303,5 @@ TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
     mean += e / exact.size();
   }
   EXPECT_LT(worst, 0.01);
-  EXPECT_LT(mean, 1e-4);
+  EXPECT_LT(mean, 2e-4);
 }

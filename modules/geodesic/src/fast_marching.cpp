@@ -8,26 +8,43 @@
 
 namespace medskel {
 
-double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC) {
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB, double* wC) {
   const double inf = std::numeric_limits<double>::infinity();
   const double edge_b = std::isfinite(tB) ? tB + std::sqrt(g11) : inf;
   const double edge_c = std::isfinite(tC) ? tC + std::sqrt(g22) : inf;
-  const double edge = std::min(edge_b, edge_c);
-  if (!std::isfinite(tB) || !std::isfinite(tC)) return edge;
+  const bool from_b = edge_b <= edge_c;
+  const double edge = from_b ? edge_b : edge_c;
+  auto edgeUpdate = [&]() {
+    if (wB) {
+      *wB = from_b ? 1.0 : 0.0;
+      *wC = from_b ? 0.0 : 1.0;
+    }
+    return edge;
+  };
+  if (!std::isfinite(tB) || !std::isfinite(tC)) return edgeUpdate();
   const double det = g11 * g22 - g12 * g12;
-  if (!(det > 1e-300)) return edge;
+  if (!(det > 1e-300)) return edgeUpdate();
   // Q = G^-1 times det; quadratic (1'Q1) T^2 - 2 (1'Qt) T + t'Qt - det = 0 (all times det).
   const double a = g11 + g22 - 2 * g12;
   const double b = (g22 - g12) * tB + (g11 - g12) * tC;
   const double c = g22 * tB * tB - 2 * g12 * tB * tC + g11 * tC * tC - det;
   const double disc = b * b - a * c;
-  if (!(disc >= 0) || !(a > 0)) return edge;
+  if (!(disc >= 0) || !(a > 0)) return edgeUpdate();
   const double T = (b + std::sqrt(disc)) / a;
   // Upwind: the wave must enter A from inside the angle, i.e. -grad = E(-w) with w <= 0.
   const double w1 = g22 * (tB - T) - g12 * (tC - T);
   const double w2 = -g12 * (tB - T) + g11 * (tC - T);
-  if (w1 > 0 || w2 > 0 || T < std::max(tB, tC)) return edge;
-  return std::min(T, edge);
+  if (w1 > 0 || w2 > 0 || T < std::max(tB, tC) || T >= edge) return edgeUpdate();
+  if (wB) {
+    const double sum = w1 + w2;  // both <= 0
+    *wB = sum < 0 ? w1 / sum : 0.5;
+    *wC = 1.0 - *wB;
+  }
+  return T;
+}
+
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC) {
+  return fmmTriangleUpdate(g11, g12, g22, tB, tC, nullptr, nullptr);
 }
 
 namespace {
@@ -152,6 +169,18 @@ FastMarchingQuery::FastMarchingQuery(FastMarchingMesh::ConstPtr mesh)
       alive_(fm_->mesh().vertices.size(), 0) {}
 
 double FastMarchingQuery::march(int source, int target, bool guided, double bound) {
+  track_directions_ = false;
+  return run(source, target, nullptr, guided, bound);
+}
+
+void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets) {
+  if (dir_.size() != dist_.size()) dir_.assign(dist_.size(), Eigen::Vector3f::Zero());
+  track_directions_ = true;
+  run(source, -1, &targets, false, kInf);
+  track_directions_ = false;
+}
+
+double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided, double bound) {
   if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
     std::fill(stamp_.begin(), stamp_.end(), 0);
     current_ = 1;
@@ -177,6 +206,28 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
   visited_ = 0;
   touch(source);
   dist_[source] = 0;
+  // Multi-target: count the distinct targets still to accept (a target is marked by its
+  // stamp in pending_).
+  std::size_t remaining = 0;
+  if (targets) {
+    if (pending_.size() != dist_.size()) pending_.assign(dist_.size(), 0);
+    for (int t : *targets)
+      if (pending_[t] != current_) {
+        pending_[t] = current_;
+        ++remaining;
+      }
+  }
+  const auto& N = fm_->mesh().normals;
+  // The direction at the source towards a neighbour w of the source: (w - s) in its tangent plane.
+  auto sourceDirection = [&](int w) {
+    Eigen::Vector3d d = V[w] - V[source];
+    if (!N.empty()) d -= d.dot(N[source]) * N[source];
+    const double len = d.norm();
+    return len > 0 ? Eigen::Vector3f((d / len).cast<float>()) : Eigen::Vector3f::Zero();
+  };
+  auto directionOf = [&](int from, int to) {
+    return from == source ? sourceDirection(to) : dir_[from];
+  };
   heap_.emplace_back(key(source, 0), source);
   const auto cmp = std::greater<std::pair<double, int>>();
   while (!heap_.empty()) {
@@ -190,15 +241,32 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
       touch(w);
       if (alive_[w]) return;
       double best = std::min(dist_[w], edge_candidate);
+      Eigen::Vector3f best_dir;
+      bool improved_dir = track_directions_ && edge_candidate < dist_[w];
+      if (improved_dir) best_dir = directionOf(v, w);
       for (int c = offsets[w]; c < offsets[w + 1]; ++c) {
         const auto& cn = corners[c];
         if (cn.b != v && cn.c != v) continue;
         const double tb = alive(cn.b) ? dist_[cn.b] : kInf;
         const double tc = alive(cn.c) ? dist_[cn.c] : kInf;
-        best = std::min(best, fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc));
+        double wb = 0, wc = 0;
+        const double t = track_directions_ ? fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc, &wb, &wc)
+                                           : fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc);
+        if (t < best) {
+          best = t;
+          if (track_directions_) {
+            Eigen::Vector3f d = Eigen::Vector3f::Zero();
+            if (wb > 0) d += static_cast<float>(wb) * directionOf(cn.b, w);
+            if (wc > 0) d += static_cast<float>(wc) * directionOf(cn.c, w);
+            const float len = d.norm();
+            best_dir = len > 0 ? Eigen::Vector3f(d / len) : directionOf(v, w);
+            improved_dir = true;
+          }
+        }
       }
       if (best < dist_[w]) {
         dist_[w] = best;
+        if (improved_dir) dir_[w] = best_dir;
         if (prune && best + (V[w] - goal).norm() > bound) return;
         heap_.emplace_back(key(w, best), w);
         std::push_heap(heap_.begin(), heap_.end(), cmp);
@@ -208,6 +276,10 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
       relax(adj.neighbours[k], dist_[v] + lengths[k]);
     for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf);
     if (v == target) break;
+    if (targets && pending_[v] == current_) {
+      pending_[v] = 0;
+      if (--remaining == 0) break;
+    }
   }
   return target >= 0 && alive(target) ? dist_[target] : kInf;
 }
@@ -217,6 +289,20 @@ GeodesicPath FastMarchingQuery::path(int source, int target, bool guided, double
   out.length = march(source, target, guided, bound);
   if (!std::isfinite(out.length)) return out;
   trace(source, target, out);
+  tangents(source, target, out);
+  return out;
+}
+
+GeodesicPath FastMarchingQuery::traceTo(int source, int target) const {
+  GeodesicPath out;
+  out.length = distance(target);
+  if (!std::isfinite(out.length)) return out;
+  trace(source, target, out);
+  tangents(source, target, out);
+  return out;
+}
+
+void FastMarchingQuery::tangents(int source, int target, GeodesicPath& out) const {
   const auto& mesh = fm_->mesh();
   // The end tangent is the chord to the first path point a few edge lengths away, projected
   // onto the tangent plane (at least 3 edges or 15% of the path away): near its source the
@@ -239,7 +325,6 @@ GeodesicPath FastMarchingQuery::path(int source, int target, bool guided, double
   };
   out.target_tangent = tangent(target, mesh.vertices[target], true);
   out.source_tangent = tangent(source, mesh.vertices[source], false);
-  return out;
 }
 
 void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {

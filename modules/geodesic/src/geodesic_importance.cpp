@@ -54,94 +54,114 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   std::vector<std::size_t> visited(jobs.size());
   std::vector<char> fallback(jobs.size(), 0);
   const double margin = 4.0 * surface_->maxEdgeLength();
-  // With anchors, only one pair per cell of (f1, f2) positions is marched; the others follow
-  // from it by the first variation of arc length below.
-  std::vector<int> anchor_of(jobs.size());
-  std::vector<int> to_march;
-  if (anchor_spacing_ > 0) {
-    const double cell = anchor_spacing_ * boundingBoxDiagonal(surface_->mesh().vertices);
-    std::map<std::array<long, 6>, int> cells;
-    const auto& V = surface_->mesh().vertices;
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      std::array<long, 6> key;
-      for (int d = 0; d < 3; ++d) {
-        key[d] = static_cast<long>(std::floor(V[jobs[j].a][d] / cell));
-        key[3 + d] = static_cast<long>(std::floor(V[jobs[j].b][d] / cell));
-      }
-      auto it = cells.emplace(key, static_cast<int>(j)).first;
-      anchor_of[j] = it->second;
-      if (it->second == static_cast<int>(j)) to_march.push_back(static_cast<int>(j));
-    }
-  } else {
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      anchor_of[j] = static_cast<int>(j);
-      to_march.push_back(static_cast<int>(j));
-    }
-  }
-  stats_.marched_pairs = to_march.size();
   std::atomic<long> finished{0};
-  const long total = static_cast<long>(to_march.size());
+  const int threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
+  std::size_t marches = 0;
 
-#pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
-  {
-    FastMarchingQuery query(surface_);
-#pragma omp for schedule(dynamic, 8)
-    for (long m = 0; m < static_cast<long>(to_march.size()); ++m) {
-      const int j = to_march[m];
-      GeodesicPath path;
-      std::size_t visits = 0;
-      if (pruning_ && !euclidean_guidance_) {
-        const double upper = query.march(jobs[j].a, jobs[j].b, true);
-        visits += query.visitedVertices();
-        path = query.path(jobs[j].a, jobs[j].b, false, upper + margin);
-        if (!(path.length <= upper)) {  // cannot happen if A* bounds hold; stay exact anyway
-          visits += query.visitedVertices();
-          path = query.path(jobs[j].a, jobs[j].b, false);
-          fallback[j] = 1;
-        }
-      } else {
-        path = query.path(jobs[j].a, jobs[j].b, euclidean_guidance_);
-      }
-      visits += query.visitedVertices();
-      length[j] = path.length;
-      ta[j] = path.source_tangent.cast<float>();
-      tb[j] = path.target_tangent.cast<float>();
-      traced[j] = path.traced;
-      visited[j] = visits;
-      const long done = ++finished;
-      if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
-    }
-  }
-
-  if (progress_) progress_(1.0);
   if (anchor_spacing_ > 0) {
+    // Approximation: the pairs whose first vertex falls in one cell (anchor_spacing x
+    // diagonal) share one march from the cell's vertex s nearest to their centroid, to all of
+    // their second vertices b at once. The march carries, along each characteristic, the
+    // direction t in which the geodesic leaves s; then rho(a, b) = T_s(b) - t(b).(a - s), the
+    // first variation of the length when its start moves from s to a. b's end is exact.
+    const double cell = anchor_spacing_ * boundingBoxDiagonal(surface_->mesh().vertices);
     const auto& V = surface_->mesh().vertices;
     const auto& N = surface_->mesh().normals;
-    auto tangentAt = [&](const Eigen::Vector3f& t, int v) {
-      Eigen::Vector3f u = t;
-      if (!N.empty()) u -= u.dot(N[v].cast<float>()) * N[v].cast<float>();
-      const float len = u.norm();
-      return len > 1e-6f ? Eigen::Vector3f(u / len) : t;
-    };
+    std::map<std::array<long, 3>, std::vector<int>> cells;
     for (std::size_t j = 0; j < jobs.size(); ++j) {
-      const int A = anchor_of[j];
-      if (A == static_cast<int>(j) || !std::isfinite(length[A])) continue;
-      const Eigen::Vector3d da = V[jobs[j].a] - V[jobs[A].a], db = V[jobs[j].b] - V[jobs[A].b];
-      const double rho = length[A] - ta[A].cast<double>().dot(da) - tb[A].cast<double>().dot(db);
-      length[j] = std::max(rho, (V[jobs[j].a] - V[jobs[j].b]).norm());
-      ta[j] = tangentAt(ta[A], jobs[j].a);
-      tb[j] = tangentAt(tb[A], jobs[j].b);
-      traced[j] = traced[A];
-      visited[j] = 0;
+      std::array<long, 3> key;
+      for (int d = 0; d < 3; ++d) key[d] = static_cast<long>(std::floor(V[jobs[j].a][d] / cell));
+      cells[key].push_back(static_cast<int>(j));
+    }
+    std::vector<std::vector<int>> groups;
+    groups.reserve(cells.size());
+    for (auto& kv : cells) groups.push_back(std::move(kv.second));
+    marches = groups.size();
+    const long total = static_cast<long>(groups.size());
+    auto tangentAt = [&](const Eigen::Vector3d& t, int v) {
+      Eigen::Vector3d u = t;
+      if (!N.empty()) u -= u.dot(N[v]) * N[v];
+      const double len = u.norm();
+      return len > 1e-9 ? Eigen::Vector3f((u / len).cast<float>()) : Eigen::Vector3f::Zero();
+    };
+#pragma omp parallel num_threads(threads)
+    {
+      FastMarchingQuery query(surface_);
+      std::vector<int> targets;
+#pragma omp for schedule(dynamic, 4)
+      for (long g = 0; g < total; ++g) {
+        const auto& group = groups[g];
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (int j : group) centroid += V[jobs[j].a] / static_cast<double>(group.size());
+        int source = jobs[group[0]].a;
+        for (int j : group)
+          if ((V[jobs[j].a] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = jobs[j].a;
+        targets.clear();
+        for (int j : group) targets.push_back(jobs[j].b);
+        query.marchToAll(source, targets);
+        for (int j : group) {
+          const int a = jobs[j].a, b = jobs[j].b;
+          const double t_b = query.distance(b);
+          visited[j] = 0;
+          if (!std::isfinite(t_b)) {
+            length[j] = t_b;
+            continue;
+          }
+          const Eigen::Vector3d t = query.initialDirection(b);
+          const double rho = a == source ? t_b : t_b - t.dot(V[a] - V[source]);
+          length[j] = std::max(rho, (V[a] - V[b]).norm());
+          const GeodesicPath path = query.traceTo(source, b);
+          ta[j] = a == source ? path.source_tangent.cast<float>() : tangentAt(t, a);
+          tb[j] = path.target_tangent.cast<float>();
+          traced[j] = path.traced;
+        }
+        visited[group[0]] = query.visitedVertices();
+        const long done = ++finished;
+        if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0) progress_(double(done) / total);
+      }
+    }
+  } else {
+    marches = jobs.size();
+    const long total = static_cast<long>(jobs.size());
+#pragma omp parallel num_threads(threads)
+    {
+      FastMarchingQuery query(surface_);
+#pragma omp for schedule(dynamic, 8)
+      for (long j = 0; j < total; ++j) {
+        GeodesicPath path;
+        std::size_t visits = 0;
+        if (pruning_ && !euclidean_guidance_) {
+          const double upper = query.march(jobs[j].a, jobs[j].b, true);
+          visits += query.visitedVertices();
+          path = query.path(jobs[j].a, jobs[j].b, false, upper + margin);
+          if (!(path.length <= upper)) {  // cannot happen if A* bounds hold; stay exact anyway
+            visits += query.visitedVertices();
+            path = query.path(jobs[j].a, jobs[j].b, false);
+            fallback[j] = 1;
+          }
+        } else {
+          path = query.path(jobs[j].a, jobs[j].b, euclidean_guidance_);
+        }
+        visits += query.visitedVertices();
+        length[j] = path.length;
+        ta[j] = path.source_tangent.cast<float>();
+        tb[j] = path.target_tangent.cast<float>();
+        traced[j] = path.traced;
+        visited[j] = visits;
+        const long done = ++finished;
+        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
+      }
     }
   }
+  if (progress_) progress_(1.0);
+  stats_.marched_pairs = marches;
   double visited_sum = 0;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     visited_sum += static_cast<double>(visited[j]);
     stats_.traced += traced[j] ? 1 : 0;
     stats_.pruning_fallbacks += fallback[j];
   }
-  stats_.mean_visited_vertices = to_march.empty() ? 0 : visited_sum / to_march.size();
+  stats_.mean_visited_vertices = marches ? visited_sum / marches : 0;
   for (std::size_t i = 0; i < keyed.size(); ++i) {
     const int idx = keyed[i].second, j = job_of[i];
     MedialPoint& p = output[idx];

@@ -18,6 +18,11 @@ namespace medskel {
  *  min(tB + |e1|, tC + |e2|). An infinite tB or tC gives the edge update from the other. */
 double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC);
 
+/** fmmTriangleUpdate that also returns where the characteristic enters A: weights (wB, wC),
+ *  non-negative with sum 1, of the point of segment BC it comes through (1, 0 or 0, 1 for an
+ *  edge update from B or C). */
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB, double* wC);
+
 /** One shortest path on the mesh, as fast marching from `source` and gradient descent from
  *  `target` back to it, across faces. */
 struct GeodesicPath {
@@ -89,6 +94,15 @@ public:
   double march(int source, int target, bool euclidean_guidance = false,
                double bound = std::numeric_limits<double>::infinity());
 
+  /** Marches from `source` until every vertex of `targets` is accepted, transporting along
+   *  every characteristic the unit direction in which it leaves the source (tangent at the
+   *  source). Afterwards distance(v) and initialDirection(v) hold for accepted vertices. */
+  void marchToAll(int source, const std::vector<int>& targets);
+  /** The direction at the source of the geodesic to v (after marchToAll), unit, tangent. */
+  Eigen::Vector3d initialDirection(int v) const { return dir_[v].cast<double>(); }
+  /** Traces the path from `target` back to `source` in the current field, with end tangents. */
+  GeodesicPath traceTo(int source, int target) const;
+
   /** march() and trace the path back from target to source. */
   GeodesicPath path(int source, int target, bool euclidean_guidance = false,
                     double bound = std::numeric_limits<double>::infinity());
@@ -101,12 +115,17 @@ private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   bool alive(int v) const { return stamp_[v] == current_ && alive_[v]; }
   void trace(int source, int target, GeodesicPath& out) const;
+  void tangents(int source, int target, GeodesicPath& out) const;
+  double run(int source, int target, const std::vector<int>* targets, bool guided, double bound);
 
   FastMarchingMesh::ConstPtr fm_;
   double mean_edge_ = 0;
   std::vector<double> dist_;
   std::vector<unsigned> stamp_;
   std::vector<char> alive_;
+  std::vector<Eigen::Vector3f> dir_;  // transported initial directions (marchToAll only)
+  std::vector<unsigned> pending_;     // targets of marchToAll still to accept (by stamp)
+  bool track_directions_ = false;
   unsigned current_ = 0;
   std::size_t visited_ = 0;
   std::vector<std::pair<double, int>> heap_;

@@ -24,7 +24,7 @@ struct GeodesicTangents {
 struct GeodesicImportanceStats {
   std::size_t points = 0, valid = 0;
   std::size_t unique_pairs = 0;      ///< distinct feature pairs ((a,b) and (b,a) once)
-  std::size_t marched_pairs = 0;     ///< pairs actually marched (all of them unless anchors)
+  std::size_t marched_pairs = 0;     ///< marches run (one per pair, or one per anchor cell)
   std::size_t traced = 0;            ///< paths traced across faces to the source
   std::size_t unreachable = 0;       ///< feature points in different components
   double mean_visited_vertices = 0;  ///< vertices accepted per pair (all its marches)
@@ -58,10 +58,10 @@ public:
   void setNumberOfThreads(unsigned n) { threads_ = n; }
   unsigned getNumberOfThreads() const { return threads_; }
   void setPruning(bool on) { pruning_ = on; }
-  /** Approximation, off by default (0): march one pair per cell of size `fraction` x diagonal
-   *  in (f1, f2) position space, and give every other pair of the cell rho_anchor - t1.(f1 -
-   *  f1_anchor) - t2.(f2 - f2_anchor) (the first variation of the geodesic's length) and the
-   *  anchor's tangents. Error measured in test_geodesic. */
+  /** Approximation, off by default (0): the pairs whose first vertex lies in one cell of size
+   *  `fraction` x diagonal share one march from a vertex s of the cell to all their second
+   *  vertices b, which carries each geodesic's direction t at s; rho(a, b) = T_s(b) - t.(a - s)
+   *  (the first variation of its length). Error measured in test_geodesic. */
   void setAnchorSpacing(double fraction) { anchor_spacing_ = fraction; }
   double getAnchorSpacing() const { return anchor_spacing_; }
   bool getPruning() const { return pruning_; }
