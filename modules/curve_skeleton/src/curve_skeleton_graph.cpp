@@ -256,12 +256,11 @@ int removeSpuriousCycles(Graph& g, int target) {
   return removed;
 }
 
-int pruneBranches(Graph& g, const std::function<double(const std::vector<double>&, int)>& threshold,
-                  const std::function<std::vector<double>(const Graph&)>& radii) {
+// `threshold(p)`: the shortest leaf branch kept at a junction at position p.
+int pruneBranches(Graph& g, const std::function<double(const Eigen::Vector3d&)>& threshold) {
   int pruned = 0;
   for (bool changed = true; changed;) {
     changed = false;
-    const std::vector<double> radius = radii(g);
     const auto adj = g.adjacency();
     const int n = static_cast<int>(g.pos.size());
     std::vector<int> into(n);
@@ -280,7 +279,7 @@ int pruneBranches(Graph& g, const std::function<double(const std::vector<double>
         cur = next;
       }
       if (adj[cur].size() < 3 || taken[cur]) continue;  // a bare path, or a junction already edited
-      if (len >= threshold(radius, cur)) continue;
+      if (len >= threshold(g.pos[cur])) continue;
       for (int x : branch) { into[x] = cur; taken[x] = 1; }
       taken[cur] = 1;
       ++pruned;
@@ -423,16 +422,10 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
   Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
-  stats_.branches_pruned = pruneBranches(
-      g,
-      [&](const std::vector<double>& radius, int junction) {
-        return std::max(min_branch_length_ * diag, branch_radius_factor_ * radius[junction]);
-      },
-      [&](const Graph& current) {
-        std::vector<double> r(current.pos.size());
-        for (std::size_t i = 0; i < r.size(); ++i) r[i] = distance(current.pos[i]);
-        return r;
-      });
+  stats_.branches_pruned = pruneBranches(g, [&](const Eigen::Vector3d& junction) {
+    const double floor = min_branch_length_ * diag;
+    return branch_radius_factor_ > 0 ? std::max(floor, branch_radius_factor_ * distance(junction)) : floor;
+  });
   stats_.nodes_before_resampling = g.pos.size();
   Graph r = resample(g, node_spacing_ * diag);
   out.nodes = r.pos;

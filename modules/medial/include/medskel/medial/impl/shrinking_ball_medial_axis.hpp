@@ -84,8 +84,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
-    pcl::Indices nn(4), shell, near(8);
-    std::vector<float> nn_d2(4), shell_d2, near_d2(8);
+    pcl::Indices nn(8), shell, near(8);
+    std::vector<float> nn_d2(8), shell_d2, near_d2(8);
     PointNT query;
 #pragma omp for schedule(dynamic, 256)
     for (int k = 0; k < n; ++k) {
@@ -105,11 +105,16 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       int q_idx = -1;
       Outcome out = kMaxIter;
       int it = 0;
+      // With triangles, the last query (at the final centre) also serves the triangle check.
+      const int k_query = polygons_ ? 8 : 4;
+      int last_found = 0;
+      bool query_at_centre = false;
       for (; it < max_iterations_; ++it) {
         query.x = static_cast<float>(c.x());
         query.y = static_cast<float>(c.y());
         query.z = static_cast<float>(c.z());
-        const int found = search_->nearestKSearch(query, 4, nn, nn_d2);
+        const int found = last_found = search_->nearestKSearch(query, k_query, nn, nn_d2);
+        query_at_centre = true;
         int cand = -1;
         for (int j = 0; j < found; ++j)
           if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
@@ -144,6 +149,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         r = r_next;
         c = c_next;
         q_idx = cand;
+        query_at_centre = false;
       }
       iterations[k] = it;
       if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
@@ -151,10 +157,16 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       // Shrink further against triangles that cross the sample-empty ball.
       if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
         for (int refine = 0; refine < max_iterations_; ++refine) {
-          query.x = static_cast<float>(c.x());
-          query.y = static_cast<float>(c.y());
-          query.z = static_cast<float>(c.z());
-          const int found = search_->nearestKSearch(query, 8, near, near_d2);
+          int found;
+          if (refine == 0 && query_at_centre) {
+            near = nn;
+            found = last_found;
+          } else {
+            query.x = static_cast<float>(c.x());
+            query.y = static_cast<float>(c.y());
+            query.z = static_cast<float>(c.z());
+            found = search_->nearestKSearch(query, 8, near, near_d2);
+          }
           double best = std::numeric_limits<double>::infinity();
           Eigen::Vector3d best_point;
           int best_face = -1;
