@@ -7,7 +7,7 @@ JOBS="${MEDSKEL_JOBS:-$(nproc)}"
 # Debian 12 packages the build, the tests and the tools need.
 # xvfb/xauth: the pictures are rendered by VTK, which needs an X display (Xvfb on servers).
 PACKAGES=(build-essential cmake ccache pkg-config libpcl-dev libflann-dev libeigen3-dev
-          libboost-dev libyaml-cpp-dev libgtest-dev libomp-dev xvfb xauth)
+          libboost-dev libyaml-cpp-dev libgtest-dev xvfb xauth)
 
 install_deps() {
   local missing=()

@@ -393,13 +393,6 @@ double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
   return best;
 }
 
-std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface) {
-  const SurfaceDistance distance(surface);
-  std::vector<double> out(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) out[i] = distance(points[i]);
-  return out;
-}
-
 bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
   double omega = 0;  // solid angle sum (Van Oosterom & Strackee)
   for (const Face& F : surface.faces) {

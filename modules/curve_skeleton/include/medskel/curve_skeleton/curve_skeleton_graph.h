@@ -77,9 +77,6 @@ private:
   std::shared_ptr<pcl::search::KdTree<pcl::PointXYZ>> tree_;
 };
 
-/** SurfaceDistance for many points. */
-std::vector<double> distanceToSurface(const std::vector<Eigen::Vector3d>& points, const TriangleMesh& surface);
-
 /** Winding-number inside test (robust for closed meshes). */
 bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface);
 
