@@ -98,20 +98,29 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
     return false;
   };
   stats_ = AdvectionStats();
-  pcl::Indices nn(1);
-  std::vector<float> nn_d2(1);
   std::vector<Eigen::Vector3d> next(nv);
+  std::vector<int> nearest(nv, -1);
   for (int it = 0; it < max_iterations_; ++it) {
     double max_move = 0;
+    // A vertex keeps its position until its own turn in the sweep, so the nearest original
+    // point of every free vertex can be looked up up front, in parallel, with the same answer.
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int v = 0; v < nv; ++v) {
+      nearest[v] = -1;
+      if (blocked[v] || adj.degree(v) == 0) continue;
+      pcl::Indices k_nn(1);
+      std::vector<float> k_d2(1);
+      const pcl::PointXYZ q(static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z()));
+      if (tree.nearestKSearch(q, 1, k_nn, k_d2) >= 1) nearest[v] = k_nn[0];
+    }
     for (int v : order) {
       if (blocked[v] || adj.degree(v) == 0) continue;
       double mean_edge = 0;
       for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
         mean_edge += (X[adj.neighbours[j]] - X[v]).norm();
       const double delta = 0.5 * mean_edge / adj.degree(v);
-      const pcl::PointXYZ query(static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z()));
-      if (tree.nearestKSearch(query, 1, nn, nn_d2) < 1) continue;
-      const Eigen::Vector3d g = direction[nn[0]].cast<double>();
+      if (nearest[v] < 0) continue;
+      const Eigen::Vector3d g = direction[nearest[v]].cast<double>();
       if (g.squaredNorm() > 0) {
         const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
         max_move = std::max(max_move, (moved - X[v]).norm());
@@ -127,7 +136,8 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
         ++stats_.blocked;
       }
     }
-    // One Laplacian pass over the free vertices.
+    // One Laplacian pass over the free vertices (Jacobi: reads X, writes next).
+#pragma omp parallel for schedule(static)
     for (int v = 0; v < nv; ++v) {
       next[v] = X[v];
       if (blocked[v] || adj.degree(v) == 0) continue;
