@@ -153,7 +153,6 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       }
       iterations[k] = it;
       if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
-      if (out == kMaxIter && q_idx >= 0) out = kMaxIter;
       // Shrink further against triangles that cross the sample-empty ball.
       if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
         for (int refine = 0; refine < max_iterations_; ++refine) {
