@@ -25,6 +25,7 @@ medskel_add_test(test_medial medial/test_shrinking_ball.cpp medskel::medial meds
 add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
          -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape>
          -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis>
+         -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input
          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_input.cmake)
 

@@ -67,9 +67,14 @@ int main(int argc, char** argv) {
     tools::reportStage("load", t_load.seconds(), report.toString());
     for (const auto& w : report.warnings) std::fprintf(stderr, "%s: warning: %s\n", tool.c_str(), w.c_str());
     tools::makeDirectories(out);
-    const PipelineResult r = runPipeline(mesh, p, MEDSKEL_LAST_STAGE, [](const PipelineResult::Timing& t) {
-      tools::reportStage(t.stage, t.seconds, t.detail);
-    });
+    PipelineResult r;
+    try {
+      r = runPipeline(mesh, p, MEDSKEL_LAST_STAGE, [](const PipelineResult::Timing& t) {
+        tools::reportStage(t.stage, t.seconds, t.detail);
+      });
+    } catch (const Error& e) {
+      throw Error(in + ": " + e.what());  // name the file the stage could not handle
+    }
     tools::StageTimer t_save;
     saveMedialPoints(out + "/medial_points.ply", *r.medial);
     saveSurfaceSkeleton(out + "/surface_skeleton.ply", r.surface_skeleton);

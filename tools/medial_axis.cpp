@@ -45,7 +45,11 @@ int main(int argc, char** argv) {
     tools::StageTimer t_medial;
     pcl::PointCloud<MedialPoint> medial;
     stage.setInputCloud(toPointNormalCloud(mesh));
-    stage.compute(medial);
+    try {
+      stage.compute(medial);
+    } catch (const Error& e) {
+      throw Error(in + ": " + e.what());
+    }
     const auto& st = stage.getStats();
     tools::reportStage("shrinking balls", t_medial.seconds(),
                        std::to_string(st.valid) + " of " + std::to_string(st.points) +

@@ -83,13 +83,19 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   std::vector<std::string> warnings = cleaning.warnings;
   for (const auto& w : warnings) std::fprintf(stderr, "medskel_pipeline: warning: %s\n", w.c_str());
   tools::makeDirectories(out_dir);
-  const PipelineResult r = runPipeline(
-      mesh, config.params, PipelineStage::CurveSkeleton,
-      [&](const PipelineResult::Timing& t) {
-        progress.finish();
-        say(t.stage, t.seconds, t.detail);
-      },
-      [&](const std::string& stage, double f) { progress.update(stage, f); });
+  PipelineResult r;
+  try {
+    r = runPipeline(
+        mesh, config.params, PipelineStage::CurveSkeleton,
+        [&](const PipelineResult::Timing& t) {
+          progress.finish();
+          say(t.stage, t.seconds, t.detail);
+        },
+        [&](const std::string& stage, double f) { progress.update(stage, f); });
+  } catch (const Error& e) {
+    progress.finish();
+    throw Error(input + ": " + e.what());  // name the file the stage could not handle
+  }
   progress.finish();
 
   tools::StageTimer t_save;

@@ -33,3 +33,14 @@ execute_process(COMMAND ${MEDIAL_AXIS} ${WORK}/e.ply ${WORK}/out.ply RESULT_VARI
 if(NOT rc EQUAL 0 OR NOT EXISTS ${WORK}/out.ply)
   message(FATAL_ERROR "good input failed: ${rc}")
 endif()
+# A mesh that loads but has no interior (a single triangle): the stage's error names the file.
+file(WRITE ${WORK}/triangle.off "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+execute_process(COMMAND ${CURVE_SKELETON} ${WORK}/triangle.off ${WORK}/tri_out
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+string(FIND "${err}" "error: ${WORK}/triangle.off: " named)
+if(rc EQUAL 0 OR named EQUAL -1)
+  message(FATAL_ERROR "triangle.off: expected an error naming the file, got rc=${rc}: ${err}")
+endif()
+if(EXISTS ${WORK}/tri_out/curve_skeleton.ply)
+  message(FATAL_ERROR "triangle.off: an output file was left behind")
+endif()
