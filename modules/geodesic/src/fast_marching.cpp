@@ -48,6 +48,38 @@ double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double t
 }
 
 namespace {
+// A 4-ary min-heap of (key, vertex) with lazy deletion: shallower than a binary heap, so fewer
+// cache misses per pop on the marches' large fronts.
+void heapPush(std::vector<std::pair<double, int>>& h, double key, int v) {
+  std::size_t i = h.size();
+  h.emplace_back(key, v);
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / 4;
+    if (!(h[i] < h[parent])) break;
+    std::swap(h[i], h[parent]);
+    i = parent;
+  }
+}
+std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) {
+  const std::pair<double, int> top = h.front();
+  h.front() = h.back();
+  h.pop_back();
+  const std::size_t n = h.size();
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t first = 4 * i + 1;
+    if (first >= n) break;
+    std::size_t best = first;
+    const std::size_t last = std::min(first + 4, n);
+    for (std::size_t c = first + 1; c < last; ++c)
+      if (h[c] < h[best]) best = c;
+    if (!(h[best] < h[i])) break;
+    std::swap(h[i], h[best]);
+    i = best;
+  }
+  return top;
+}
+
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace
 
@@ -228,12 +260,9 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   auto directionOf = [&](int from, int to) {
     return from == source ? sourceDirection(to) : dir_[from];
   };
-  heap_.emplace_back(key(source, 0), source);
-  const auto cmp = std::greater<std::pair<double, int>>();
+  heapPush(heap_, key(source, 0), source);
   while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), cmp);
-    const int v = heap_.back().second;
-    heap_.pop_back();
+    const int v = heapPop(heap_).second;
     if (alive_[v]) continue;
     alive_[v] = 1;
     ++visited_;
@@ -268,8 +297,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
         dist_[w] = best;
         if (improved_dir) dir_[w] = best_dir;
         if (prune && best + (V[w] - goal).norm() > bound) return;
-        heap_.emplace_back(key(w, best), w);
-        std::push_heap(heap_.begin(), heap_.end(), cmp);
+        heapPush(heap_, key(w, best), w);
       }
     };
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
