@@ -10,7 +10,7 @@ medial:                       # stage 1: shrinking balls (Ma, Bae and Choi 2012)
   contact_tolerance: 0.01     # f2 = the farthest sample within (1 + this) x radius of the centre
 geodesic:                     # stage 2: importance rho by fast marching
   euclidean_guidance: false   # A* order: fewer vertices visited but rho up to ~6% longer (approximate)
-  pruning: true               # exact speed-up: an A* march bounds rho, the exact march skips what lies beyond
+  pruning: true               # exact speed-up: the shortest edge path bounds rho, the march skips what lies beyond
   anchor_spacing: 0           # approximate: march one pair per cell of this x diagonal, extrapolate the rest; 0 = exact
 surface:                      # stage 3: surface-skeleton mesh
   smoothing_iterations: 3     # constrained Laplacian passes (the paper uses 2 to 5); 0 = off

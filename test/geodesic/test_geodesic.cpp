@@ -270,7 +270,7 @@ pcl::PointCloud<MedialPoint>::Ptr medialOf(const TriangleMesh& mesh) {
 }
 }  // namespace
 
-// Pruning by the A* upper bound is an exact speed-up: rho is the same, bit for bit. So is a
+// Pruning by the edge-path upper bound is an exact speed-up: rho is the same, bit for bit. So is a
 // multi-target march with anchor cells too small to hold two sources.
 TEST(GeodesicImportance, PruningDoesNotChangeRho) {
   for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 96, 32),

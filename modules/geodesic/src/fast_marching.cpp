@@ -226,6 +226,44 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
   return run(source, target, nullptr, guided, bound);
 }
 
+double FastMarchingQuery::edgePathLength(int source, int target) {
+  if (++current_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    current_ = 1;
+  }
+  const auto& V = fm_->mesh().vertices;
+  const auto& adj = fm_->adjacency();
+  const auto& lengths = fm_->edgeLengths();
+  const Eigen::Vector3d goal = V[target];
+  heap_.clear();
+  visited_ = 0;
+  stamp_[source] = current_;
+  dist_[source] = 0;
+  alive_[source] = 0;
+  heapPush(heap_, (V[source] - goal).norm(), source);
+  while (!heap_.empty()) {
+    const int v = heapPop(heap_).second;
+    if (alive_[v]) continue;
+    alive_[v] = 1;
+    ++visited_;
+    if (v == target) return dist_[v];
+    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
+      const int w = adj.neighbours[k];
+      if (stamp_[w] != current_) {
+        stamp_[w] = current_;
+        dist_[w] = kInf;
+        alive_[w] = 0;
+      }
+      const double d = dist_[v] + lengths[k];
+      if (!alive_[w] && d < dist_[w]) {
+        dist_[w] = d;
+        heapPush(heap_, d + (V[w] - goal).norm(), w);
+      }
+    }
+  }
+  return kInf;
+}
+
 void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets) {
   if (dir_.size() != dist_.size()) dir_.assign(dist_.size(), Eigen::Vector3f::Zero());
   track_directions_ = true;

@@ -131,10 +131,10 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         GeodesicPath path;
         std::size_t visits = 0;
         if (pruning_ && !euclidean_guidance_) {
-          const double upper = query.march(jobs[j].a, jobs[j].b, true);
+          const double upper = query.edgePathLength(jobs[j].a, jobs[j].b);
           visits += query.visitedVertices();
           path = query.path(jobs[j].a, jobs[j].b, false, upper + margin);
-          if (!(path.length <= upper)) {  // cannot happen if A* bounds hold; stay exact anyway
+          if (!(path.length <= upper)) {  // cannot happen (FMM <= any edge path); stay exact anyway
             visits += query.visitedVertices();
             path = query.path(jobs[j].a, jobs[j].b, false);
             fallback[j] = 1;

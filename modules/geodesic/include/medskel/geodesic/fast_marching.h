@@ -108,6 +108,10 @@ public:
   /** Traces the path from `target` back to `source` in the current field, with end tangents. */
   GeodesicPath traceTo(int source, int target) const;
 
+  /** Shortest path along mesh edges from source to target (A* with the Euclidean distance,
+   *  exact on the edge graph). Fast marching never exceeds it, so it bounds the marched distance. */
+  double edgePathLength(int source, int target);
+
   /** march() and trace the path back from target to source. */
   GeodesicPath path(int source, int target, bool euclidean_guidance = false,
                     double bound = std::numeric_limits<double>::infinity());

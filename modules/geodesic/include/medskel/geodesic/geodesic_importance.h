@@ -37,11 +37,12 @@ struct GeodesicImportanceStats {
  *
  *  Exact by default: each march runs in distance order and stops as soon as the other feature
  *  point is accepted; each unordered pair is marched once; marches run in parallel over pairs
- *  with one reusable workspace per thread. With pruning (default on), a cheap A*-ordered march
- *  first gives an upper bound U (A* order can only lengthen a fast-marching distance), then
- *  the exact march skips every vertex whose distance plus Euclidean distance to the target
- *  exceeds U plus four edge lengths: such vertices lie off every path that short, so rho is
- *  unchanged (tests compare it with unpruned marches bit for bit). Euclidean guidance alone
+ *  with one reusable workspace per thread. With pruning (default on), the shortest path along
+ *  mesh edges (A* on the edge graph, cheap) first gives an upper bound U (fast marching never
+ *  exceeds an edge path), then the exact march skips every vertex whose distance plus
+ *  Euclidean distance to the target exceeds U plus four edge lengths: such vertices lie off
+ *  every path that short, so rho is unchanged (tests compare it with unpruned marches bit for
+ *  bit). Euclidean guidance alone
  *  (A* order for the answer itself) is an option that visits fewer vertices but can change rho
  *  slightly (measured in test_geodesic). */
 class GeodesicImportance : public pcl::PCLBase<MedialPoint> {

@@ -24,7 +24,7 @@ struct PipelineParameters {
   } medial;
   struct Geodesic {
     bool euclidean_guidance = false;  ///< approximate (A* order); off = exact
-    bool pruning = true;              ///< exact speed-up (A* upper bound, then pruned exact march)
+    bool pruning = true;              ///< exact speed-up (edge-path upper bound, then pruned exact march)
     double anchor_spacing = 0;        ///< approximate: march one pair per cell (x diagonal); 0 = off
   } geodesic;
   struct Surface {
