@@ -176,6 +176,27 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
   for (int v = 0; v < nv; ++v) corner_offsets_[v + 1] = corner_offsets_[v] + static_cast<int>(per_vertex[v].size());
   corners_.reserve(corner_offsets_[nv]);
   for (auto& list : per_vertex) corners_.insert(corners_.end(), list.begin(), list.end());
+  // Per directed edge v -> w (CSR slot of w in v's neighbours): w's corners that contain v, so
+  // a relaxation from v looks only at those instead of scanning all of w's corners.
+  {
+    const auto& no = adjacency_.neighbour_offsets;
+    const auto& nb = adjacency_.neighbours;
+    std::vector<std::pair<int, int>> slot_corner;  // (slot k of v->w, corner of w)
+    for (int w = 0; w < nv; ++w)
+      for (int c = corner_offsets_[w]; c < corner_offsets_[w + 1]; ++c)
+        for (int u : {corners_[c].b, corners_[c].c}) {
+          auto it = std::lower_bound(nb.begin() + no[u], nb.begin() + no[u + 1], w);
+          if (it != nb.begin() + no[u + 1] && *it == w)
+            slot_corner.emplace_back(static_cast<int>(it - nb.begin()), c);
+        }
+    std::sort(slot_corner.begin(), slot_corner.end());
+    slot_corner.erase(std::unique(slot_corner.begin(), slot_corner.end()), slot_corner.end());
+    edge_corner_offsets_.assign(nb.size() + 1, 0);
+    for (const auto& sc : slot_corner) ++edge_corner_offsets_[sc.first + 1];
+    for (std::size_t k = 0; k < nb.size(); ++k) edge_corner_offsets_[k + 1] += edge_corner_offsets_[k];
+    edge_corners_.resize(slot_corner.size());
+    for (std::size_t i = 0; i < slot_corner.size(); ++i) edge_corners_[i] = slot_corner[i].second;
+  }
   std::vector<std::pair<int, int>> dep;  // (virtual vertex, dependent)
   for (int v = 0; v < nv; ++v)
     for (int c = corner_offsets_[v]; c < corner_offsets_[v + 1]; ++c)
@@ -262,6 +283,8 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   const auto& lengths = fm_->edgeLengths();
   const auto& dep_offsets = fm_->dependentOffsets();
   const auto& deps = fm_->dependents();
+  const auto& edge_offsets = fm_->edgeCornerOffsets();
+  const auto& edge_corners = fm_->edgeCorners();
   const Eigen::Vector3d goal = target >= 0 ? V[target] : Eigen::Vector3d::Zero();
   auto key = [&](int v, double t) { return guided && target >= 0 ? t + (V[v] - goal).norm() : t; };
   auto touch = [&](int v) {
@@ -304,15 +327,17 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
     if (alive_[v]) continue;
     alive_[v] = 1;
     ++visited_;
-    auto relax = [&](int w, double edge_candidate) {
+    // Corners [first, last) of edgeCorners() when given, else all of w's corners (scanned).
+    auto relax = [&](int w, double edge_candidate, const int* first, const int* last) {
       touch(w);
       if (alive_[w]) return;
       double best = std::min(dist_[w], edge_candidate);
       Eigen::Vector3f best_dir;
       bool improved_dir = track_directions_ && edge_candidate < dist_[w];
       if (improved_dir) best_dir = directionOf(v, w);
-      for (int c = offsets[w]; c < offsets[w + 1]; ++c) {
-        const auto& cn = corners[c];
+      const int n_scan = first ? static_cast<int>(last - first) : offsets[w + 1] - offsets[w];
+      for (int i = 0; i < n_scan; ++i) {
+        const auto& cn = corners[first ? first[i] : offsets[w] + i];
         if (cn.b != v && cn.c != v) continue;
         const double tb = alive(cn.b) ? dist_[cn.b] : kInf;
         const double tc = alive(cn.c) ? dist_[cn.c] : kInf;
@@ -339,8 +364,9 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
       }
     };
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-      relax(adj.neighbours[k], dist_[v] + lengths[k]);
-    for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf);
+      relax(adj.neighbours[k], dist_[v] + lengths[k], edge_corners.data() + edge_offsets[k],
+            edge_corners.data() + edge_offsets[k + 1]);
+    for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf, nullptr, nullptr);
     if (v == target) break;
     if (targets && pending_[v] == current_) {
       pending_[v] = 0;

@@ -60,6 +60,10 @@ public:
   const std::vector<double>& edgeLengths() const { return edge_lengths_; }  ///< per CSR neighbour
   /** Vertices whose split corners use v as their virtual (non-adjacent) vertex: they must be
    *  updated when v is accepted, like its neighbours. CSR like the adjacency. */
+  /** For the CSR neighbour slot k of v (w = neighbours[k]): the corners of w that use v,
+   *  edgeCorners()[edgeCornerOffsets()[k] .. edgeCornerOffsets()[k+1]) (indices into corners()). */
+  const std::vector<int>& edgeCornerOffsets() const { return edge_corner_offsets_; }
+  const std::vector<int>& edgeCorners() const { return edge_corners_; }
   const std::vector<int>& dependentOffsets() const { return dependent_offsets_; }
   const std::vector<int>& dependents() const { return dependents_; }
   /** Face across edge k (vertices f[k], f[k+1]) of face f, or -1 on a boundary. */
@@ -74,6 +78,7 @@ private:
   std::vector<Corner> corners_;
   std::vector<double> edge_lengths_;
   std::vector<int> dependent_offsets_, dependents_;
+  std::vector<int> edge_corner_offsets_, edge_corners_;
   std::size_t split_obtuse_ = 0, unsplit_obtuse_ = 0;
   double max_edge_ = 0;
 };
