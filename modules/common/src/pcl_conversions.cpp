@@ -20,6 +20,13 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toPointNormalCloud(const TriangleMesh& me
   return cloud;
 }
 
+std::vector<pcl::Vertices> toPclPolygons(const TriangleMesh& mesh) {
+  std::vector<pcl::Vertices> polygons(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    polygons[f].vertices.assign(mesh.faces[f].begin(), mesh.faces[f].end());
+  return polygons;
+}
+
 pcl::PolygonMesh toPolygonMesh(const TriangleMesh& mesh) {
   pcl::PolygonMesh out;
   if (mesh.normals.size() == mesh.vertices.size()) {
@@ -31,9 +38,7 @@ pcl::PolygonMesh toPolygonMesh(const TriangleMesh& mesh) {
       cloud[i].getVector3fMap() = mesh.vertices[i].cast<float>();
     pcl::toPCLPointCloud2(cloud, out.cloud);
   }
-  out.polygons.resize(mesh.faces.size());
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-    out.polygons[f].vertices.assign(mesh.faces[f].begin(), mesh.faces[f].end());
+  out.polygons = toPclPolygons(mesh);
   return out;
 }
 

@@ -44,7 +44,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setContactTolerance(P.medial.contact_tolerance);
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     sb.setInputCloud(toPointNormalCloud(surface));
-    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPolygonMesh(surface).polygons);
+    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(surface));
     sb.setInputPolygons(polygons);
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);

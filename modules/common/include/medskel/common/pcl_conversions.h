@@ -10,6 +10,9 @@ namespace medskel {
 /** Vertices and normals of `mesh` as a PCL cloud (the input the PCL-style stages take). */
 pcl::PointCloud<pcl::PointNormal>::Ptr toPointNormalCloud(const TriangleMesh& mesh);
 
+/** The faces of `mesh` as PCL polygons (no vertex data is converted). */
+std::vector<pcl::Vertices> toPclPolygons(const TriangleMesh& mesh);
+
 /** `mesh` as a pcl::PolygonMesh with x y z (and normal_x.. when normals are present). */
 pcl::PolygonMesh toPolygonMesh(const TriangleMesh& mesh);
 
