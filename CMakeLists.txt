@@ -23,6 +23,8 @@ endif()
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# FLANN's headers (queried directly by medskel::common) reference LZ4 in its index serialisation.
+find_library(MEDSKEL_LZ4_LIBRARY NAMES lz4 REQUIRED)
 
 include(GNUInstallDirs)
 include(cmake/MedskelModule.cmake)

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
          {"denoise-planar", "DEG", "first-shrink separation-angle threshold, 0 = off", "32"},
          {"denoise-preserve", "DEG", "later separation-angle threshold, 0 = off", "20"},
          {"min-radius", "R", "balls smaller than this are invalid", "0"},
+         {"contact-tolerance", "T", "f2 = farthest sample within (1 + T) r of the centre, 0 = nearest", "0.01"},
+         {"warm-start", "0|1", "start each ball from the previous point's radius (Morton order)", "1"},
+         {"triangles", "0|1", "also shrink against the mesh's triangles, as the pipeline does", "1"},
          {"threads", "N", "threads, 0 = all cores", "0"}});
     if (!args.parse(argc, argv)) return 0;
     const std::string in = args.positional(0), out = args.positional(1);
@@ -34,6 +37,8 @@ int main(int argc, char** argv) {
     stage.setDenoisePlanarAngle(args.getDouble("denoise-planar") * kDeg);
     stage.setDenoisePreserveAngle(args.getDouble("denoise-preserve") * kDeg);
     stage.setMinRadius(args.getDouble("min-radius"));
+    stage.setContactTolerance(args.getDouble("contact-tolerance"));
+    stage.setWarmStart(args.getInt("warm-start") != 0);
     stage.setNumberOfThreads(static_cast<unsigned>(std::max(0, args.getInt("threads"))));
 
     tools::StageTimer t_load;
@@ -45,6 +50,8 @@ int main(int argc, char** argv) {
     tools::StageTimer t_medial;
     pcl::PointCloud<MedialPoint> medial;
     stage.setInputCloud(toPointNormalCloud(mesh));
+    if (args.getInt("triangles") != 0)
+      stage.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh)));
     try {
       stage.compute(medial);
     } catch (const Error& e) {

@@ -1,10 +1,16 @@
+#include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
+#include "medskel/common/kd_tree.h"
 #include "medskel/common/shapes.h"
 #include "medskel/common/triangle_mesh.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
 
 using namespace medskel;
 constexpr double kPi = 3.14159265358979323846;
@@ -100,4 +106,73 @@ TEST(Shapes, SphereNormalsPointOutward) {
 
 TEST(Shapes, IcosphereVertexCount) {
   for (int k = 0; k <= 4; ++k) EXPECT_EQ(shapes::sphere(1, k).vertices.size(), 10u * (1u << (2 * k)) + 2u);
+}
+
+// The kd-tree's queries against brute force on random points, some of them non-finite.
+TEST(KdTree3f, QueriesMatchBruteForce) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<float> xyz;
+  const int n = 3000;
+  for (int i = 0; i < n; ++i) {
+    const float v[3] = {u(rng), u(rng), 0.3f * u(rng)};
+    xyz.insert(xyz.end(), v, v + 3);
+    xyz.push_back(0.f);  // stride 4
+  }
+  xyz[4 * 17] = std::numeric_limits<float>::quiet_NaN();
+  xyz[4 * 99 + 2] = std::numeric_limits<float>::infinity();
+  const KdTree3f tree(xyz.data(), n, 4);
+  EXPECT_EQ(tree.size(), static_cast<std::size_t>(n - 2));
+  const auto d2 = [&](int i, const float* q) {
+    const float* x = &xyz[4 * i];
+    return (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) + (x[2] - q[2]) * (x[2] - q[2]);
+  };
+  const auto finite = [&](int i) { return std::isfinite(d2(i, &xyz[0])); };
+  for (int t = 0; t < 200; ++t) {
+    const float q[3] = {1.2f * u(rng), 1.2f * u(rng), 0.5f * u(rng)};
+    std::vector<std::pair<float, int>> all;
+    for (int i = 0; i < n; ++i)
+      if (finite(i)) all.emplace_back(d2(i, q), i);
+    std::sort(all.begin(), all.end());
+    float best;
+    EXPECT_EQ(tree.nearest(q, &best), all[0].second);
+    EXPECT_EQ(tree.nearest(q, nullptr, all[0].second), all[1].second);  // skip
+    EXPECT_EQ(tree.nearest(q, nullptr, -1, 0.5f * all[0].first), -1);  // bound
+    int idx[8];
+    float dd[8];
+    ASSERT_EQ(tree.knn(q, 8, idx, dd), 8);
+    for (int j = 0; j < 8; ++j) {
+      EXPECT_EQ(idx[j], all[j].second);
+      EXPECT_FLOAT_EQ(dd[j], all[j].first);
+    }
+    const float r2 = all[25].first;
+    std::vector<int> in;
+    std::vector<float> ind2;
+    tree.radius(q, r2, in, ind2);
+    std::sort(in.begin(), in.end());
+    std::vector<int> want;
+    for (const auto& [d, i] : all)
+      if (d <= r2) want.push_back(i);
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(in, want);
+    // In a ball around c: nearest to q, and farthest from q.
+    const float c[3] = {u(rng), u(rng), 0.f}, ball_r2 = 0.09f;
+    int near_want = -1, far_want = -1;
+    float near_d = 3e38f, far_d = 0.f;
+    for (int i = 0; i < n; ++i) {
+      if (!finite(i) || d2(i, c) > ball_r2) continue;
+      if (d2(i, q) < near_d) { near_d = d2(i, q); near_want = i; }
+      if (d2(i, q) > far_d) { far_d = d2(i, q); far_want = i; }
+    }
+    EXPECT_EQ(tree.nearestInBall(q, c, ball_r2), near_want);
+    float far2 = 0.f;
+    EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), far_want);
+    if (far_want >= 0) {
+      EXPECT_FLOAT_EQ(far2, far_d);
+    }
+    far2 = far_d;  // nothing is farther than the farthest
+    EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), -1);
+  }
+  const float nan3[3] = {std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f};
+  EXPECT_THROW(KdTree3f(nan3, 1), Error);
 }

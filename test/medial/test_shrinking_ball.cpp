@@ -6,6 +6,8 @@
 #include "medskel/io/mesh_io.h"
 #include "test_support.h"
 
+#include <pcl/search/kdtree.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -136,6 +138,39 @@ TEST(ShrinkingBallMedialAxis, ResultDoesNotDependOnThreadCount) {
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(MedialPoint)), 0);
   EXPECT_EQ(std::memcmp(one.data(), four.data(), one.size() * sizeof(MedialPoint)), 0);
+}
+
+// The warm start and the direct kd-tree change the cost, not the balls: every radius equals
+// the cold start's through PCL's search (r* = min over samples of r(q) does not depend on the
+// start), up to the few points that a denoising rule treats differently.
+TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
+  for (const auto& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 48, 16)}) {
+    const auto cloud = toPointNormalCloud(mesh);
+    const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
+    ShrinkingBallMedialAxis<pcl::PointNormal> warm, cold;
+    warm.setInputCloud(cloud);
+    warm.setInputPolygons(polygons);
+    cold.setInputCloud(cloud);
+    cold.setInputPolygons(polygons);
+    cold.setWarmStart(false);
+    cold.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>(false));
+    pcl::PointCloud<MedialPoint> a, b;
+    warm.compute(a);
+    cold.compute(b);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_LT(warm.getStats().mean_iterations, cold.getStats().mean_iterations);
+    int both = 0, same_f2 = 0;
+    double worst = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (!a[k].isValid() || !b[k].isValid()) continue;
+      ++both;
+      worst = std::max(worst, static_cast<double>(std::abs(a[k].radius - b[k].radius)));
+      same_f2 += a[k].f2 == b[k].f2;
+    }
+    EXPECT_GE(both, static_cast<int>(0.995 * a.size()));
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_GE(same_f2, static_cast<int>(0.99 * both));
+  }
 }
 
 TEST(ShrinkingBallMedialAxis, IndicesAndInvalidMarkers) {

@@ -3,7 +3,7 @@
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 
-#include <pcl/search/kdtree.h>
+#include "medskel/common/kd_tree.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -43,12 +43,12 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   const MeshAdjacency adj = buildAdjacency(ms.mesh);
 
   // Kd-tree over the original (valid) skeleton points, with their directions.
-  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> direction;
   for (std::size_t i = 0; i < cloud_->size(); ++i) {
     const MedialPoint& p = (*cloud_)[i];
     if (!p.isValid()) continue;
-    points->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    points.emplace_back(p.x, p.y, p.z);
     Eigen::Vector3f g = advectionDirection(tangents_->t1[i], tangents_->t2[i]);
     if (g.squaredNorm() == 0 && surface_) {
       // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
@@ -59,9 +59,8 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
     }
     direction.push_back(g);
   }
-  if (points->empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
-  pcl::search::KdTree<pcl::PointXYZ> tree(false);
-  tree.setInputCloud(points);
+  if (points.empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
+  const KdTree3f tree(points[0].data(), points.size(), sizeof(Eigen::Vector3f) / sizeof(float));
 
   const double scale = scale_ > 0 ? scale_ : boundingBoxDiagonal(X);
   const double tol = tolerance_ * scale;
@@ -87,11 +86,11 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   }
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.
-  pcl::Indices around;
-  std::vector<float> around_d2;
+  std::vector<int> around(std::max(1, singular_neighbours_));
+  std::vector<float> around_d2(around.size());
   auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
-    const pcl::PointXYZ q(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()));
-    const int found = tree.nearestKSearch(q, singular_neighbours_, around, around_d2);
+    const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
+    const int found = tree.knn(q, singular_neighbours_, around.data(), around_d2.data());
     for (int a = 0; a < found; ++a)
       for (int b = a + 1; b < found; ++b)
         if (direction[around[a]].dot(direction[around[b]]) < singular_cosine_) return true;
@@ -108,10 +107,8 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
     for (int v = 0; v < nv; ++v) {
       nearest[v] = -1;
       if (blocked[v] || adj.degree(v) == 0) continue;
-      pcl::Indices k_nn(1);
-      std::vector<float> k_d2(1);
-      const pcl::PointXYZ q(static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z()));
-      if (tree.nearestKSearch(q, 1, k_nn, k_d2) >= 1) nearest[v] = k_nn[0];
+      const float q[3] = {static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z())};
+      nearest[v] = tree.nearest(q);
     }
     for (int v : order) {
       if (blocked[v] || adj.degree(v) == 0) continue;

@@ -373,23 +373,26 @@ int CurveSkeleton::cycles() const {
 }
 
 SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
-    : surface_(surface), adjacency_(buildAdjacency(surface)),
-      tree_(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>(false)) {
-  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  for (const auto& v : surface.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
-  tree_->setInputCloud(cloud);
+    : surface_(surface), adjacency_(buildAdjacency(surface)) {
+  std::vector<float> xyz;
+  xyz.reserve(3 * surface.vertices.size());
+  for (const auto& v : surface.vertices) xyz.insert(xyz.end(), {float(v.x()), float(v.y()), float(v.z())});
+  tree_ = std::make_shared<KdTree3f>(xyz.data(), surface.vertices.size());
 }
 
 double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
-  pcl::Indices nn;
-  std::vector<float> d2;
-  tree_->nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 8, nn, d2);
+  int nn[8];
+  float d2[8];
+  const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
+  const int found = tree_->knn(q, 8, nn, d2);
   double best = std::numeric_limits<double>::infinity();
-  for (auto v : nn)
+  for (int j = 0; j < found; ++j) {
+    const int v = nn[j];
     for (int k = adjacency_.face_offsets[v]; k < adjacency_.face_offsets[v + 1]; ++k) {
       const Face& F = surface_.faces[adjacency_.vertex_faces[k]];
       best = std::min(best, (closestPointOnTriangle(p, surface_.vertices[F[0]], surface_.vertices[F[1]], surface_.vertices[F[2]]) - p).norm());
     }
+  }
   return best;
 }
 

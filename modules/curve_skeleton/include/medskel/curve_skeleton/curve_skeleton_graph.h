@@ -2,7 +2,7 @@
 #include "medskel/common/triangle_mesh.h"
 
 #include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
+#include "medskel/common/kd_tree.h"
 
 #include <memory>
 #include <utility>
@@ -74,7 +74,7 @@ public:
 private:
   const TriangleMesh& surface_;
   MeshAdjacency adjacency_;
-  std::shared_ptr<pcl::search::KdTree<pcl::PointXYZ>> tree_;
+  std::shared_ptr<const KdTree3f> tree_;
 };
 
 /** Winding-number inside test (robust for closed meshes). */

@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/kd_tree.h"
 #include "medskel/common/point_types.h"
 
 #include <pcl/Vertices.h>
@@ -19,6 +20,7 @@ struct ShrinkingBallStats {
   std::size_t denoised = 0;        ///< stopped by a separation-angle rule
   std::size_t below_min_radius = 0;
   std::size_t hit_max_iterations = 0;
+  std::size_t warm_restarts = 0;   ///< warm starts redone from the initial radius (denoising)
   std::size_t contact_moved = 0;   ///< f2 replaced by a farther contact (contact tolerance)
   std::size_t face_shrunk = 0;     ///< balls shrunk further against a crossing triangle
   double mean_iterations = 0.0;
@@ -63,6 +65,7 @@ public:
   ShrinkingBallMedialAxis() = default;
   ~ShrinkingBallMedialAxis() override = default;
 
+  /** Optional search method; by default the stage queries a FLANN kd-tree directly (faster). */
   void setSearchMethod(const SearchPtr& search) { search_ = search; }
   /** Optional triangles over the input points (indices into the input cloud). */
   void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) { polygons_ = polygons; }
@@ -78,6 +81,10 @@ public:
   double getDenoisePreserveAngle() const { return denoise_preserve_angle_; }
   void setContactTolerance(double fraction) { contact_tolerance_ = fraction; }
   double getContactTolerance() const { return contact_tolerance_; }
+  /** Warm start [on]: points are visited in Morton order and each ball starts at 1.5 times the
+   *  previous point's radius instead of the initial radius (grown while it is empty). */
+  void setWarmStart(bool on) { warm_start_ = on; }
+  bool getWarmStart() const { return warm_start_; }
   void setMinRadius(double r) { min_radius_ = r; }
   double getMinRadius() const { return min_radius_; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
@@ -97,7 +104,8 @@ protected:
 private:
   virtual void computeImpl(PointCloudOut& output);
 
-  SearchPtr search_;
+  SearchPtr search_;                        // set by the user: queries go through PCL
+  std::shared_ptr<const KdTree3f> tree_;    // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
   std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
   double initial_radius_ = 0.0;
@@ -107,6 +115,7 @@ private:
   double min_radius_ = 0.0;
   double contact_tolerance_ = 0.01;
   unsigned threads_ = 0;
+  bool warm_start_ = true;
   double effective_initial_radius_ = 0.0;
   double scale_ = 0.0;
   ShrinkingBallStats stats_;

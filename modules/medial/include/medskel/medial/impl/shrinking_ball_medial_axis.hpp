@@ -4,12 +4,14 @@
 #include "medskel/medial/shrinking_ball.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
-#include <pcl/search/kdtree.h>
+#include <pcl/search/search.h>
 
 #include <omp.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace medskel {
@@ -22,8 +24,9 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   if (max_iterations_ < 1)
     throw Error("ShrinkingBallMedialAxis: max iterations must be >= 1, got " +
                 std::to_string(max_iterations_));
-  if (!search_) search_.reset(new pcl::search::KdTree<PointNT>(false));
-  search_->setInputCloud(input_);
+  tree_.reset();
+  if (search_) search_->setInputCloud(input_);
+  else tree_ = std::make_shared<KdTree3f>(&(*input_)[0].x, input_->size(), sizeof(PointNT) / sizeof(float), 16);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
   Eigen::Vector3f hi = -lo;
   for (const auto& p : *input_)
@@ -77,18 +80,67 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   enum Outcome { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
   std::vector<unsigned char> outcome(n);
   std::vector<int> iterations(n, 0);
-  std::vector<char> moved(n, 0), face_shrunk(n, 0);
+  std::vector<char> moved(n, 0), face_shrunk(n, 0), warm_restarts(n, 0);
   const auto point = [&](int idx) {
     return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
   };
+
+  // Visit order: Morton order of the points, in fixed blocks, so that a warm start can take the
+  // previous point's radius and the result does not depend on the number of threads.
+  std::vector<int> order(n);
+  for (int k = 0; k < n; ++k) order[k] = k;
+  if (warm_start_) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d x = point((*indices_)[k]);
+      if (x.allFinite()) { lo = lo.cwiseMin(x); hi = hi.cwiseMax(x); }
+    }
+    const double extent = std::max((hi - lo).maxCoeff(), 1e-300);
+    std::vector<std::uint64_t> code(n, 0);
+    const auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
+    };
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d x = point((*indices_)[k]);
+      if (!x.allFinite()) continue;
+      const Eigen::Vector3d u = (x - lo) / extent * 2097151.0;
+      code[k] = spread(static_cast<std::uint64_t>(u.x())) | spread(static_cast<std::uint64_t>(u.y())) << 1 |
+                spread(static_cast<std::uint64_t>(u.z())) << 2;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+  }
+  constexpr int kBlock = 128;
+  const int blocks = (n + kBlock - 1) / kBlock;
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
     pcl::Indices nn(8), shell, near(8);
     std::vector<float> nn_d2(8), shell_d2, near_d2(8);
     PointNT query;
-#pragma omp for schedule(dynamic, 256)
-    for (int k = 0; k < n; ++k) {
+    // k nearest samples to x, increasing distance (the kd-tree directly, or the user's search).
+    const auto knnAt = [&](const Eigen::Vector3d& x, int k, pcl::Indices& idx, std::vector<float>& d2) {
+      idx.resize(k);
+      d2.resize(k);
+      if (tree_) {
+        const float qf[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
+        return tree_->knn(qf, k, idx.data(), d2.data());
+      }
+      query.x = static_cast<float>(x.x());
+      query.y = static_cast<float>(x.y());
+      query.z = static_cast<float>(x.z());
+      return search_->nearestKSearch(query, k, idx, d2);
+    };
+#pragma omp for schedule(dynamic, 1)
+    for (int b = 0; b < blocks; ++b) {
+    double hint = 0.0;  // final radius of the previous point of this block, 0 = none
+    for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
+      const int k = order[kk];
       const int i = (*indices_)[k];
       const PointNT& src = cloud[i];
       MedialPoint result = MedialPoint::invalid(i);
@@ -100,8 +152,12 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         continue;
       }
       nrm.normalize();
-      double r = effective_initial_radius_;
-      Eigen::Vector3d c = p - r * nrm;
+      // Warm start: the maximal ball is r* = min over samples q of r(q), whatever the start radius
+      // r0 >= r*; a start ball found empty means r0 <= r*, so it grows until it holds a sample.
+      // A warm run that meets a denoising rule is redone from the initial radius, so that the
+      // rules (which depend on the path of the shrinking) act exactly as without a warm start.
+      double r = 0.0;
+      Eigen::Vector3d c;
       int q_idx = -1;
       Outcome out = kMaxIter;
       int it = 0;
@@ -109,47 +165,73 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       const int k_query = polygons_ ? 8 : 4;
       int last_found = 0;
       bool query_at_centre = false;
-      for (; it < max_iterations_; ++it) {
-        query.x = static_cast<float>(c.x());
-        query.y = static_cast<float>(c.y());
-        query.z = static_cast<float>(c.z());
-        const int found = last_found = search_->nearestKSearch(query, k_query, nn, nn_d2);
-        query_at_centre = true;
-        int cand = -1;
-        for (int j = 0; j < found; ++j)
-          if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
-            cand = nn[j];
+      constexpr double kWarm = 1.5;  // start radius / previous radius
+      bool warm = warm_start_ && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+      for (bool again = true; again;) {
+        again = false;
+        const bool started_warm = warm;
+        r = warm ? kWarm * hint : effective_initial_radius_;
+        c = p - r * nrm;
+        q_idx = -1;
+        out = kMaxIter;
+        for (it = 0; it < max_iterations_; ++it) {
+          const int found = last_found = knnAt(c, k_query, nn, nn_d2);
+          query_at_centre = true;
+          int cand = -1;
+          for (int j = 0; j < found; ++j)
+            if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
+              cand = nn[j];
+              break;
+            }
+          if (cand < 0) {
+            out = kNeverShrank;
             break;
           }
-        if (cand < 0) {
-          out = kNeverShrank;
-          break;
+          const Eigen::Vector3d q = point(cand);
+          if (warm && q_idx < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
+            r = std::min(effective_initial_radius_, 4.0 * r);
+            warm = r < effective_initial_radius_;
+            c = p - r * nrm;
+            --it;
+            continue;
+          }
+          if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
+            out = q_idx >= 0 ? kValid : kNeverShrank;
+            break;
+          }
+          const double r_next = shrinkingBallRadius(p, nrm, q);
+          if (!std::isfinite(r_next)) {
+            out = q_idx >= 0 ? kValid : kNeverShrank;
+            break;
+          }
+          const Eigen::Vector3d c_next = p - r_next * nrm;
+          const double angle = separationAngle(c_next, p, q);
+          // The planar rule judges the first shrink from the initial radius, so a warm run skips
+          // it; every warm shrink is a later one, and one that meets the preserve rule is redone.
+          const bool close = denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
+                             r_next > (q - p).norm();
+          const bool planar = !started_warm && it == 0 && denoise_planar_angle_ > 0.0 &&
+                              angle < denoise_planar_angle_;
+          const bool preserve = it > 0 && close;
+          if (started_warm && close) {
+            again = true;  // redo from the initial radius
+            warm = false;
+            ++warm_restarts[k];
+            break;
+          }
+          if (planar) {
+            out = kDenoised;
+            break;
+          }
+          if (preserve) {
+            out = q_idx >= 0 ? kDenoised : kNeverShrank;
+            break;
+          }
+          r = r_next;
+          c = c_next;
+          q_idx = cand;
+          query_at_centre = false;
         }
-        const Eigen::Vector3d q = point(cand);
-        if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
-          out = q_idx >= 0 ? kValid : kNeverShrank;
-          break;
-        }
-        const double r_next = shrinkingBallRadius(p, nrm, q);
-        if (!std::isfinite(r_next)) {
-          out = q_idx >= 0 ? kValid : kNeverShrank;
-          break;
-        }
-        const Eigen::Vector3d c_next = p - r_next * nrm;
-        const double angle = separationAngle(c_next, p, q);
-        if (it == 0 && denoise_planar_angle_ > 0.0 && angle < denoise_planar_angle_) {
-          out = kDenoised;
-          break;
-        }
-        if (it > 0 && denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
-            r_next > (q - p).norm()) {
-          out = q_idx >= 0 ? kDenoised : kNeverShrank;
-          break;
-        }
-        r = r_next;
-        c = c_next;
-        q_idx = cand;
-        query_at_centre = false;
       }
       iterations[k] = it;
       if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
@@ -161,10 +243,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
             near = nn;
             found = last_found;
           } else {
-            query.x = static_cast<float>(c.x());
-            query.y = static_cast<float>(c.y());
-            query.z = static_cast<float>(c.z());
-            found = search_->nearestKSearch(query, 8, near, near_d2);
+            found = knnAt(c, 8, near, near_d2);
           }
           double best = std::numeric_limits<double>::infinity();
           Eigen::Vector3d best_point;
@@ -198,16 +277,47 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         result.radius = static_cast<float>(r);
         result.f2 = q_idx;
         if (contact_tolerance_ > 0.0) {
-          query.x = result.x;
-          query.y = result.y;
-          query.z = result.z;
-          search_->radiusSearch(query, (1.0 + contact_tolerance_) * r + tol, shell, shell_d2);
+          // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either
+          // way). A tube's ball touches a whole circle: there the sample nearest to the antipode
+          // 2c - p is a contact, and a search around the antipode visits a few samples instead of
+          // the circle; elsewhere the contacts are few and a radius search is cheap.
+          const double shell_r = (1.0 + contact_tolerance_) * r + tol;
           double far2 = (point(q_idx) - p).squaredNorm();
-          for (const auto j : shell) {
-            const double d2 = (point(j) - p).squaredNorm();
-            if (j != i && d2 > far2) {
-              far2 = d2;
-              result.f2 = j;
+          bool done = false;
+          if (tree_) {
+            const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+            const float cf[3] = {result.x, result.y, result.z};
+            const Eigen::Vector3d a = 2.0 * c - p;
+            const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
+            const int xa = tree_->nearest(af, nullptr, i);
+            if (xa >= 0 && (point(xa) - c).norm() <= shell_r) {
+              const double d2 = (point(xa) - p).squaredNorm();
+              if (d2 > far2) {
+                far2 = d2;
+                result.f2 = xa;
+              }
+              float far2f = static_cast<float>(far2);
+              const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
+              if (f >= 0 && (point(f) - p).squaredNorm() > far2) result.f2 = f;
+              done = true;
+            }
+          }
+          if (!done) {
+            if (tree_) {
+              const float cf[3] = {result.x, result.y, result.z};
+              tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
+            } else {
+              query.x = result.x;
+              query.y = result.y;
+              query.z = result.z;
+              search_->radiusSearch(query, shell_r, shell, shell_d2);
+            }
+            for (const auto j : shell) {
+              const double d2 = (point(j) - p).squaredNorm();
+              if (j != i && d2 > far2) {
+                far2 = d2;
+                result.f2 = j;
+              }
             }
           }
           moved[k] = result.f2 != q_idx;
@@ -215,6 +325,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       }
       outcome[k] = static_cast<unsigned char>(out);
       output[k] = result;
+      hint = result.isValid() ? result.radius : 0.0;
+    }
     }
   }
 
@@ -225,6 +337,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     iter_sum += iterations[k];
     stats_.contact_moved += moved[k];
     stats_.face_shrunk += face_shrunk[k];
+    stats_.warm_restarts += warm_restarts[k];
     switch (outcome[k]) {
       case kValid: ++stats_.valid; break;
       case kNoNormal: ++stats_.no_normal; break;

@@ -1,0 +1,55 @@
+#pragma once
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace medskel {
+
+/** A FLANN kd-tree (single index, exact) over 3D float points, queried without the per-query
+ *  overhead of pcl::search::KdTree (a vector copy of the query and an OpenMP region inside
+ *  FLANN's knnSearch for every query). All queries are const and safe from several threads.
+ *  Distances are squared Euclidean, in float. */
+class KdTree3f {
+public:
+  /** Points at xyz, xyz + stride, ... (stride in floats, >= 3); the tree keeps its own copy.
+   *  Points with a non-finite coordinate are left out (never returned); indices stay the
+   *  caller's. Throws medskel::Error when no point is finite. */
+  KdTree3f(const float* xyz, std::size_t count, std::size_t stride_floats = 3, int leaf_size = 10);
+  ~KdTree3f();
+  KdTree3f(const KdTree3f&) = delete;
+  KdTree3f& operator=(const KdTree3f&) = delete;
+
+  /** Number of (finite) points in the tree. */
+  std::size_t size() const { return count_; }
+
+  /** Nearest point to q with squared distance < bound2 (default: any), skipping index `skip`;
+   *  -1 when there is none. */
+  int nearest(const float* q, float* d2 = nullptr, int skip = -1,
+              float bound2 = 3.0e38f) const;
+
+  /** The k nearest points in increasing distance; returns how many were found (<= k). */
+  int knn(const float* q, int k, int* indices, float* d2) const;
+
+  /** All points with squared distance <= r2, unsorted. */
+  void radius(const float* q, float r2, std::vector<int>& indices, std::vector<float>& d2) const;
+
+  /** Among the points within squared distance ball_r2 of ball_centre, the one nearest to q
+   *  (-1 if none is nearer than bound2). The search is pruned by the distance to q only, so it
+   *  is fast when such a point is near q. */
+  int nearestInBall(const float* q, const float* ball_centre, float ball_r2,
+                    float bound2 = 3.0e38f, float* d2 = nullptr) const;
+
+  /** Among the points within squared distance ball_r2 of ball_centre (other than `skip`), the
+   *  one farthest from `from` and farther than sqrt(*far2); updates *far2, -1 if none. Exact: it
+   *  searches around the reflection a = 2 centre - from, since |x - from|^2 = 2 |x - centre|^2 +
+   *  2 |from - centre|^2 - |x - a|^2, so it is fast when a good candidate is already known. */
+  int farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,
+                     float* far2) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace medskel

@@ -1,0 +1,202 @@
+#include "medskel/common/kd_tree.h"
+
+#include "medskel/common/error.h"
+
+#include <flann/algorithms/dist.h>
+#include <flann/algorithms/kdtree_single_index.h>
+#include <flann/util/matrix.h>
+#include <flann/util/result_set.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace medskel {
+
+namespace {
+
+using Index = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
+
+struct NearestSet final : flann::ResultSet<float> {
+  explicit NearestSet(float bound, int skip_index) : best(bound), skip(skip_index) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (dist < best && static_cast<int>(index) != skip) {
+      best = dist;
+      found = static_cast<int>(index);
+    }
+  }
+  float worstDist() const override { return best; }
+  float best;
+  int skip;
+  int found = -1;
+};
+
+struct KnnSet final : flann::ResultSet<float> {
+  KnnSet(int k, int* idx, float* d) : k(k), idx(idx), d(d) {}
+  bool full() const override { return count == k; }
+  void addPoint(float dist, std::size_t index) override {
+    if (count == k && dist >= d[k - 1]) return;
+    int j = count < k ? count++ : k - 1;
+    while (j > 0 && d[j - 1] > dist) {
+      d[j] = d[j - 1];
+      idx[j] = idx[j - 1];
+      --j;
+    }
+    d[j] = dist;
+    idx[j] = static_cast<int>(index);
+  }
+  float worstDist() const override { return count == k ? d[k - 1] : 3.0e38f; }
+  int k, count = 0;
+  int* idx;
+  float* d;
+};
+
+struct RadiusSet final : flann::ResultSet<float> {
+  RadiusSet(float r2, std::vector<int>& idx, std::vector<float>& d) : r2(r2), idx(idx), d(d) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (dist <= r2) {
+      idx.push_back(static_cast<int>(index));
+      d.push_back(dist);
+    }
+  }
+  // FLANN keeps points strictly below the worst distance: just above r2 keeps dist == r2.
+  float worstDist() const override { return std::nextafter(r2, 3.0e38f); }
+  float r2;
+  std::vector<int>& idx;
+  std::vector<float>& d;
+};
+
+struct InBallSet final : flann::ResultSet<float> {
+  InBallSet(const float* pts, std::size_t stride, const float* c, float r2, float bound)
+      : pts(pts), stride(stride), c(c), r2(r2), best(bound) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (dist >= best) return;
+    const float* x = pts + index * stride;
+    const float dx = x[0] - c[0], dy = x[1] - c[1], dz = x[2] - c[2];
+    if (dx * dx + dy * dy + dz * dz > r2) return;
+    best = dist;
+    found = static_cast<int>(index);
+  }
+  float worstDist() const override { return best; }
+  const float* pts;
+  std::size_t stride;
+  const float* c;
+  float r2, best;
+  int found = -1;
+};
+
+struct FarthestInBallSet final : flann::ResultSet<float> {
+  FarthestInBallSet(const float* pts, const float* from, const float* c, float r2, float from_c2,
+                    int skip, float far2)
+      : pts(pts), from(from), c(c), r2(r2), skip(skip), far2(far2),
+        sum(2.0f * r2 + 2.0f * from_c2), slack(1e-4f * (r2 + from_c2)) {
+    update();
+  }
+  bool full() const override { return true; }
+  void addPoint(float, std::size_t index) override {
+    if (static_cast<int>(index) == skip) return;
+    const float* x = pts + 3 * index;
+    const float cx = x[0] - c[0], cy = x[1] - c[1], cz = x[2] - c[2];
+    if (cx * cx + cy * cy + cz * cz > r2) return;
+    const float px = x[0] - from[0], py = x[1] - from[1], pz = x[2] - from[2];
+    const float d2 = px * px + py * py + pz * pz;
+    if (d2 > far2) {
+      far2 = d2;
+      found = static_cast<int>(index);
+      update();
+    }
+  }
+  void update() { worst = std::max(0.0f, sum - far2) + slack; }
+  float worstDist() const override { return worst; }
+  const float *pts, *from, *c;
+  float r2;
+  int skip;
+  float far2, sum, slack, worst = 0.0f;
+  int found = -1;
+};
+
+}  // namespace
+
+struct KdTree3f::Impl {
+  std::vector<float> points;  // packed xyz of the finite points
+  std::vector<int> ids;       // their indices in the caller's array; empty = identity
+  std::unique_ptr<Index> index;
+  flann::SearchParams params{-1, 0.0f, false};
+  int id(int local) const { return local < 0 || ids.empty() ? local : ids[local]; }
+  int local(int id) const {  // the tree's index of a caller's index (-1 if left out)
+    if (id < 0 || ids.empty()) return id;
+    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
+    return it != ids.end() && *it == id ? static_cast<int>(it - ids.begin()) : -1;
+  }
+};
+
+KdTree3f::KdTree3f(const float* xyz, std::size_t count, std::size_t stride_floats, int leaf_size)
+    : impl_(std::make_unique<Impl>()) {
+  if (count == 0) throw Error("KdTree3f: no points");
+  if (stride_floats < 3) throw Error("KdTree3f: stride below 3 floats");
+  impl_->points.reserve(3 * count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const float* x = xyz + i * stride_floats;
+    if (std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])) {
+      impl_->points.insert(impl_->points.end(), x, x + 3);
+      impl_->ids.push_back(static_cast<int>(i));
+    }
+  }
+  count_ = impl_->ids.size();
+  if (count_ == 0) throw Error("KdTree3f: no finite point");
+  if (count_ == count) impl_->ids.clear();
+  flann::Matrix<float> data(impl_->points.data(), count_, 3);
+  impl_->index = std::make_unique<Index>(data, flann::KDTreeSingleIndexParams(leaf_size, true));
+  impl_->index->buildIndex();
+}
+
+KdTree3f::~KdTree3f() = default;
+
+int KdTree3f::nearest(const float* q, float* d2, int skip, float bound2) const {
+  NearestSet rs(bound2, skip >= 0 ? impl_->local(skip) : -1);
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  if (d2) *d2 = rs.best;
+  return impl_->id(rs.found);
+}
+
+int KdTree3f::knn(const float* q, int k, int* indices, float* d2) const {
+  if (k <= 0) return 0;
+  KnnSet rs(k, indices, d2);
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  for (int j = 0; j < rs.count; ++j) indices[j] = impl_->id(indices[j]);
+  return rs.count;
+}
+
+void KdTree3f::radius(const float* q, float r2, std::vector<int>& indices, std::vector<float>& d2) const {
+  indices.clear();
+  d2.clear();
+  RadiusSet rs(r2, indices, d2);
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  for (auto& j : indices) j = impl_->id(j);
+}
+
+int KdTree3f::nearestInBall(const float* q, const float* ball_centre, float ball_r2, float bound2,
+                            float* d2) const {
+  InBallSet rs(impl_->points.data(), 3, ball_centre, ball_r2, bound2);
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  if (d2) *d2 = rs.best;
+  return impl_->id(rs.found);
+}
+
+int KdTree3f::farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,
+                             float* far2) const {
+  float a[3], from_c2 = 0.0f;
+  for (int d = 0; d < 3; ++d) {
+    a[d] = 2.0f * ball_centre[d] - from[d];
+    from_c2 += (from[d] - ball_centre[d]) * (from[d] - ball_centre[d]);
+  }
+  FarthestInBallSet rs(impl_->points.data(), from, ball_centre, ball_r2, from_c2,
+                       skip >= 0 ? impl_->local(skip) : -1, *far2);
+  impl_->index->findNeighbors(rs, a, impl_->params);
+  *far2 = rs.far2;
+  return impl_->id(rs.found);
+}
+
+}  // namespace medskel
