@@ -11,6 +11,7 @@ medial:                       # stage 1: shrinking balls (Ma, Bae and Choi 2012)
 geodesic:                     # stage 2: importance rho by fast marching
   euclidean_guidance: false   # A* order: fewer vertices visited but rho up to ~6% longer (approximate)
   pruning: true               # exact speed-up: the shortest edge path bounds rho, the march skips what lies beyond
+  shared_sources: true        # exact speed-up: the pairs that start at one vertex share one march
   anchor_spacing: 0           # approximate: march one pair per cell of this x diagonal, extrapolate the rest; 0 = exact
 surface:                      # stage 3: surface-skeleton mesh
   smoothing_iterations: 3     # constrained Laplacian passes (the paper uses 2 to 5); 0 = off

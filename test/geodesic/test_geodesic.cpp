@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
@@ -249,12 +251,14 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
 
 namespace {
 pcl::PointCloud<MedialPoint> importance(const TriangleMesh& mesh, const pcl::PointCloud<MedialPoint>::Ptr& medial,
-                                        bool pruning, double anchors, GeodesicImportanceStats* stats = nullptr) {
+                                        bool pruning, double anchors, GeodesicImportanceStats* stats = nullptr,
+                                        bool shared = true) {
   GeodesicImportance gi;
   gi.setInputCloud(medial);
   gi.setSurface(std::make_shared<FastMarchingMesh>(mesh));
   gi.setPruning(pruning);
   gi.setAnchorSpacing(anchors);
+  gi.setSharedSources(shared);
   pcl::PointCloud<MedialPoint> out;
   GeodesicTangents t;
   gi.compute(out, t);
@@ -281,8 +285,29 @@ TEST(GeodesicImportance, PruningDoesNotChangeRho) {
     const auto pruned = importance(mesh, medial, true, 0, &pruned_stats);
     for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, pruned[i].importance) << i;
     EXPECT_EQ(pruned_stats.pruning_fallbacks, 0u);
+    // Without shared sources (every pair from its smaller vertex), pruned or not, and as anchors.
+    const auto one_by_one = importance(mesh, medial, false, 0, nullptr, false);
+    const auto one_by_one_pruned = importance(mesh, medial, true, 0, nullptr, false);
     const auto single = importance(mesh, medial, false, 1e-7);
-    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, single[i].importance) << i;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+      ASSERT_EQ(one_by_one[i].importance, one_by_one_pruned[i].importance) << i;
+      ASSERT_EQ(one_by_one[i].importance, single[i].importance) << i;
+    }
+  }
+}
+
+// Shared sources: one march serves every pair that starts at its vertex. rho is the same, bit
+// for bit, and there are fewer marches.
+TEST(GeodesicImportance, SharedSourcesKeepRhoWithFewerMarches) {
+  for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::doubleTorus(1.0, 0.35, 0.1)}) {
+    const auto medial = medialOf(mesh);
+    GeodesicImportanceStats shared_stats, alone_stats;
+    const auto shared = importance(mesh, medial, true, 0, &shared_stats, true);
+    const auto alone = importance(mesh, medial, true, 0, &alone_stats, false);
+    EXPECT_LT(shared_stats.marched_pairs, alone_stats.marched_pairs);
+    EXPECT_EQ(shared_stats.pruning_fallbacks, 0u);
+    EXPECT_EQ(shared_stats.valid, alone_stats.valid);
+    for (std::size_t i = 0; i < alone.size(); ++i) ASSERT_EQ(shared[i].importance, alone[i].importance) << i;
   }
 }
 
@@ -291,7 +316,7 @@ TEST(GeodesicImportance, PruningDoesNotChangeRho) {
 TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 5);
   const auto medial = medialOf(mesh);
-  const auto exact = importance(mesh, medial, true, 0);
+  const auto exact = importance(mesh, medial, true, 0, nullptr, false);  // each pair from its first vertex
   GeodesicImportanceStats stats;
   const auto approx = importance(mesh, medial, true, 0.01, &stats);
   EXPECT_LT(stats.marched_pairs, stats.unique_pairs);

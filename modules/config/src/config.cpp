@@ -49,6 +49,7 @@ const std::vector<Field>& schema() {
       D("medial", "contact_tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.medial.contact_tolerance; }),
       B("geodesic", "euclidean_guidance", [](PipelineConfig& c) -> bool& { return c.params.geodesic.euclidean_guidance; }),
       B("geodesic", "pruning", [](PipelineConfig& c) -> bool& { return c.params.geodesic.pruning; }),
+      B("geodesic", "shared_sources", [](PipelineConfig& c) -> bool& { return c.params.geodesic.shared_sources; }),
       D("geodesic", "anchor_spacing", 0, 0.5, false, [](PipelineConfig& c) -> double& { return c.params.geodesic.anchor_spacing; }),
       I("surface", "smoothing_iterations", 0, 1000, [](PipelineConfig& c) -> int& { return c.params.surface.smoothing_iterations; }),
       D("surface", "importance_threshold", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.surface.importance_threshold; }),

@@ -295,6 +295,13 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
     }
   };
   const bool prune = target >= 0 && std::isfinite(bound);
+  const bool prune_multi = targets && !targets->empty() && std::isfinite(bound);
+  // Multi-target pruning: w is off every path shorter than `bound` to any target.
+  auto offAllPaths = [&](int w, double t) {
+    for (int g : *targets)
+      if (t + (V[w] - V[g]).norm() <= bound) return false;
+    return true;
+  };
   heap_.clear();
   visited_ = 0;
   touch(source);
@@ -360,6 +367,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
         dist_[w] = best;
         if (improved_dir) dir_[w] = best_dir;
         if (prune && best + (V[w] - goal).norm() > bound) return;
+        if (prune_multi && offAllPaths(w, best)) return;
         heapPush(heap_, key(w, best), w);
       }
     };

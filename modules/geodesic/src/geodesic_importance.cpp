@@ -9,6 +9,7 @@
 #include <cmath>
 #include <map>
 #include <atomic>
+#include <limits>
 
 namespace medskel {
 
@@ -118,6 +119,97 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         visited[group[0]] = query.visitedVertices();
         const long done = ++finished;
         if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0) progress_(double(done) / total);
+      }
+    }
+  } else if (shared_sources_ && !euclidean_guidance_) {
+    // The pairs are sorted by their first (smaller) vertex: each run of pairs with the same first
+    // vertex is one group, marched from that vertex, as every pair is marched without sharing.
+    // (A greedy cover by either end needs fewer marches, but the FMM is not symmetric on poor
+    // meshes: from the other end rho can differ by up to 2x where needle triangles defeat the
+    // triangle update, e.g. on elk.off.)
+    struct Group {
+      int source;
+      std::vector<int> pairs;
+    };
+    std::vector<Group> groups;
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      if (j == 0 || jobs[j].a != jobs[j - 1].a) groups.push_back({jobs[j].a, {}});
+      groups.back().pairs.push_back(static_cast<int>(j));
+    }
+    // Largest groups first: better load balance at the end of the loop.
+    std::stable_sort(groups.begin(), groups.end(), [](const Group& x, const Group& y) { return x.pairs.size() > y.pairs.size(); });
+    marches = groups.size();
+    const long total = static_cast<long>(groups.size());
+#pragma omp parallel num_threads(threads)
+    {
+      FastMarchingQuery query(surface_);
+      std::vector<int> targets;
+      std::vector<double> uppers;
+#pragma omp for schedule(dynamic, 4)
+      for (long gi = 0; gi < total; ++gi) {
+        const Group& g = groups[gi];
+        const int s = g.source;
+        const auto other = [&](int j) { return jobs[j].a == s ? jobs[j].b : jobs[j].a; };
+        const auto store = [&](int j, const GeodesicPath& path) {
+          length[j] = path.length;
+          const bool from_a = jobs[j].a == s;
+          ta[j] = (from_a ? path.source_tangent : path.target_tangent).cast<float>();
+          tb[j] = (from_a ? path.target_tangent : path.source_tangent).cast<float>();
+          traced[j] = path.traced;
+        };
+        std::size_t visits = 0;
+        if (g.pairs.size() == 1) {
+          const int j = g.pairs[0], t = other(j);
+          GeodesicPath path;
+          if (pruning_) {
+            const double upper = query.edgePathLength(s, t);
+            visits += query.visitedVertices();
+            path = query.path(s, t, false, upper + margin);
+            if (!(path.length <= upper)) {
+              visits += query.visitedVertices();
+              path = query.path(s, t, false);
+              fallback[j] = 1;
+            }
+          } else {
+            path = query.path(s, t, false);
+          }
+          visits += query.visitedVertices();
+          store(j, path);
+        } else {
+          targets.clear();
+          uppers.clear();
+          double bound = std::numeric_limits<double>::infinity();
+          if (pruning_) {
+            bound = 0;
+            for (int j : g.pairs) {
+              uppers.push_back(query.edgePathLength(s, other(j)));
+              visits += query.visitedVertices();
+              bound = std::max(bound, uppers.back() + margin);
+            }
+          }
+          for (int j : g.pairs) targets.push_back(other(j));
+          query.marchToTargets(s, targets, bound);
+          visits += query.visitedVertices();
+          bool exact = true;
+          for (std::size_t k = 0; k < g.pairs.size() && pruning_; ++k)
+            exact = exact && query.distance(targets[k]) <= uppers[k];
+          if (!exact) {  // cannot happen (FMM <= any edge path); stay exact anyway
+            query.marchToTargets(s, targets);
+            visits += query.visitedVertices();
+            for (int j : g.pairs) fallback[j] = 1;
+          }
+          for (int j : g.pairs) {
+            const int t = other(j);
+            if (!std::isfinite(query.distance(t))) {
+              length[j] = query.distance(t);
+              continue;
+            }
+            store(j, query.traceTo(s, t));
+          }
+        }
+        visited[g.pairs[0]] = visits;
+        const long done = ++finished;
+        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
       }
     }
   } else {

@@ -59,6 +59,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setSurface(std::make_shared<FastMarchingMesh>(surface));
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
     gi.setPruning(P.geodesic.pruning);
+    gi.setSharedSources(P.geodesic.shared_sources);
     gi.setAnchorSpacing(P.geodesic.anchor_spacing);
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });

@@ -103,6 +103,13 @@ public:
    *  every characteristic the unit direction in which it leaves the source (tangent at the
    *  source). Afterwards distance(v) and initialDirection(v) hold for accepted vertices. */
   void marchToAll(int source, const std::vector<int>& targets);
+  /** Marches from `source` until every vertex of `targets` is accepted (exact FMM order, no
+   *  direction transport); then distance() and traceTo() hold for every target. `bound`
+   *  prunes as in march(), against the nearest target: it must exceed every target's distance
+   *  by a few edge lengths. */
+  void marchToTargets(int source, const std::vector<int>& targets, double bound = kInf) {
+    run(source, -1, &targets, false, bound);
+  }
   /** The direction at the source of the geodesic to v (after marchToAll), unit, tangent. */
   Eigen::Vector3d initialDirection(int v) const { return dir_[v].cast<double>(); }
   /** Traces the path from `target` back to `source` in the current field, with end tangents. */

@@ -66,6 +66,12 @@ public:
   void setAnchorSpacing(double fraction) { anchor_spacing_ = fraction; }
   double getAnchorSpacing() const { return anchor_spacing_; }
   bool getPruning() const { return pruning_; }
+  /** Shared sources [on] (exact mode): the pairs that start at the same vertex (each pair
+   *  starts at its smaller vertex index) share one march, stopped when the last is accepted and
+   *  pruned by the largest of their edge-path bounds; a vertex with one pair marches it alone.
+   *  rho is the same, bit for bit, as without sharing. */
+  void setSharedSources(bool on) { shared_sources_ = on; }
+  bool getSharedSources() const { return shared_sources_; }
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /** output = input with importance filled (points without a geodesic keep 0 and are marked
@@ -78,6 +84,7 @@ private:
   FastMarchingMesh::ConstPtr surface_;
   bool euclidean_guidance_ = false;
   bool pruning_ = true;
+  bool shared_sources_ = true;
   double anchor_spacing_ = 0;
   unsigned threads_ = 0;
   ProgressCallback progress_;

@@ -25,6 +25,7 @@ struct PipelineParameters {
   struct Geodesic {
     bool euclidean_guidance = false;  ///< approximate (A* order); off = exact
     bool pruning = true;              ///< exact speed-up (edge-path upper bound, then pruned exact march)
+    bool shared_sources = true;       ///< exact speed-up: pairs starting at one vertex share a march
     double anchor_spacing = 0;        ///< approximate: march one pair per cell (x diagonal); 0 = off
   } geodesic;
   struct Surface {
