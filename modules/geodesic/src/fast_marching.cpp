@@ -264,10 +264,71 @@ double FastMarchingQuery::edgePathLength(int source, int target) {
   return kInf;
 }
 
-void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets) {
+double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targets) {
+  if (targets.empty()) return 0;
+  const auto& V = fm_->mesh().vertices;
+  const auto& adj = fm_->adjacency();
+  const auto& lengths = fm_->edgeLengths();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int t : targets) centroid += V[t] / static_cast<double>(targets.size());
+  int hub = targets[0];
+  for (int t : targets)
+    if ((V[t] - centroid).squaredNorm() < (V[hub] - centroid).squaredNorm()) hub = t;
+  const double to_hub = edgePathLength(source, hub);
+  std::size_t visits = visited_;
+  if (!std::isfinite(to_hub)) return kInf;
+  // Dijkstra on the edges from the hub until every target is settled.
+  if (++current_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    current_ = 1;
+  }
+  if (pending_.size() != dist_.size()) pending_.assign(dist_.size(), 0);
+  std::size_t remaining = 0;
+  for (int t : targets)
+    if (pending_[t] != current_) {
+      pending_[t] = current_;
+      ++remaining;
+    }
+  heap_.clear();
+  stamp_[hub] = current_;
+  dist_[hub] = 0;
+  alive_[hub] = 0;
+  heapPush(heap_, 0.0, hub);
+  double farthest = kInf;
+  while (!heap_.empty()) {
+    const int v = heapPop(heap_).second;
+    if (alive_[v]) continue;
+    alive_[v] = 1;
+    ++visits;
+    if (pending_[v] == current_) {
+      pending_[v] = 0;
+      if (--remaining == 0) {
+        farthest = dist_[v];
+        break;
+      }
+    }
+    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
+      const int w = adj.neighbours[k];
+      if (stamp_[w] != current_) {
+        stamp_[w] = current_;
+        dist_[w] = kInf;
+        alive_[w] = 0;
+      }
+      const double d = dist_[v] + lengths[k];
+      if (!alive_[w] && d < dist_[w]) {
+        dist_[w] = d;
+        heapPush(heap_, d, w);
+      }
+    }
+  }
+  visited_ = visits;
+  return to_hub + farthest;
+}
+
+void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, double bound) {
   if (dir_.size() != dist_.size()) dir_.assign(dist_.size(), Eigen::Vector3f::Zero());
   track_directions_ = true;
-  run(source, -1, &targets, false, kInf);
+  run(source, -1, &targets, false, bound);
   track_directions_ = false;
 }
 
@@ -296,8 +357,17 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   };
   const bool prune = target >= 0 && std::isfinite(bound);
   const bool prune_multi = targets && !targets->empty() && std::isfinite(bound);
-  // Multi-target pruning: w is off every path shorter than `bound` to any target.
+  // Multi-target pruning: w is off every path shorter than `bound` to any target. First against
+  // the targets' bounding ball (|w - t| >= |w - centre| - radius), then, for a few targets, each.
+  Eigen::Vector3d ball_centre = Eigen::Vector3d::Zero();
+  double ball_radius = 0;
+  if (prune_multi) {
+    for (int g : *targets) ball_centre += V[g] / static_cast<double>(targets->size());
+    for (int g : *targets) ball_radius = std::max(ball_radius, (V[g] - ball_centre).norm());
+  }
   auto offAllPaths = [&](int w, double t) {
+    if (t + (V[w] - ball_centre).norm() - ball_radius > bound) return true;
+    if (targets->size() > 8) return false;
     for (int g : *targets)
       if (t + (V[w] - V[g]).norm() <= bound) return false;
     return true;

@@ -99,7 +99,21 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           if ((V[jobs[j].a] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = jobs[j].a;
         targets.clear();
         for (int j : group) targets.push_back(jobs[j].b);
-        query.marchToAll(source, targets);
+        std::size_t visits = 0;
+        double bound = std::numeric_limits<double>::infinity();
+        if (pruning_) {
+          bound = query.edgePathBound(source, targets) + margin;
+          visits += query.visitedVertices();
+        }
+        query.marchToAll(source, targets, bound);
+        visits += query.visitedVertices();
+        bool reached = true;
+        for (int t : targets) reached = reached && std::isfinite(query.distance(t));
+        if (!reached && std::isfinite(bound)) {  // cannot happen (FMM <= any edge path)
+          query.marchToAll(source, targets);
+          visits += query.visitedVertices();
+          for (int j : group) fallback[j] = 1;
+        }
         for (int j : group) {
           const int a = jobs[j].a, b = jobs[j].b;
           const double t_b = query.distance(b);
@@ -116,7 +130,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           tb[j] = path.target_tangent.cast<float>();
           traced[j] = path.traced;
         }
-        visited[group[0]] = query.visitedVertices();
+        visited[group[0]] = visits;
         const long done = ++finished;
         if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0) progress_(double(done) / total);
       }

@@ -101,8 +101,12 @@ public:
 
   /** Marches from `source` until every vertex of `targets` is accepted, transporting along
    *  every characteristic the unit direction in which it leaves the source (tangent at the
-   *  source). Afterwards distance(v) and initialDirection(v) hold for accepted vertices. */
-  void marchToAll(int source, const std::vector<int>& targets);
+   *  source). Afterwards distance(v) and initialDirection(v) hold for accepted vertices.
+   *  `bound` prunes as in marchToTargets(). */
+  void marchToAll(int source, const std::vector<int>& targets, double bound = kInf);
+  /** An upper bound on the distance from `source` to every target: the edge path to the target
+   *  nearest the targets' centroid plus the longest edge path from it to another target. */
+  double edgePathBound(int source, const std::vector<int>& targets);
   /** Marches from `source` until every vertex of `targets` is accepted (exact FMM order, no
    *  direction transport); then distance() and traceTo() hold for every target. `bound`
    *  prunes as in march(), against the nearest target: it must exceed every target's distance
