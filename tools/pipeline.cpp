@@ -97,6 +97,10 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
     throw Error(input + ": " + e.what());  // name the file the stage could not handle
   }
   progress.finish();
+  for (const auto& w : r.warnings) {
+    std::fprintf(stderr, "medskel_pipeline: warning: %s: %s\n", input.c_str(), w.c_str());
+    warnings.push_back(w);
+  }
 
   tools::StageTimer t_save;
   saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);

@@ -45,7 +45,7 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
     ++count;
   });
-  EXPECT_EQ(count, 23);
+  EXPECT_EQ(count, 24);
 }
 
 TEST(Config, PresetsLoadAndDiffer) {

@@ -154,3 +154,28 @@ TEST(CurveSkeleton, NodesAreEvenlySpacedAndShortBranchesPruned) {
     }
   }
 }
+
+// Above exact_max_vertices the pipeline uses anchors (and says so); at or below, or with the
+// limit off, it stays exact; an explicit anchor spacing is always kept.
+TEST(Pipeline, LargeMeshesSwitchToAnchorsWithAWarning) {
+  PipelineParameters p;
+  EXPECT_EQ(effectiveAnchorSpacing(p, 100000), 0.0);
+  EXPECT_EQ(effectiveAnchorSpacing(p, 100001), kAutoAnchorSpacing);
+  p.geodesic.anchor_spacing = 0.01;
+  EXPECT_EQ(effectiveAnchorSpacing(p, 5000000), 0.01);
+  p.geodesic.anchor_spacing = 0;
+  p.geodesic.exact_max_vertices = 0;
+  EXPECT_EQ(effectiveAnchorSpacing(p, 5000000), 0.0);
+
+  const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 4);  // 2,562 vertices
+  p.geodesic.exact_max_vertices = 1000;
+  const auto approx = runPipeline(mesh, p, PipelineStage::Importance);
+  ASSERT_EQ(approx.warnings.size(), 1u);
+  EXPECT_NE(approx.warnings[0].find("anchors"), std::string::npos) << approx.warnings[0];
+  p.geodesic.exact_max_vertices = 100000;
+  const auto exact = runPipeline(mesh, p, PipelineStage::Importance);
+  EXPECT_TRUE(exact.warnings.empty());
+  // The anchors march fewer pairs: "<marched> of <unique> pairs marched".
+  const auto marched = [](const PipelineResult& r) { return std::stol(r.timings.at(1).detail); };
+  EXPECT_LT(marched(approx), marched(exact));
+}

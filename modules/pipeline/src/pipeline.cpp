@@ -21,6 +21,13 @@ private:
 };
 }  // namespace
 
+double effectiveAnchorSpacing(const PipelineParameters& P, std::size_t vertices) {
+  if (P.geodesic.anchor_spacing > 0 || P.geodesic.exact_max_vertices <= 0 ||
+      vertices <= static_cast<std::size_t>(P.geodesic.exact_max_vertices))
+    return P.geodesic.anchor_spacing;
+  return kAutoAnchorSpacing;
+}
+
 PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& P, PipelineStage last,
                            const std::function<void(const PipelineResult::Timing&)>& on_stage,
                            const std::function<void(const std::string&, double)>& progress) {
@@ -60,7 +67,12 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
     gi.setPruning(P.geodesic.pruning);
     gi.setSharedSources(P.geodesic.shared_sources);
-    gi.setAnchorSpacing(P.geodesic.anchor_spacing);
+    const double spacing = effectiveAnchorSpacing(P, surface.vertices.size());
+    if (spacing != P.geodesic.anchor_spacing)
+      R.warnings.push_back("geodesic: " + std::to_string(surface.vertices.size()) + " vertices > exact_max_vertices " +
+                           std::to_string(P.geodesic.exact_max_vertices) + ": approximate anchors at " +
+                           std::to_string(spacing).substr(0, 4) + " of the diagonal (set geodesic.exact_max_vertices=0 for exact)");
+    gi.setAnchorSpacing(spacing);
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();

@@ -27,6 +27,9 @@ struct PipelineParameters {
     bool pruning = true;              ///< exact speed-up (edge-path upper bound, then pruned exact march)
     bool shared_sources = true;       ///< exact speed-up: pairs starting at one vertex share a march
     double anchor_spacing = 0;        ///< approximate: march one pair per cell (x diagonal); 0 = off
+    /// Above this many vertices the exact stage (V^2) gives way to anchors (anchor_spacing if
+    /// set, else kAutoAnchorSpacing), with a warning; 0 = always as anchor_spacing says.
+    int exact_max_vertices = 100000;
   } geodesic;
   struct Surface {
     int smoothing_iterations = 3;
@@ -47,7 +50,14 @@ struct PipelineParameters {
 };
 
 /** All outputs of the four stages, for one mesh. */
+/** Anchor spacing used for large meshes when anchor_spacing is 0. */
+constexpr double kAutoAnchorSpacing = 0.02;
+
+/** The anchor spacing the pipeline uses on a mesh of `vertices` vertices (0 = exact). */
+double effectiveAnchorSpacing(const PipelineParameters& params, std::size_t vertices);
+
 struct PipelineResult {
+  std::vector<std::string> warnings;             ///< e.g. the automatic switch to anchors
   pcl::PointCloud<MedialPoint>::Ptr medial;      ///< stage 1+2: with importance
   std::shared_ptr<GeodesicTangents> tangents;    ///< stage 2
   SurfaceSkeletonMesh surface_skeleton;          ///< stage 3 (smoothed)
