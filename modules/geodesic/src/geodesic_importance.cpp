@@ -60,23 +60,74 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   std::size_t marches = 0;
 
   if (anchor_spacing_ > 0) {
-    // Approximation: the pairs whose first vertex falls in one cell (anchor_spacing x
-    // diagonal) share one march from the cell's vertex s nearest to their centroid, to all of
-    // their second vertices b at once. The march carries, along each characteristic, the
-    // direction t in which the geodesic leaves s; then rho(a, b) = T_s(b) - t(b).(a - s), the
-    // first variation of the length when its start moves from s to a. b's end is exact.
+    // Approximation: the pairs with a near end a in one cell (anchor_spacing x diagonal) share
+    // one march from the cell's vertex s nearest to their centroid, to all of their far ends b
+    // at once. The march carries, along each characteristic, the direction t in which the
+    // geodesic leaves s; then rho(a, b) = T_s(b) - t(b).(a - s), the first variation of the
+    // length when its start moves from s to a. b's end is exact.
     const double cell = anchor_spacing_ * boundingBoxDiagonal(surface_->mesh().vertices);
     const auto& V = surface_->mesh().vertices;
     const auto& N = surface_->mesh().normals;
-    std::map<std::array<long, 3>, std::vector<int>> cells;
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
+    // Cells of both ends of every pair; then a greedy cover of the pairs by cells (the cell
+    // holding an end of the most uncovered pairs first): a cell's march serves its pairs in
+    // either orientation, so a cell pair (A, B) costs one march, not one from each side.
+    std::map<std::array<long, 3>, int> cell_id;
+    auto cellOf = [&](int v) {
       std::array<long, 3> key;
-      for (int d = 0; d < 3; ++d) key[d] = static_cast<long>(std::floor(V[jobs[j].a][d] / cell));
-      cells[key].push_back(static_cast<int>(j));
+      for (int d = 0; d < 3; ++d) key[d] = static_cast<long>(std::floor(V[v][d] / cell));
+      return cell_id.emplace(key, static_cast<int>(cell_id.size())).first->second;
+    };
+    std::vector<int> cell_a(jobs.size()), cell_b(jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      cell_a[j] = cellOf(jobs[j].a);
+      cell_b[j] = cellOf(jobs[j].b);
     }
+    const int ncells = static_cast<int>(cell_id.size());
+    std::vector<int> offset(ncells + 1, 0);
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      ++offset[cell_a[j] + 1];
+      if (cell_b[j] != cell_a[j]) ++offset[cell_b[j] + 1];
+    }
+    for (int c = 0; c < ncells; ++c) offset[c + 1] += offset[c];
+    std::vector<int> incident(offset[ncells]);
+    {
+      std::vector<int> cursor(offset.begin(), offset.end() - 1);
+      for (std::size_t j = 0; j < jobs.size(); ++j) {
+        incident[cursor[cell_a[j]]++] = static_cast<int>(j);
+        if (cell_b[j] != cell_a[j]) incident[cursor[cell_b[j]]++] = static_cast<int>(j);
+      }
+    }
+    std::vector<int> count(ncells);
+    int max_count = 0;
+    for (int c = 0; c < ncells; ++c) max_count = std::max(max_count, count[c] = offset[c + 1] - offset[c]);
+    std::vector<std::vector<int>> bucket(max_count + 1);
+    for (int c = 0; c < ncells; ++c)
+      if (count[c] > 0) bucket[count[c]].push_back(c);
+    std::vector<char> covered(jobs.size(), 0), a_near(jobs.size(), 1);
     std::vector<std::vector<int>> groups;
-    groups.reserve(cells.size());
-    for (auto& kv : cells) groups.push_back(std::move(kv.second));
+    for (int k = max_count; k >= 1;) {
+      if (bucket[k].empty()) {
+        --k;
+        continue;
+      }
+      const int c = bucket[k].back();
+      bucket[k].pop_back();
+      if (count[c] != k) continue;  // stale
+      std::vector<int> group;
+      for (int e = offset[c]; e < offset[c + 1]; ++e) {
+        const int j = incident[e];
+        if (covered[j]) continue;
+        covered[j] = 1;
+        group.push_back(j);
+        a_near[j] = cell_a[j] == c;
+        const int other = cell_a[j] == c ? cell_b[j] : cell_a[j];
+        if (other != c && --count[other] > 0) bucket[count[other]].push_back(other);
+      }
+      count[c] = 0;
+      if (!group.empty()) groups.push_back(std::move(group));
+    }
+    auto nearEnd = [&](int j) { return a_near[j] ? jobs[j].a : jobs[j].b; };
+    auto farEnd = [&](int j) { return a_near[j] ? jobs[j].b : jobs[j].a; };
     marches = groups.size();
     const long total = static_cast<long>(groups.size());
     auto tangentAt = [&](const Eigen::Vector3d& t, int v) {
@@ -93,12 +144,12 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
       for (long g = 0; g < total; ++g) {
         const auto& group = groups[g];
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-        for (int j : group) centroid += V[jobs[j].a] / static_cast<double>(group.size());
-        int source = jobs[group[0]].a;
+        for (int j : group) centroid += V[nearEnd(j)] / static_cast<double>(group.size());
+        int source = nearEnd(group[0]);
         for (int j : group)
-          if ((V[jobs[j].a] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = jobs[j].a;
+          if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = nearEnd(j);
         targets.clear();
-        for (int j : group) targets.push_back(jobs[j].b);
+        for (int j : group) targets.push_back(farEnd(j));
         std::size_t visits = 0;
         double bound = std::numeric_limits<double>::infinity();
         if (pruning_) {
@@ -115,7 +166,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           for (int j : group) fallback[j] = 1;
         }
         for (int j : group) {
-          const int a = jobs[j].a, b = jobs[j].b;
+          const int a = nearEnd(j), b = farEnd(j);
           const double t_b = query.distance(b);
           visited[j] = 0;
           if (!std::isfinite(t_b)) {
@@ -126,8 +177,10 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           const double rho = a == source ? t_b : t_b - t.dot(V[a] - V[source]);
           length[j] = std::max(rho, (V[a] - V[b]).norm());
           const GeodesicPath path = query.traceTo(source, b);
-          ta[j] = a == source ? path.source_tangent.cast<float>() : tangentAt(t, a);
-          tb[j] = path.target_tangent.cast<float>();
+          const Eigen::Vector3f t_near = a == source ? path.source_tangent.cast<float>() : tangentAt(t, a);
+          const Eigen::Vector3f t_far = path.target_tangent.cast<float>();
+          ta[j] = a_near[j] ? t_near : t_far;
+          tb[j] = a_near[j] ? t_far : t_near;
           traced[j] = path.traced;
         }
         visited[group[0]] = visits;
