@@ -155,16 +155,14 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
       if (d <= r2) want.push_back(i);
     std::sort(want.begin(), want.end());
     EXPECT_EQ(in, want);
-    // In a ball around c: nearest to q, and farthest from q.
+    // In a ball around c: the farthest from q.
     const float c[3] = {u(rng), u(rng), 0.f}, ball_r2 = 0.09f;
-    int near_want = -1, far_want = -1;
-    float near_d = 3e38f, far_d = 0.f;
+    int far_want = -1;
+    float far_d = 0.f;
     for (int i = 0; i < n; ++i) {
       if (!finite(i) || d2(i, c) > ball_r2) continue;
-      if (d2(i, q) < near_d) { near_d = d2(i, q); near_want = i; }
       if (d2(i, q) > far_d) { far_d = d2(i, q); far_want = i; }
     }
-    EXPECT_EQ(tree.nearestInBall(q, c, ball_r2), near_want);
     float far2 = 0.f;
     EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), far_want);
     if (far_want >= 0) {

@@ -67,26 +67,6 @@ struct RadiusSet final : flann::ResultSet<float> {
   std::vector<float>& d;
 };
 
-struct InBallSet final : flann::ResultSet<float> {
-  InBallSet(const float* pts, std::size_t stride, const float* c, float r2, float bound)
-      : pts(pts), stride(stride), c(c), r2(r2), best(bound) {}
-  bool full() const override { return true; }
-  void addPoint(float dist, std::size_t index) override {
-    if (dist >= best) return;
-    const float* x = pts + index * stride;
-    const float dx = x[0] - c[0], dy = x[1] - c[1], dz = x[2] - c[2];
-    if (dx * dx + dy * dy + dz * dz > r2) return;
-    best = dist;
-    found = static_cast<int>(index);
-  }
-  float worstDist() const override { return best; }
-  const float* pts;
-  std::size_t stride;
-  const float* c;
-  float r2, best;
-  int found = -1;
-};
-
 struct FarthestInBallSet final : flann::ResultSet<float> {
   FarthestInBallSet(const float* pts, const float* from, const float* c, float r2, float from_c2,
                     int skip, float far2)
@@ -175,14 +155,6 @@ void KdTree3f::radius(const float* q, float r2, std::vector<int>& indices, std::
   RadiusSet rs(r2, indices, d2);
   impl_->index->findNeighbors(rs, q, impl_->params);
   for (auto& j : indices) j = impl_->id(j);
-}
-
-int KdTree3f::nearestInBall(const float* q, const float* ball_centre, float ball_r2, float bound2,
-                            float* d2) const {
-  InBallSet rs(impl_->points.data(), 3, ball_centre, ball_r2, bound2);
-  impl_->index->findNeighbors(rs, q, impl_->params);
-  if (d2) *d2 = rs.best;
-  return impl_->id(rs.found);
 }
 
 int KdTree3f::farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,

@@ -217,9 +217,7 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
 FastMarchingQuery::FastMarchingQuery(FastMarchingMesh::ConstPtr mesh)
     : fm_(std::move(mesh)),
       mean_edge_(meanEdgeLength(fm_->mesh())),
-      dist_(fm_->mesh().vertices.size(), kInf),
-      stamp_(fm_->mesh().vertices.size(), 0),
-      alive_(fm_->mesh().vertices.size(), 0) {}
+      state_(fm_->mesh().vertices.size()) {}
 
 double FastMarchingQuery::march(int source, int target, bool guided, double bound) {
   track_directions_ = false;
@@ -228,7 +226,7 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
 
 double FastMarchingQuery::edgePathLength(int source, int target) {
   if (++current_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (auto& x : state_) x.stamp = 0;
     current_ = 1;
   }
   const auto& V = fm_->mesh().vertices;
@@ -237,26 +235,26 @@ double FastMarchingQuery::edgePathLength(int source, int target) {
   const Eigen::Vector3d goal = V[target];
   heap_.clear();
   visited_ = 0;
-  stamp_[source] = current_;
-  dist_[source] = 0;
-  alive_[source] = 0;
+  state_[source].stamp = current_;
+  state_[source].dist = 0;
+  state_[source].alive = 0;
   heapPush(heap_, (V[source] - goal).norm(), source);
   while (!heap_.empty()) {
     const int v = heapPop(heap_).second;
-    if (alive_[v]) continue;
-    alive_[v] = 1;
+    if (state_[v].alive) continue;
+    state_[v].alive = 1;
     ++visited_;
-    if (v == target) return dist_[v];
+    if (v == target) return state_[v].dist;
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
       const int w = adj.neighbours[k];
-      if (stamp_[w] != current_) {
-        stamp_[w] = current_;
-        dist_[w] = kInf;
-        alive_[w] = 0;
+      if (state_[w].stamp != current_) {
+        state_[w].stamp = current_;
+        state_[w].dist = kInf;
+        state_[w].alive = 0;
       }
-      const double d = dist_[v] + lengths[k];
-      if (!alive_[w] && d < dist_[w]) {
-        dist_[w] = d;
+      const double d = state_[v].dist + lengths[k];
+      if (!state_[w].alive && d < state_[w].dist) {
+        state_[w].dist = d;
         heapPush(heap_, d + (V[w] - goal).norm(), w);
       }
     }
@@ -279,10 +277,10 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
   if (!std::isfinite(to_hub)) return kInf;
   // Dijkstra on the edges from the hub until every target is settled.
   if (++current_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (auto& x : state_) x.stamp = 0;
     current_ = 1;
   }
-  if (pending_.size() != dist_.size()) pending_.assign(dist_.size(), 0);
+  if (pending_.size() != state_.size()) pending_.assign(state_.size(), 0);
   std::size_t remaining = 0;
   for (int t : targets)
     if (pending_[t] != current_) {
@@ -290,33 +288,33 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
       ++remaining;
     }
   heap_.clear();
-  stamp_[hub] = current_;
-  dist_[hub] = 0;
-  alive_[hub] = 0;
+  state_[hub].stamp = current_;
+  state_[hub].dist = 0;
+  state_[hub].alive = 0;
   heapPush(heap_, 0.0, hub);
   double farthest = kInf;
   while (!heap_.empty()) {
     const int v = heapPop(heap_).second;
-    if (alive_[v]) continue;
-    alive_[v] = 1;
+    if (state_[v].alive) continue;
+    state_[v].alive = 1;
     ++visits;
     if (pending_[v] == current_) {
       pending_[v] = 0;
       if (--remaining == 0) {
-        farthest = dist_[v];
+        farthest = state_[v].dist;
         break;
       }
     }
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
       const int w = adj.neighbours[k];
-      if (stamp_[w] != current_) {
-        stamp_[w] = current_;
-        dist_[w] = kInf;
-        alive_[w] = 0;
+      if (state_[w].stamp != current_) {
+        state_[w].stamp = current_;
+        state_[w].dist = kInf;
+        state_[w].alive = 0;
       }
-      const double d = dist_[v] + lengths[k];
-      if (!alive_[w] && d < dist_[w]) {
-        dist_[w] = d;
+      const double d = state_[v].dist + lengths[k];
+      if (!state_[w].alive && d < state_[w].dist) {
+        state_[w].dist = d;
         heapPush(heap_, d, w);
       }
     }
@@ -326,7 +324,7 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
 }
 
 void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, double bound) {
-  if (dir_.size() != dist_.size()) dir_.assign(dist_.size(), Eigen::Vector3f::Zero());
+  if (dir_.size() != state_.size()) dir_.assign(state_.size(), Eigen::Vector3f::Zero());
   track_directions_ = true;
   run(source, -1, &targets, false, bound);
   track_directions_ = false;
@@ -334,7 +332,7 @@ void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, 
 
 double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided, double bound) {
   if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (auto& x : state_) x.stamp = 0;
     current_ = 1;
   }
   const auto& V = fm_->mesh().vertices;
@@ -349,10 +347,10 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   const Eigen::Vector3d goal = target >= 0 ? V[target] : Eigen::Vector3d::Zero();
   auto key = [&](int v, double t) { return guided && target >= 0 ? t + (V[v] - goal).norm() : t; };
   auto touch = [&](int v) {
-    if (stamp_[v] != current_) {
-      stamp_[v] = current_;
-      dist_[v] = kInf;
-      alive_[v] = 0;
+    if (state_[v].stamp != current_) {
+      state_[v].stamp = current_;
+      state_[v].dist = kInf;
+      state_[v].alive = 0;
     }
   };
   const bool prune = target >= 0 && std::isfinite(bound);
@@ -375,12 +373,12 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   heap_.clear();
   visited_ = 0;
   touch(source);
-  dist_[source] = 0;
+  state_[source].dist = 0;
   // Multi-target: count the distinct targets still to accept (a target is marked by its
   // stamp in pending_).
   std::size_t remaining = 0;
   if (targets) {
-    if (pending_.size() != dist_.size()) pending_.assign(dist_.size(), 0);
+    if (pending_.size() != state_.size()) pending_.assign(state_.size(), 0);
     for (int t : *targets)
       if (pending_[t] != current_) {
         pending_[t] = current_;
@@ -401,23 +399,23 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   heapPush(heap_, key(source, 0), source);
   while (!heap_.empty()) {
     const int v = heapPop(heap_).second;
-    if (alive_[v]) continue;
-    alive_[v] = 1;
+    if (state_[v].alive) continue;
+    state_[v].alive = 1;
     ++visited_;
     // Corners [first, last) of edgeCorners() when given, else all of w's corners (scanned).
     auto relax = [&](int w, double edge_candidate, const int* first, const int* last) {
       touch(w);
-      if (alive_[w]) return;
-      double best = std::min(dist_[w], edge_candidate);
+      if (state_[w].alive) return;
+      double best = std::min(state_[w].dist, edge_candidate);
       Eigen::Vector3f best_dir;
-      bool improved_dir = track_directions_ && edge_candidate < dist_[w];
+      bool improved_dir = track_directions_ && edge_candidate < state_[w].dist;
       if (improved_dir) best_dir = directionOf(v, w);
       const int n_scan = first ? static_cast<int>(last - first) : offsets[w + 1] - offsets[w];
       for (int i = 0; i < n_scan; ++i) {
         const auto& cn = corners[first ? first[i] : offsets[w] + i];
         if (cn.b != v && cn.c != v) continue;
-        const double tb = alive(cn.b) ? dist_[cn.b] : kInf;
-        const double tc = alive(cn.c) ? dist_[cn.c] : kInf;
+        const double tb = alive(cn.b) ? state_[cn.b].dist : kInf;
+        const double tc = alive(cn.c) ? state_[cn.c].dist : kInf;
         double wb = 0, wc = 0;
         const double t = track_directions_ ? fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc, &wb, &wc)
                                            : fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc);
@@ -433,8 +431,8 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
           }
         }
       }
-      if (best < dist_[w]) {
-        dist_[w] = best;
+      if (best < state_[w].dist) {
+        state_[w].dist = best;
         if (improved_dir) dir_[w] = best_dir;
         if (prune && best + (V[w] - goal).norm() > bound) return;
         if (prune_multi && offAllPaths(w, best)) return;
@@ -442,7 +440,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
       }
     };
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-      relax(adj.neighbours[k], dist_[v] + lengths[k], edge_corners.data() + edge_offsets[k],
+      relax(adj.neighbours[k], state_[v].dist + lengths[k], edge_corners.data() + edge_offsets[k],
             edge_corners.data() + edge_offsets[k + 1]);
     for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf, nullptr, nullptr);
     if (v == target) break;
@@ -451,7 +449,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
       if (--remaining == 0) break;
     }
   }
-  return target >= 0 && alive(target) ? dist_[target] : kInf;
+  return target >= 0 && alive(target) ? state_[target].dist : kInf;
 }
 
 GeodesicPath FastMarchingQuery::path(int source, int target, bool guided, double bound) {

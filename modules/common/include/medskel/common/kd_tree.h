@@ -33,12 +33,6 @@ public:
   /** All points with squared distance <= r2, unsorted. */
   void radius(const float* q, float r2, std::vector<int>& indices, std::vector<float>& d2) const;
 
-  /** Among the points within squared distance ball_r2 of ball_centre, the one nearest to q
-   *  (-1 if none is nearer than bound2). The search is pruned by the distance to q only, so it
-   *  is fast when such a point is near q. */
-  int nearestInBall(const float* q, const float* ball_centre, float ball_r2,
-                    float bound2 = 3.0e38f, float* d2 = nullptr) const;
-
   /** Among the points within squared distance ball_r2 of ball_centre (other than `skip`), the
    *  one farthest from `from` and farther than sqrt(*far2); updates *far2, -1 if none. Exact: it
    *  searches around the reflection a = 2 centre - from, since |x - from|^2 = 2 |x - centre|^2 +

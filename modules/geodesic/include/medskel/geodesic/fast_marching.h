@@ -128,21 +128,24 @@ public:
                     double bound = std::numeric_limits<double>::infinity());
 
   /** Distance of vertex v after the last march (infinity if never reached). */
-  double distance(int v) const { return stamp_[v] == current_ ? dist_[v] : kInf; }
+  double distance(int v) const { return state_[v].stamp == current_ ? state_[v].dist : kInf; }
   std::size_t visitedVertices() const { return visited_; }
 
 private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  bool alive(int v) const { return stamp_[v] == current_ && alive_[v]; }
+  bool alive(int v) const { return state_[v].stamp == current_ && state_[v].alive; }
   void trace(int source, int target, GeodesicPath& out) const;
   void tangents(int source, int target, GeodesicPath& out) const;
   double run(int source, int target, const std::vector<int>* targets, bool guided, double bound);
 
   FastMarchingMesh::ConstPtr fm_;
   double mean_edge_ = 0;
-  std::vector<double> dist_;
-  std::vector<unsigned> stamp_;
-  std::vector<char> alive_;
+  struct VertexState {  // one cache line access per vertex
+    double dist = kInf;
+    unsigned stamp = 0;
+    unsigned alive = 0;
+  };
+  std::vector<VertexState> state_;
   std::vector<Eigen::Vector3f> dir_;  // transported initial directions (marchToAll only)
   std::vector<unsigned> pending_;     // targets of marchToAll still to accept (by stamp)
   bool track_directions_ = false;
