@@ -10,7 +10,7 @@ tools = os.path.join(build, "tools")
 bench_bin = os.path.join(build, "bench")
 work = os.environ.get("MEDSKEL_BENCH_DIR", os.path.join(root, "out", "bench"))
 mesh_dir = os.environ.get("MEDSKEL_MESH_DIR", os.path.join(root, "..", "shared", "data", "meshes"))
-sizes = [int(s) for s in os.environ.get("MEDSKEL_BENCH_SIZES", "10000 50000").split()]
+sizes = [int(s) for s in os.environ.get("MEDSKEL_BENCH_SIZES", "10000 50000 200000 1000000").split()]
 cgal_timeout = float(os.environ.get("MEDSKEL_BENCH_CGAL_TIMEOUT", "1800"))
 extra = os.environ.get("MEDSKEL_BENCH_SET", "").split()  # e.g. geodesic.anchor_spacing=0.01
 os.makedirs(work, exist_ok=True)
@@ -47,7 +47,10 @@ for name, path, generated in meshes:
     peak = max(s["peak_rss_mib"] for s in rep["stages"])
     q = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
                         os.path.join(out, "medial_points.ply")])[0].stdout)
-    row = {"mesh": name, "vertices": rep["input"]["vertices"], "genus": rep["input"]["genus"], "stages": stages,
+    anchors = [w for w in rep.get("warnings", []) if "anchors" in w]
+    spacing = rep.get("parameters", {}).get("geodesic", {}).get("anchor_spacing", 0)
+    mode = "anchors 0.02" if anchors else ("anchors %g" % spacing if spacing else "exact")
+    row = {"mesh": name, "vertices": rep["input"]["vertices"], "genus": rep["input"]["genus"], "stages": stages, "mode": mode,
            "total": sum(stages.values()), "peak_mib": peak, "quality": q, "generated": generated}
     cgal_file = os.path.join(out, "cgal_skeleton.ply")
     try:
@@ -68,14 +71,14 @@ names = ["shrinking balls", "geodesic importance", "surface skeleton", "advectio
 lines = ["Measured %s on %s (%d cores), medskel defaults%s." % (
     datetime.date.today().isoformat(), platform.node() or "this machine", os.cpu_count(),
     (" with " + " ".join(extra)) if extra else ""), "",
-    "| mesh | V | genus | balls s | geodesic s | M_S s | advection s | graph s | total s | peak MiB | CGAL s | CGAL MiB | medskel/CGAL | cycles medskel / CGAL | inside medskel / CGAL | centredness medskel / CGAL |",
-    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
+    "| mesh | V | genus | rho | balls s | geodesic s | M_S s | advection s | graph s | total s | peak MiB | CGAL s | CGAL MiB | medskel/CGAL | cycles medskel / CGAL | inside medskel / CGAL | centredness medskel / CGAL |",
+    "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
 for r in rows:
     s = r["stages"]
     c = r.get("cgal")
     cq = r.get("cgal_quality", {})
-    lines.append("| %s | %d | %d | %.2f | %.2f | %.3f | %.2f | %.2f | %.2f | %.0f | %s | %s | %s | %d / %s | %.1f%% / %s | %.4f / %s |" % (
-        r["mesh"], r["vertices"], r["genus"], s.get(names[0], 0), s.get(names[1], 0), s.get(names[2], 0),
+    lines.append("| %s | %d | %d | %s | %.2f | %.2f | %.3f | %.2f | %.2f | %.2f | %.0f | %s | %s | %s | %d / %s | %.1f%% / %s | %.4f / %s |" % (
+        r["mesh"], r["vertices"], r["genus"], r["mode"], s.get(names[0], 0), s.get(names[1], 0), s.get(names[2], 0),
         s.get(names[3], 0), s.get(names[4], 0), r["total"], r["peak_mib"],
         "%.2f" % c["seconds"] if c else r.get("cgal_error", "-"), "%.0f" % c["peak_rss_mib"] if c else "-",
         "%.1f" % (r["total"] / c["seconds"]) if c and c["seconds"] > 0 else "-",
@@ -91,6 +94,15 @@ if len(series) >= 2:
         mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
         k = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
         lines.append("- %s: %.2f" % (st, k))
+    lines += ["", "Local exponents between consecutive sizes (rho mode in brackets):", "",
+              "| from -> to | " + " | ".join(names) + " | total |", "|---|" + "---:|" * (len(names) + 1)]
+    for a, b in zip(series, series[1:]):
+        def slope(st):
+            ya = a["total"] if st == "total" else a["stages"].get(st, 1e-4)
+            yb = b["total"] if st == "total" else b["stages"].get(st, 1e-4)
+            return math.log(max(yb, 1e-4) / max(ya, 1e-4)) / math.log(b["vertices"] / a["vertices"])
+        lines.append("| %d (%s) -> %d (%s) | " % (a["vertices"], a["mode"], b["vertices"], b["mode"]) +
+                     " | ".join("%.2f" % slope(st) for st in names + ["total"]) + " |")
     big = series[-1]
     lines.append("- peak memory at %d vertices: %.0f MiB = %.2f KiB per vertex" % (
         big["vertices"], big["peak_mib"], big["peak_mib"] * 1024 / big["vertices"]))
