@@ -13,7 +13,7 @@ geodesic:                     # stage 2: importance rho by fast marching
   pruning: true               # exact speed-up: the shortest edge path bounds rho, the march skips what lies beyond
   shared_sources: true        # exact speed-up: the pairs that start at one vertex share one march
   anchor_spacing: 0           # approximate: march one pair per cell of this x diagonal, extrapolate the rest; 0 = exact
-  exact_max_vertices: 100000  # larger meshes use anchors (0.02 unless anchor_spacing is set), with a warning; 0 = no limit
+  exact_max_mvisits: 100      # if the exact stage would visit more million vertices, anchors at 0.02 (with a warning); 0 = always exact
 surface:                      # stage 3: surface-skeleton mesh
   smoothing_iterations: 3     # constrained Laplacian passes (the paper uses 2 to 5); 0 = off
   importance_threshold: 0.1   # tau as a fraction of the largest rho; vertices below tau move

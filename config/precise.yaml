@@ -2,7 +2,7 @@
 medial:
   max_iterations: 60
 geodesic:
-  exact_max_vertices: 0       # exact importance at any size (V^2: minutes above 100K vertices)
+  exact_max_mvisits: 0        # exact importance at any cost (about V^2: minutes on thick 100K-vertex shapes)
 surface:
   smoothing_iterations: 5
 curve:

@@ -155,27 +155,40 @@ TEST(CurveSkeleton, NodesAreEvenlySpacedAndShortBranchesPruned) {
   }
 }
 
-// Above exact_max_vertices the pipeline uses anchors (and says so); at or below, or with the
-// limit off, it stays exact; an explicit anchor spacing is always kept.
-TEST(Pipeline, LargeMeshesSwitchToAnchorsWithAWarning) {
-  PipelineParameters p;
-  EXPECT_EQ(effectiveAnchorSpacing(p, 100000), 0.0);
-  EXPECT_EQ(effectiveAnchorSpacing(p, 100001), kAutoAnchorSpacing);
+// When the exact stage's estimated work exceeds exact_max_mvisits the pipeline uses anchors (and
+// says so); below it, or with the limit off, it stays exact; an explicit spacing is kept.
+TEST(Pipeline, CostlyExactStagesSwitchToAnchorsWithAWarning) {
+  PipelineParameters p;  // 100 million visits
+  EXPECT_EQ(effectiveAnchorSpacing(p, 1e8), 0.0);
+  EXPECT_EQ(effectiveAnchorSpacing(p, 1.01e8), kAutoAnchorSpacing);
   p.geodesic.anchor_spacing = 0.01;
-  EXPECT_EQ(effectiveAnchorSpacing(p, 5000000), 0.01);
+  EXPECT_EQ(effectiveAnchorSpacing(p, 1e12), 0.01);
   p.geodesic.anchor_spacing = 0;
-  p.geodesic.exact_max_vertices = 0;
-  EXPECT_EQ(effectiveAnchorSpacing(p, 5000000), 0.0);
+  p.geodesic.exact_max_mvisits = 0;
+  EXPECT_EQ(effectiveAnchorSpacing(p, 1e12), 0.0);
+
+  // The estimate: on a torus (R 1, r 0.3) every pair spans about the tube's diameter 2r, so each
+  // counts pi (2r)^2 over the area per vertex 4 pi^2 R r / V.
+  const TriangleMesh torus = shapes::torus(1.0, 0.3, 96, 32);
+  PipelineParameters exact;
+  exact.geodesic.exact_max_mvisits = 0;
+  const auto medial = runPipeline(torus, exact, PipelineStage::Medial).medial;
+  int pairs = 0;
+  for (const auto& q : *medial) pairs += q.isValid();
+  const double per_pair = M_PI * 0.36 / (4 * M_PI * M_PI * 0.3 / torus.vertices.size());
+  const double estimate = estimateExactVisits(torus, *medial);
+  EXPECT_GT(estimate, 0.3 * pairs * per_pair);  // mutual pairs count once
+  EXPECT_LT(estimate, 1.05 * pairs * per_pair);
 
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 4);  // 2,562 vertices
-  p.geodesic.exact_max_vertices = 1000;
+  p.geodesic.exact_max_mvisits = 1e-3;  // 1,000 visits: exceeded
   const auto approx = runPipeline(mesh, p, PipelineStage::Importance);
   ASSERT_EQ(approx.warnings.size(), 1u);
   EXPECT_NE(approx.warnings[0].find("anchors"), std::string::npos) << approx.warnings[0];
-  p.geodesic.exact_max_vertices = 100000;
-  const auto exact = runPipeline(mesh, p, PipelineStage::Importance);
-  EXPECT_TRUE(exact.warnings.empty());
+  p.geodesic.exact_max_mvisits = 100;
+  const auto exact_run = runPipeline(mesh, p, PipelineStage::Importance);
+  EXPECT_TRUE(exact_run.warnings.empty());
   // The anchors march fewer pairs: "<marched> of <unique> pairs marched".
   const auto marched = [](const PipelineResult& r) { return std::stol(r.timings.at(1).detail); };
-  EXPECT_LT(marched(approx), marched(exact));
+  EXPECT_LT(marched(approx), marched(exact_run));
 }

@@ -51,7 +51,7 @@ const std::vector<Field>& schema() {
       B("geodesic", "pruning", [](PipelineConfig& c) -> bool& { return c.params.geodesic.pruning; }),
       B("geodesic", "shared_sources", [](PipelineConfig& c) -> bool& { return c.params.geodesic.shared_sources; }),
       D("geodesic", "anchor_spacing", 0, 0.5, false, [](PipelineConfig& c) -> double& { return c.params.geodesic.anchor_spacing; }),
-      I("geodesic", "exact_max_vertices", 0, 2000000000, [](PipelineConfig& c) -> int& { return c.params.geodesic.exact_max_vertices; }),
+      D("geodesic", "exact_max_mvisits", 0, kInf, false, [](PipelineConfig& c) -> double& { return c.params.geodesic.exact_max_mvisits; }),
       I("surface", "smoothing_iterations", 0, 1000, [](PipelineConfig& c) -> int& { return c.params.surface.smoothing_iterations; }),
       D("surface", "importance_threshold", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.surface.importance_threshold; }),
       I("curve", "max_iterations", 0, 100000, [](PipelineConfig& c) -> int& { return c.params.curve.max_iterations; }),

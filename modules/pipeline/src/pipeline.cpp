@@ -1,12 +1,14 @@
 #include "medskel/pipeline/pipeline.h"
 
 #include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
 #include "medskel/common/pcl_conversions.h"
 #include "medskel/io/ply.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <sys/resource.h>
 
 namespace medskel {
@@ -21,9 +23,30 @@ private:
 };
 }  // namespace
 
-double effectiveAnchorSpacing(const PipelineParameters& P, std::size_t vertices) {
-  if (P.geodesic.anchor_spacing > 0 || P.geodesic.exact_max_vertices <= 0 ||
-      vertices <= static_cast<std::size_t>(P.geodesic.exact_max_vertices))
+double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial) {
+  const auto& V = surface.vertices;
+  double area = 0;
+  for (const Face& F : surface.faces) area += triangleArea(V[F[0]], V[F[1]], V[F[2]]);
+  if (V.empty() || !(area > 0)) return 0;
+  const double per_vertex = area / static_cast<double>(V.size());
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(medial.size());
+  const int nv = static_cast<int>(V.size());
+  for (const auto& p : medial)
+    if (p.isValid() && p.f1 >= 0 && p.f1 < nv && p.f2 >= 0 && p.f2 < nv)
+      pairs.emplace_back(std::min(p.f1, p.f2), std::max(p.f1, p.f2));
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  constexpr double kPi = 3.14159265358979323846;
+  double visits = 0;
+  for (const auto& [a, b] : pairs)
+    visits += std::min(static_cast<double>(nv), kPi * (V[a] - V[b]).squaredNorm() / per_vertex);
+  return visits;
+}
+
+double effectiveAnchorSpacing(const PipelineParameters& P, double estimated_visits) {
+  if (P.geodesic.anchor_spacing > 0 || P.geodesic.exact_max_mvisits <= 0 ||
+      estimated_visits <= P.geodesic.exact_max_mvisits * 1e6)
     return P.geodesic.anchor_spacing;
   return kAutoAnchorSpacing;
 }
@@ -67,11 +90,16 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
     gi.setPruning(P.geodesic.pruning);
     gi.setSharedSources(P.geodesic.shared_sources);
-    const double spacing = effectiveAnchorSpacing(P, surface.vertices.size());
-    if (spacing != P.geodesic.anchor_spacing)
-      R.warnings.push_back("geodesic: " + std::to_string(surface.vertices.size()) + " vertices > exact_max_vertices " +
-                           std::to_string(P.geodesic.exact_max_vertices) + ": approximate anchors at " +
-                           std::to_string(spacing).substr(0, 4) + " of the diagonal (set geodesic.exact_max_vertices=0 for exact)");
+    const double estimate = P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(surface, *R.medial);
+    const double spacing = effectiveAnchorSpacing(P, estimate);
+    if (spacing != P.geodesic.anchor_spacing) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "geodesic: the exact stage would visit about %.0f million vertices (> exact_max_mvisits %g): "
+                    "approximate anchors at %g of the diagonal instead (geodesic.exact_max_mvisits=0 keeps it exact)",
+                    estimate / 1e6, P.geodesic.exact_max_mvisits, spacing);
+      R.warnings.push_back(text);
+    }
     gi.setAnchorSpacing(spacing);
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });

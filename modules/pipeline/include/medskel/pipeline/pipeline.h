@@ -27,9 +27,10 @@ struct PipelineParameters {
     bool pruning = true;              ///< exact speed-up (edge-path upper bound, then pruned exact march)
     bool shared_sources = true;       ///< exact speed-up: pairs starting at one vertex share a march
     double anchor_spacing = 0;        ///< approximate: march one pair per cell (x diagonal); 0 = off
-    /// Above this many vertices the exact stage (V^2) gives way to anchors (anchor_spacing if
-    /// set, else kAutoAnchorSpacing), with a warning; 0 = always as anchor_spacing says.
-    int exact_max_vertices = 100000;
+    /// When the exact stage's estimated work (estimateExactVisits, in millions of vertex
+    /// visits) exceeds this, anchors at kAutoAnchorSpacing replace it, with a warning;
+    /// 0 = always exact. Ignored when anchor_spacing is set.
+    double exact_max_mvisits = 100;
   } geodesic;
   struct Surface {
     int smoothing_iterations = 3;
@@ -53,8 +54,13 @@ struct PipelineParameters {
 /** Anchor spacing used for large meshes when anchor_spacing is 0. */
 constexpr double kAutoAnchorSpacing = 0.02;
 
-/** The anchor spacing the pipeline uses on a mesh of `vertices` vertices (0 = exact). */
-double effectiveAnchorSpacing(const PipelineParameters& params, std::size_t vertices);
+/** Estimated vertex visits of the exact importance stage: over the distinct feature pairs,
+ *  pi |f1 - f2|^2 over the mean surface area per vertex (the disc a pruned march covers, at
+ *  least; tubes' geodesics are longer), each at most the vertex count. */
+double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial);
+
+/** The anchor spacing the pipeline uses (0 = exact) for an exact-work estimate in visits. */
+double effectiveAnchorSpacing(const PipelineParameters& params, double estimated_visits);
 
 struct PipelineResult {
   std::vector<std::string> warnings;             ///< e.g. the automatic switch to anchors
