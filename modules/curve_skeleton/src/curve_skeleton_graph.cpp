@@ -2,6 +2,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
+#include "medskel/common/quaternary_heap.h"
 
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -12,7 +13,6 @@
 #include <functional>
 #include <map>
 #include <numeric>
-#include <queue>
 #include <set>
 #include <tuple>
 
@@ -98,11 +98,14 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
       nbrs[m.faces[f][(k + 1) % 3]].push_back(m.faces[f][k]);
     }
   auto pos = [&](int r) { return Eigen::Vector3d(sum[r] / count[r]); };
+  // Shortest edge first: (length, u, v) in a 4-ary min-heap, built in one pass.
   using Item = std::tuple<double, int, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  std::vector<Item> pq;
   for (int v = 0; v < nv; ++v)
     for (int w : nbrs[v])
-      if (v < w) pq.emplace((m.vertices[v] - m.vertices[w]).norm(), v, w);
+      if (v < w) pq.emplace_back((m.vertices[v] - m.vertices[w]).norm(), v, w);
+  std::sort(pq.begin(), pq.end());  // a sorted array is a valid heap; every edge was listed twice
+  pq.erase(std::unique(pq.begin(), pq.end()), pq.end());
   auto hasFace = [&](int a, int b) {
     auto& list = vfaces[a];
     bool found = false;
@@ -119,14 +122,14 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     return found;
   };
   *collapsed = 0;
+  std::vector<int> fresh;
   while (!pq.empty()) {
-    auto [len, u, v] = pq.top();
-    pq.pop();
+    const auto [len, u, v] = quaternaryHeapPop(pq);
     const int ru = findRoot(parent, u), rv = findRoot(parent, v);
     if (ru == rv) continue;
     const double now = (pos(ru) - pos(rv)).norm();
     if (now > len * (1 + 1e-9) + 1e-15) {
-      pq.emplace(now, ru, rv);
+      quaternaryHeapPush(pq, Item(now, ru, rv));
       continue;
     }
     const bool face = vfaces[ru].size() <= vfaces[rv].size() ? hasFace(ru, rv) : hasFace(rv, ru);
@@ -139,13 +142,19 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     std::vector<int>().swap(vfaces[drop]);
     // New edges of `keep` come from `drop`'s neighbours; the lengths of its old edges changed
     // too, which the lazy re-check at pop time handles. Lists are compacted when they double.
+    // A neighbour listed several times is queued once (its copies would pop as no-ops).
     const Eigen::Vector3d pk = pos(keep);
     auto& nk = nbrs[keep];
+    fresh.clear();
     for (int w : nbrs[drop]) {
       const int rw = findRoot(parent, w);
-      if (rw == keep) continue;
+      if (rw != keep) fresh.push_back(rw);
+    }
+    std::sort(fresh.begin(), fresh.end());
+    fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+    for (int rw : fresh) {
       nk.push_back(rw);
-      pq.emplace((pk - pos(rw)).norm(), keep, rw);
+      quaternaryHeapPush(pq, Item((pk - pos(rw)).norm(), keep, rw));
     }
     std::vector<int>().swap(nbrs[drop]);
     if (nk.size() > 2 * compacted[keep] + 16) {
@@ -256,8 +265,9 @@ int removeSpuriousCycles(Graph& g, int target) {
   return removed;
 }
 
-// `threshold(p)`: the shortest leaf branch kept at a junction at position p.
-int pruneBranches(Graph& g, const std::function<double(const Eigen::Vector3d&)>& threshold) {
+// The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
+// surface distance, costly) is evaluated only for branches at least `floor` long.
+int pruneBranches(Graph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra) {
   int pruned = 0;
   for (bool changed = true; changed;) {
     changed = false;
@@ -279,7 +289,7 @@ int pruneBranches(Graph& g, const std::function<double(const Eigen::Vector3d&)>&
         cur = next;
       }
       if (adj[cur].size() < 3 || taken[cur]) continue;  // a bare path, or a junction already edited
-      if (len >= threshold(g.pos[cur])) continue;
+      if (len >= floor && len >= extra(g.pos[cur])) continue;
       for (int x : branch) { into[x] = cur; taken[x] = 1; }
       taken[cur] = 1;
       ++pruned;
@@ -418,9 +428,8 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
   Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
-  stats_.branches_pruned = pruneBranches(g, [&](const Eigen::Vector3d& junction) {
-    const double floor = min_branch_length_ * diag;
-    return branch_radius_factor_ > 0 ? std::max(floor, branch_radius_factor_ * distance(junction)) : floor;
+  stats_.branches_pruned = pruneBranches(g, min_branch_length_ * diag, [&](const Eigen::Vector3d& junction) {
+    return branch_radius_factor_ > 0 ? branch_radius_factor_ * distance(junction) : 0.0;
   });
   stats_.nodes_before_resampling = g.pos.size();
   Graph r = resample(g, node_spacing_ * diag);

@@ -1,5 +1,7 @@
 #include "medskel/geodesic/fast_marching.h"
 
+#include "medskel/common/quaternary_heap.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -48,37 +50,8 @@ double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double t
 }
 
 namespace {
-// A 4-ary min-heap of (key, vertex) with lazy deletion: shallower than a binary heap, so fewer
-// cache misses per pop on the marches' large fronts.
-void heapPush(std::vector<std::pair<double, int>>& h, double key, int v) {
-  std::size_t i = h.size();
-  h.emplace_back(key, v);
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / 4;
-    if (!(h[i] < h[parent])) break;
-    std::swap(h[i], h[parent]);
-    i = parent;
-  }
-}
-std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) {
-  const std::pair<double, int> top = h.front();
-  h.front() = h.back();
-  h.pop_back();
-  const std::size_t n = h.size();
-  std::size_t i = 0;
-  for (;;) {
-    const std::size_t first = 4 * i + 1;
-    if (first >= n) break;
-    std::size_t best = first;
-    const std::size_t last = std::min(first + 4, n);
-    for (std::size_t c = first + 1; c < last; ++c)
-      if (h[c] < h[best]) best = c;
-    if (!(h[best] < h[i])) break;
-    std::swap(h[i], h[best]);
-    i = best;
-  }
-  return top;
-}
+void heapPush(std::vector<std::pair<double, int>>& h, double key, int v) { quaternaryHeapPush(h, std::make_pair(key, v)); }
+std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) { return quaternaryHeapPop(h); }
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace
