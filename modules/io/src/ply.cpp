@@ -85,8 +85,34 @@ namespace {
 
 enum class Format { Ascii, BinaryLE, BinaryBE };
 
+enum class Scalar { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64, Invalid };
+
+Scalar scalarType(const std::string& t) {
+  if (t == "char" || t == "int8") return Scalar::Int8;
+  if (t == "uchar" || t == "uint8") return Scalar::UInt8;
+  if (t == "short" || t == "int16") return Scalar::Int16;
+  if (t == "ushort" || t == "uint16") return Scalar::UInt16;
+  if (t == "int" || t == "int32") return Scalar::Int32;
+  if (t == "uint" || t == "uint32") return Scalar::UInt32;
+  if (t == "float" || t == "float32") return Scalar::Float32;
+  if (t == "double" || t == "float64") return Scalar::Float64;
+  return Scalar::Invalid;
+}
+
+int typeSize(Scalar t) {
+  switch (t) {
+    case Scalar::Int8: case Scalar::UInt8: return 1;
+    case Scalar::Int16: case Scalar::UInt16: return 2;
+    case Scalar::Int32: case Scalar::UInt32: case Scalar::Float32: return 4;
+    case Scalar::Float64: return 8;
+    default: return 0;
+  }
+}
+
 struct Property {
-  std::string name, type, count_type;  // count_type non-empty for lists
+  std::string name;
+  Scalar type = Scalar::Invalid, count_type = Scalar::Invalid;  // count_type valid for lists
+  bool list = false;
 };
 struct Element {
   std::string name;
@@ -94,21 +120,12 @@ struct Element {
   std::vector<Property> properties;
 };
 
-int typeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
-    return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
 class Reader {
 public:
   Reader(const std::string& path, const std::string& data, std::size_t pos, Format fmt)
       : path_(path), data_(data), pos_(pos), fmt_(fmt) {}
 
-  double scalar(const std::string& type) {
+  double scalar(Scalar type) {
     if (fmt_ == Format::Ascii) return asciiNumber();
     const int size = typeSize(type);
     if (pos_ + size > data_.size()) throw Error(path_ + ": file ends inside the data");
@@ -117,16 +134,16 @@ public:
     pos_ += size;
     if (fmt_ == Format::BinaryBE)
       for (int i = 0; i < size / 2; ++i) std::swap(b[i], b[size - 1 - i]);
-    if (type == "char" || type == "int8") return static_cast<std::int8_t>(b[0]);
-    if (type == "uchar" || type == "uint8") return b[0];
-    if (type == "short" || type == "int16") { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-    if (type == "ushort" || type == "uint16") { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-    if (type == "int" || type == "int32") { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-    if (type == "uint" || type == "uint32") { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-    if (type == "float" || type == "float32") { float v; std::memcpy(&v, b, 4); return v; }
-    double v;
-    std::memcpy(&v, b, 8);
-    return v;
+    switch (type) {
+      case Scalar::Int8: return static_cast<std::int8_t>(b[0]);
+      case Scalar::UInt8: return b[0];
+      case Scalar::Int16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+      case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+      case Scalar::Int32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+      case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+      case Scalar::Float32: { float v; std::memcpy(&v, b, 4); return v; }
+      default: { double v; std::memcpy(&v, b, 8); return v; }
+    }
   }
 
 private:
@@ -181,11 +198,14 @@ PlyData PlyData::read(const std::string& path) {
     } else if (word == "property") {
       if (elements.empty()) throw Error(path + ": PLY property before any element");
       Property p;
-      std::string t;
+      std::string t, count_type;
       ls >> t;
-      if (t == "list") ls >> p.count_type >> p.type >> p.name;
-      else { p.type = t; ls >> p.name; }
-      if (!ls || typeSize(p.type) == 0 || (!p.count_type.empty() && typeSize(p.count_type) == 0))
+      p.list = t == "list";
+      if (p.list) ls >> count_type >> t;
+      ls >> p.name;
+      p.type = scalarType(t);
+      if (p.list) p.count_type = scalarType(count_type);
+      if (!ls || p.type == Scalar::Invalid || (p.list && p.count_type == Scalar::Invalid))
         throw Error(path + ": malformed PLY property line '" + line + "'");
       elements.back().properties.push_back(p);
     }
@@ -197,30 +217,36 @@ PlyData PlyData::read(const std::string& path) {
     if (is_vertex) {
       ply.num_vertices = e.count;
       for (const auto& p : e.properties)
-        if (p.count_type.empty())
+        if (!p.list)
           ply.columns.push_back({p.name,
-                                 (p.type == "float" || p.type == "float32" || p.type == "double" ||
-                                  p.type == "float64")
-                                     ? Type::Float32
-                                     : Type::Int32,
+                                 (p.type == Scalar::Float32 || p.type == Scalar::Float64) ? Type::Float32 : Type::Int32,
                                  std::vector<double>(e.count)});
     }
+    // What each property is for, decided once per element rather than once per value.
+    enum Role { kSkip, kColumn, kPolygon, kVertex1, kVertex2 };
+    std::vector<Role> role;
+    for (const auto& p : e.properties)
+      role.push_back(p.list ? (is_face && (p.name == "vertex_indices" || p.name == "vertex_index") ? kPolygon : kSkip)
+                     : is_vertex ? kColumn
+                     : is_edge && p.name == "vertex1" ? kVertex1
+                     : is_edge && p.name == "vertex2" ? kVertex2
+                                                      : kSkip);
     for (std::size_t i = 0; i < e.count; ++i) {
       std::size_t column = 0;
       int v1 = -1, v2 = -1;
-      for (const auto& p : e.properties) {
-        if (!p.count_type.empty()) {
+      for (std::size_t k = 0; k < e.properties.size(); ++k) {
+        const Property& p = e.properties[k];
+        if (p.list) {
           const double n = reader.scalar(p.count_type);
           if (n < 0 || n > 1e6) throw Error(path + ": bad list length in element " + e.name);
           std::vector<int> list(static_cast<std::size_t>(n));
           for (auto& x : list) x = static_cast<int>(reader.scalar(p.type));
-          if (is_face && (p.name == "vertex_indices" || p.name == "vertex_index"))
-            ply.polygons.push_back(std::move(list));
+          if (role[k] == kPolygon) ply.polygons.push_back(std::move(list));
         } else {
           const double v = reader.scalar(p.type);
-          if (is_vertex) ply.columns[column++].values[i] = v;
-          if (is_edge && p.name == "vertex1") v1 = static_cast<int>(v);
-          if (is_edge && p.name == "vertex2") v2 = static_cast<int>(v);
+          if (role[k] == kColumn) ply.columns[column++].values[i] = v;
+          else if (role[k] == kVertex1) v1 = static_cast<int>(v);
+          else if (role[k] == kVertex2) v2 = static_cast<int>(v);
         }
       }
       if (is_edge) ply.edges.emplace_back(v1, v2);
