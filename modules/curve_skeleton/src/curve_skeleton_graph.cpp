@@ -268,17 +268,28 @@ int removeSpuriousCycles(Graph& g, int target) {
 // The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
 // surface distance, costly) is evaluated only for branches at least `floor` long.
 int pruneBranches(Graph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra) {
+  // Rounds of: every leaf branch (leaf to its junction, in node order) shorter than the
+  // threshold at its junction goes, one per junction per round, until a round prunes nothing.
+  // The graph is edited in place between rounds (node ids fixed, one contraction at the end),
+  // and only leaves are visited: pruning never makes a new leaf (a junction keeps >= 2 edges),
+  // and the rounds can be many (thousands at 1M vertices) on a fuzzy collapsed graph.
+  const int n = static_cast<int>(g.pos.size());
+  auto adj = g.adjacency();
+  std::vector<int> leaves, into(n);
+  std::iota(into.begin(), into.end(), 0);
+  for (int x = 0; x < n; ++x)
+    if (adj[x].size() == 1) leaves.push_back(x);
+  std::vector<double> extra_at(n, -1.0);  // junctions do not move: one surface distance each
+  std::vector<unsigned> taken(n, 0);      // = round number when edited in that round
+  std::vector<std::pair<int, int>> cut;   // (junction, branch end) edges removed after the round
+  std::vector<int> branch, dropped;
   int pruned = 0;
-  for (bool changed = true; changed;) {
-    changed = false;
-    const auto adj = g.adjacency();
-    const int n = static_cast<int>(g.pos.size());
-    std::vector<int> into(n);
-    std::iota(into.begin(), into.end(), 0);
-    std::vector<char> taken(n, 0);
-    for (int leaf = 0; leaf < n; ++leaf) {
-      if (adj[leaf].size() != 1 || taken[leaf]) continue;
-      std::vector<int> branch{leaf};
+  for (unsigned round = 1;; ++round) {
+    cut.clear();
+    dropped.clear();
+    for (int leaf : leaves) {
+      if (adj[leaf].size() != 1 || taken[leaf] == round) continue;
+      branch.assign(1, leaf);
       int prev = leaf, cur = adj[leaf][0];
       double len = (g.pos[leaf] - g.pos[cur]).norm();
       while (adj[cur].size() == 2) {
@@ -288,20 +299,33 @@ int pruneBranches(Graph& g, double floor, const std::function<double(const Eigen
         prev = cur;
         cur = next;
       }
-      if (adj[cur].size() < 3 || taken[cur]) continue;  // a bare path, or a junction already edited
-      if (len >= floor && len >= extra(g.pos[cur])) continue;
-      for (int x : branch) { into[x] = cur; taken[x] = 1; }
-      taken[cur] = 1;
-      ++pruned;
-      changed = true;
-    }
-    if (changed) {
+      if (adj[cur].size() < 3 || taken[cur] == round) continue;  // a bare path, or a junction already edited
+      if (len >= floor) {
+        if (extra_at[cur] < 0) extra_at[cur] = extra(g.pos[cur]);
+        if (len >= extra_at[cur]) continue;
+      }
       // Pruned nodes carry their vertices to the junction without moving it.
-      for (int x = 0; x < n; ++x)
-        if (into[x] != x) g.weight[x] = 0;
-      g.contract(into);
-      for (auto& w : g.weight) w = std::max(w, 1e-12);
+      for (int x : branch) { into[x] = cur; taken[x] = round; g.weight[x] = 0; }
+      dropped.insert(dropped.end(), branch.begin(), branch.end());
+      taken[cur] = round;
+      cut.emplace_back(cur, branch.back());
+      ++pruned;
     }
+    if (cut.empty()) break;
+    for (const auto& [junction, end] : cut) {
+      auto& list = adj[junction];
+      list.erase(std::find(list.begin(), list.end(), end));
+    }
+    for (int x : dropped) adj[x].clear();
+  }
+  if (pruned > 0) {
+    for (int x = 0; x < n; ++x) {  // a junction pruned in a later round passes its branches on
+      int r = x;
+      while (into[r] != r) r = into[r];
+      into[x] = r;
+    }
+    g.contract(into);
+    for (auto& w : g.weight) w = std::max(w, 1e-12);
   }
   return pruned;
 }
