@@ -197,20 +197,36 @@ double FastMarchingQuery::march(int source, int target, bool guided, double boun
   return run(source, target, nullptr, guided, bound);
 }
 
-double FastMarchingQuery::edgePathLength(int source, int target) {
-  if (++current_ == 0) {
+void FastMarchingQuery::newQuery() {
+  if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
     for (auto& x : state_) x.stamp = 0;
     current_ = 1;
   }
-  const auto& V = fm_->mesh().vertices;
+}
+
+template <typename Heuristic>
+void FastMarchingQuery::relaxEdgePaths(int v, Heuristic h) {
   const auto& adj = fm_->adjacency();
   const auto& lengths = fm_->edgeLengths();
+  for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
+    const int w = adj.neighbours[k];
+    touch(w);
+    const double d = state_[v].dist + lengths[k];
+    if (!state_[w].alive && d < state_[w].dist) {
+      state_[w].dist = d;
+      heapPush(heap_, d + h(w), w);
+    }
+  }
+}
+
+double FastMarchingQuery::edgePathLength(int source, int target) {
+  newQuery();
+  const auto& V = fm_->mesh().vertices;
   const Eigen::Vector3d goal = V[target];
   heap_.clear();
   visited_ = 0;
-  state_[source].stamp = current_;
+  touch(source);
   state_[source].dist = 0;
-  state_[source].alive = 0;
   heapPush(heap_, (V[source] - goal).norm(), source);
   while (!heap_.empty()) {
     const int v = heapPop(heap_).second;
@@ -218,19 +234,7 @@ double FastMarchingQuery::edgePathLength(int source, int target) {
     state_[v].alive = 1;
     ++visited_;
     if (v == target) return state_[v].dist;
-    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
-      const int w = adj.neighbours[k];
-      if (state_[w].stamp != current_) {
-        state_[w].stamp = current_;
-        state_[w].dist = kInf;
-        state_[w].alive = 0;
-      }
-      const double d = state_[v].dist + lengths[k];
-      if (!state_[w].alive && d < state_[w].dist) {
-        state_[w].dist = d;
-        heapPush(heap_, d + (V[w] - goal).norm(), w);
-      }
-    }
+    relaxEdgePaths(v, [&](int w) { return (V[w] - goal).norm(); });
   }
   return kInf;
 }
@@ -238,8 +242,6 @@ double FastMarchingQuery::edgePathLength(int source, int target) {
 double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targets) {
   if (targets.empty()) return 0;
   const auto& V = fm_->mesh().vertices;
-  const auto& adj = fm_->adjacency();
-  const auto& lengths = fm_->edgeLengths();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (int t : targets) centroid += V[t] / static_cast<double>(targets.size());
   int hub = targets[0];
@@ -249,10 +251,7 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
   std::size_t visits = visited_;
   if (!std::isfinite(to_hub)) return kInf;
   // Dijkstra on the edges from the hub until every target is settled.
-  if (++current_ == 0) {
-    for (auto& x : state_) x.stamp = 0;
-    current_ = 1;
-  }
+  newQuery();
   if (pending_.size() != state_.size()) pending_.assign(state_.size(), 0);
   std::size_t remaining = 0;
   for (int t : targets)
@@ -261,9 +260,8 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
       ++remaining;
     }
   heap_.clear();
-  state_[hub].stamp = current_;
+  touch(hub);
   state_[hub].dist = 0;
-  state_[hub].alive = 0;
   heapPush(heap_, 0.0, hub);
   double farthest = kInf;
   while (!heap_.empty()) {
@@ -278,19 +276,7 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
         break;
       }
     }
-    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
-      const int w = adj.neighbours[k];
-      if (state_[w].stamp != current_) {
-        state_[w].stamp = current_;
-        state_[w].dist = kInf;
-        state_[w].alive = 0;
-      }
-      const double d = state_[v].dist + lengths[k];
-      if (!state_[w].alive && d < state_[w].dist) {
-        state_[w].dist = d;
-        heapPush(heap_, d, w);
-      }
-    }
+    relaxEdgePaths(v, [](int) { return 0.0; });
   }
   visited_ = visits;
   return to_hub + farthest;
@@ -304,10 +290,7 @@ void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, 
 }
 
 double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided, double bound) {
-  if (++current_ == 0) {  // wrapped: reset the stamps once every 4 billion queries
-    for (auto& x : state_) x.stamp = 0;
-    current_ = 1;
-  }
+  newQuery();
   const auto& V = fm_->mesh().vertices;
   const auto& adj = fm_->adjacency();
   const auto& offsets = fm_->cornerOffsets();
@@ -319,13 +302,6 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   const auto& edge_corners = fm_->edgeCorners();
   const Eigen::Vector3d goal = target >= 0 ? V[target] : Eigen::Vector3d::Zero();
   auto key = [&](int v, double t) { return guided && target >= 0 ? t + (V[v] - goal).norm() : t; };
-  auto touch = [&](int v) {
-    if (state_[v].stamp != current_) {
-      state_[v].stamp = current_;
-      state_[v].dist = kInf;
-      state_[v].alive = 0;
-    }
-  };
   const bool prune = target >= 0 && std::isfinite(bound);
   const bool prune_multi = targets && !targets->empty() && std::isfinite(bound);
   // Multi-target pruning: w is off every path shorter than `bound` to any target. First against

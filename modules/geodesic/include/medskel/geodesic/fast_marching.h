@@ -137,6 +137,15 @@ private:
   void trace(int source, int target, GeodesicPath& out) const;
   void tangents(int source, int target, GeodesicPath& out) const;
   double run(int source, int target, const std::vector<int>* targets, bool guided, double bound);
+  /** Starts a query: a new stamp (every state reset once in 4 billion queries). */
+  void newQuery();
+  /** Makes v's state the current query's (infinite, not accepted) if it is an older one's. */
+  void touch(int v) {
+    if (state_[v].stamp != current_) state_[v] = VertexState{kInf, current_, 0};
+  }
+  /** Edge-graph search: relaxes the edges of the accepted vertex v, queueing w at d(w) + h(w). */
+  template <typename Heuristic>
+  void relaxEdgePaths(int v, Heuristic h);
 
   FastMarchingMesh::ConstPtr fm_;
   double mean_edge_ = 0;
