@@ -1,6 +1,7 @@
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 #include "medskel/common/kd_tree.h"
+#include "medskel/common/quaternary_heap.h"
 #include "medskel/common/shapes.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <random>
 #include <vector>
 
@@ -173,4 +175,31 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
   }
   const float nan3[3] = {std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f};
   EXPECT_THROW(KdTree3f(nan3, 1), Error);
+}
+
+// Interleaved pushes and pops, with repeated keys, come out exactly as from std::priority_queue
+// (the orders are total on (key, id)), and the drained tail is sorted.
+TEST(QuaternaryHeap, PopsInTheOrderOfAPriorityQueue) {
+  using Item = std::pair<double, int>;
+  std::vector<Item> heap;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> reference;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> key(0, 99), op(0, 2);
+  int pops = 0;
+  for (int step = 0; step < 20000; ++step) {
+    if (op(rng) > 0 || heap.empty()) {
+      const Item item(0.5 * key(rng), step % 37);
+      quaternaryHeapPush(heap, item);
+      reference.push(item);
+    } else {
+      ASSERT_EQ(quaternaryHeapPop(heap), reference.top()) << "pop " << pops;
+      reference.pop();
+      ++pops;
+    }
+  }
+  EXPECT_GT(pops, 5000);
+  std::vector<Item> tail;
+  while (!heap.empty()) tail.push_back(quaternaryHeapPop(heap));
+  EXPECT_EQ(tail.size(), reference.size());
+  EXPECT_TRUE(std::is_sorted(tail.begin(), tail.end()));
 }
