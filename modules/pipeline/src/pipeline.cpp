@@ -1,7 +1,6 @@
 #include "medskel/pipeline/pipeline.h"
 
 #include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
 #include "medskel/common/pcl_conversions.h"
 #include "medskel/io/ply.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
@@ -22,27 +21,6 @@ private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 }  // namespace
-
-double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial) {
-  const auto& V = surface.vertices;
-  double area = 0;
-  for (const Face& F : surface.faces) area += triangleArea(V[F[0]], V[F[1]], V[F[2]]);
-  if (V.empty() || !(area > 0)) return 0;
-  const double per_vertex = area / static_cast<double>(V.size());
-  std::vector<std::pair<int, int>> pairs;
-  pairs.reserve(medial.size());
-  const int nv = static_cast<int>(V.size());
-  for (const auto& p : medial)
-    if (p.isValid() && p.f1 >= 0 && p.f1 < nv && p.f2 >= 0 && p.f2 < nv)
-      pairs.emplace_back(std::min(p.f1, p.f2), std::max(p.f1, p.f2));
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  constexpr double kPi = 3.14159265358979323846;
-  double visits = 0;
-  for (const auto& [a, b] : pairs)
-    visits += std::min(static_cast<double>(nv), kPi * (V[a] - V[b]).squaredNorm() / per_vertex);
-  return visits;
-}
 
 double effectiveAnchorSpacing(const PipelineParameters& P, double estimated_visits) {
   if (P.geodesic.anchor_spacing > 0 || P.geodesic.exact_max_mvisits <= 0 ||

@@ -91,4 +91,9 @@ private:
   GeodesicImportanceStats stats_;
 };
 
+/** Estimated vertex visits of the exact importance stage (GeodesicImportance without anchors): over the distinct feature pairs,
+ *  pi |f1 - f2|^2 over the mean surface area per vertex (the disc a pruned march covers, at
+ *  least; tubes' geodesics are longer), each at most the vertex count. */
+double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial);
+
 }  // namespace medskel

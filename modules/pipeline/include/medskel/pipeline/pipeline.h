@@ -54,11 +54,6 @@ struct PipelineParameters {
 /** Anchor spacing used for large meshes when anchor_spacing is 0. */
 constexpr double kAutoAnchorSpacing = 0.02;
 
-/** Estimated vertex visits of the exact importance stage: over the distinct feature pairs,
- *  pi |f1 - f2|^2 over the mean surface area per vertex (the disc a pruned march covers, at
- *  least; tubes' geodesics are longer), each at most the vertex count. */
-double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial);
-
 /** The anchor spacing the pipeline uses (0 = exact) for an exact-work estimate in visits. */
 double effectiveAnchorSpacing(const PipelineParameters& params, double estimated_visits);
 
