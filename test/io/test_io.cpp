@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -231,4 +232,165 @@ TEST(RealMeshes, LoadWithDocumentedTopology) {
   }
   if (test::meshDir().empty()) GTEST_SKIP() << "no --mesh-dir given";
   EXPECT_EQ(loaded, 10) << "shared meshes missing from " << test::meshDir();
+}
+
+// ---- Hostile inputs (issue 15): each of these crashed, hung, took gigabytes or was read wrong.
+
+namespace {
+std::string binaryPly(const std::string& header, const std::string& body) {
+  return "ply\nformat binary_little_endian 1.0\n" + header + "end_header\n" + body;
+}
+template <typename T>
+std::string bytes(std::initializer_list<T> values) {
+  std::string out;
+  for (T v : values) out.append(reinterpret_cast<const char*>(&v), sizeof v);
+  return out;
+}
+const char* kTriangleAscii =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\n";
+}  // namespace
+
+TEST(HostileInput, PlyRepeatedElementIsRefused) {
+  // Two vertex elements once overflowed the heap (ASan: heap-buffer-overflow in PlyData::read).
+  expectLoadError(writeText("twice.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                            "property float z\nelement vertex 4\nproperty float x\nproperty float y\n"
+                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                            "end_header\n0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n"),
+                  "declared twice");
+  expectLoadError(writeText("prop_twice.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float x\n"
+                            "end_header\n0 0\n1 1\n2 2\n"),
+                  "declared twice");
+}
+
+TEST(HostileInput, PlyNegativeAndHugeCountsEndAtOnce) {
+  // "element junk -1" was read as 2^64 - 1 and looped for ever; so did a binary "vertex -42".
+  expectLoadError(writeText("junk.ply", std::string(kTriangleAscii) + "element junk -1\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                  "COUNT >= 0");
+  expectLoadError(writeText("neg.ply", binaryPly("element vertex -42\n", "")), "COUNT >= 0");
+  expectLoadError(writeText("wrap.ply", binaryPly("element vertex 18446744073709551615\n", "")), "COUNT >= 0");
+  // A count-only element of any size carries no data: read at once, nothing allocated.
+  const PlyData ok = PlyData::read(writeText(
+      "countonly.ply", std::string(kTriangleAscii) + "element junk 9223372036854775807\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(ok.num_vertices, 3u);
+  EXPECT_EQ(ok.faces.size(), 1u);
+  // 100,000,000 vertices declared in a 177-byte file: refused before any memory is taken.
+  expectLoadError(writeText("huge.ply", binaryPly("element vertex 100000000\nproperty float x\nproperty float y\n"
+                                                  "property float z\nelement face 1\nproperty list uchar int vertex_indices\n",
+                                                  bytes<float>({0, 0, 0}))),
+                  "declares more data");
+  expectLoadError(writeText("huge4e9.ply", binaryPly("element vertex 4000000000\nproperty float x\nproperty float y\n"
+                                                     "property float z\n", "")),
+                  "declares more data");
+  // A binary face count larger than the data.
+  std::string body = bytes<float>({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  body += std::string(1, '\3') + bytes<int>({0, 1, 2});
+  expectLoadError(writeText("facecount.ply", binaryPly("element vertex 3\nproperty float x\nproperty float y\n"
+                                                       "property float z\nelement face 2\nproperty list uchar int vertex_indices\n",
+                                                       body)),
+                  "file ends inside the data");
+}
+
+TEST(HostileInput, PlyMagicIndicesAndTrailingDataAreChecked) {
+  const std::string good = std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(PlyData::read(writeText("good.ply", good)).faces.size(), 1u);
+  expectLoadError(writeText("plyx.ply", "plyx" + good.substr(3)), "not a PLY");
+  expectLoadError(writeText("frac.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1.9 2\n"),
+                  "not a whole number");
+  expectLoadError(writeText("bigidx.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967297\n"),
+                  "not a whole number");
+  expectLoadError(writeText("listlen.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n"),
+                  "list length");
+  expectLoadError(writeText("trailing.ply", good + "garbage\n"), "after the last element");
+  expectLoadError(writeText("unknownline.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\nend_header\n"),
+                  "unknown PLY header line");
+  // The line of the problem is named.
+  expectLoadError(writeText("badnum.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"),
+                  "line 11: malformed number 'x'");
+}
+
+TEST(HostileInput, ObjByteOrderMarkTabsAndIndices) {
+  const std::string tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  // A BOM once dropped the first vertex and shifted every index.
+  const TriangleMesh bom = readMeshFile(writeText("bom.obj", "\xEF\xBB\xBF" + tet));
+  ASSERT_EQ(bom.vertices.size(), 4u);
+  EXPECT_EQ(bom.vertices[0], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(bom.faces[0], (Face{0, 2, 1}));
+  // Tabs after the keyword, leading blanks, CRLF: valid OBJ.
+  const TriangleMesh tabs = readMeshFile(writeText(
+      "tabs.obj", "v\t0 0 0\r\n  v 1 0 0\r\n\tv 0\t1 0\r\nv 0 0 1\r\nf\t1 3 2\r\n  f 1 2 4\r\nf 1 4 3\r\nf 2/1 3/2/1 4//1\r\n"));
+  ASSERT_EQ(tabs.vertices.size(), 4u);
+  EXPECT_EQ(tabs.faces.size(), 4u);
+  EXPECT_EQ(tabs.faces[3], (Face{1, 2, 3}));
+  // 2^32 + 1 once wrapped to 1; fractions were truncated.
+  expectLoadError(writeText("wrap.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 4294967297 2 3\n"), "line 4: vertex index");
+  expectLoadError(writeText("frac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1.9 3 2\n"), "not a non-zero whole number");
+  expectLoadError(writeText("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "not a non-zero whole number");
+}
+
+TEST(HostileInput, OffCountsAreWholeNumbersTheFileCanHold) {
+  expectLoadError(writeText("frac.off", "OFF\n3.7 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "OFF vertex count '3.7'");
+  expectLoadError(writeText("fsize.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1000000000 0 1 2\n"), "OFF face size");
+  expectLoadError(writeText("nv.off", "OFF\n4000000000 1 0\n0 0 0\n"), "OFF vertex count");
+  expectLoadError(writeText("idx.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n"), "vertex index '1.5'");
+  expectLoadError(writeText("tail.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"), "after the last face");
+  // Colours after a face's indices stay allowed.
+  EXPECT_EQ(readMeshFile(writeText("colour.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n")).faces.size(), 1u);
+}
+
+TEST(HostileInput, AsciiStlMustBeComplete) {
+  const std::string facet = " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\n";
+  EXPECT_EQ(readMeshFile(writeText("ok.stl", "solid t\n" + facet + "endsolid t\n")).faces.size(), 1u);
+  expectLoadError(writeText("cut.stl", "solid t\n" + facet + facet.substr(0, 60)), "file ends inside a facet");
+  expectLoadError(writeText("noend.stl", "solid t\n" + facet + facet.substr(0, facet.size() - 10)), "file ends inside a facet");
+  expectLoadError(writeText("nosolidend.stl", "solid t\n" + facet), "before 'endsolid'");
+  expectLoadError(writeText("word.stl", "solid t\n facet normal 0 0 1\n outer loop\n vertx 0 0 0\n"), "unexpected word");
+}
+
+TEST(HostileInput, CoordinatesBeyondSinglePrecisionAreRefused) {
+  // 1e39 is finite in double and became inf in the float32 outputs with status ok.
+  expectLoadError(writeText("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"), "beyond single precision");
+  expectLoadError(writeText("bigger.obj", "v 0 0 0\nv 1e308 0 0\nv 0 1 0\nf 1 2 3\n"), "beyond single precision");
+}
+
+TEST(HostileInput, WhatIsNotARegularFileIsRefused) {
+  const std::string fifo = test::tempDir() + "/fifo.ply";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expectLoadError(fifo, "not a regular file");
+  const std::string zero = test::tempDir() + "/zero.ply";
+  ASSERT_EQ(::symlink("/dev/zero", zero.c_str()), 0);
+  expectLoadError(zero, "not a regular file");
+  std::remove(fifo.c_str());
+}
+
+// Two closed surfaces touching at one vertex: the vertex is split for the genus, the surfaces
+// are two components.
+TEST(MeshStatistics, PinchedVertexIsSplitForTheGenus) {
+  auto join = [](TriangleMesh a, const TriangleMesh& b) {
+    // b's vertex 0 becomes a's vertex 0 (only the connectivity matters here).
+    const int base = static_cast<int>(a.vertices.size()) - 1;
+    for (std::size_t i = 1; i < b.vertices.size(); ++i) a.vertices.push_back(b.vertices[i]);
+    for (Face f : b.faces) {
+      for (int& v : f) v = v == 0 ? 0 : v + base;
+      a.faces.push_back(f);
+    }
+    return a;
+  };
+  const TriangleMesh sphere = shapes::sphere(1.0, 2);
+  const TriangleMesh torus = shapes::torus(1.0, 0.3, 24, 8);
+  const auto s1 = computeStatistics(join(sphere, sphere));
+  EXPECT_EQ(s1.nonmanifold_vertices, 1);
+  EXPECT_EQ(s1.components, 2);
+  EXPECT_EQ(s1.genus, 0);
+  const auto s2 = computeStatistics(join(torus, torus));
+  EXPECT_EQ(s2.nonmanifold_vertices, 1);
+  EXPECT_EQ(s2.components, 2);
+  EXPECT_EQ(s2.genus, 2);
+  const auto s3 = computeStatistics(join(torus, sphere));
+  EXPECT_EQ(s3.genus, 1);
+  // Unpinched meshes are unchanged.
+  EXPECT_EQ(computeStatistics(torus).genus, 1);
+  EXPECT_EQ(computeStatistics(torus).nonmanifold_vertices, 0);
 }

@@ -97,14 +97,62 @@ MeshStatistics computeStatistics(const TriangleMesh& mesh) {
   MeshStatistics s;
   s.vertices = static_cast<long>(mesh.vertices.size());
   s.faces = static_cast<long>(mesh.faces.size());
-  const auto edges = computeEdges(mesh);
-  s.edges = static_cast<long>(edges.size());
-  for (const auto& e : edges) {
-    if (e.face_count == 1) ++s.boundary_edges;
-    if (e.face_count > 2) ++s.nonmanifold_edges;
+  const int nf = static_cast<int>(mesh.faces.size());
+  // Half-edges sorted by undirected edge: one run per edge, its faces side by side.
+  struct Half {
+    int lo, hi, face, corner_lo, corner_hi;  // corners (3 f + k) of the face at lo and at hi
+  };
+  std::vector<Half> half;
+  half.reserve(static_cast<std::size_t>(nf) * 3);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.faces[f][k], b = mesh.faces[f][(k + 1) % 3];
+      const int ca = 3 * f + k, cb = 3 * f + (k + 1) % 3;
+      half.push_back(a < b ? Half{a, b, f, ca, cb} : Half{b, a, f, cb, ca});
+    }
+  std::sort(half.begin(), half.end(), [](const Half& p, const Half& q) {
+    return p.lo != q.lo ? p.lo < q.lo : p.hi != q.hi ? p.hi < q.hi : p.face < q.face;
+  });
+  // Corners of one vertex joined across the edges their faces share: each class is one fan of
+  // faces around the vertex. A vertex with two fans (two cones touching at a tip) is two
+  // vertices of the surface for the Euler characteristic; faces joined across edges are the
+  // surface's components.
+  std::vector<int> corner_parent(static_cast<std::size_t>(nf) * 3), face_parent(nf);
+  std::iota(corner_parent.begin(), corner_parent.end(), 0);
+  std::iota(face_parent.begin(), face_parent.end(), 0);
+  auto join = [](std::vector<int>& parent, int a, int b) {
+    a = findRoot(parent, a);
+    b = findRoot(parent, b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (std::size_t i = 0; i < half.size();) {
+    std::size_t j = i;
+    while (j < half.size() && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
+    ++s.edges;
+    if (j - i == 1) ++s.boundary_edges;
+    if (j - i > 2) ++s.nonmanifold_edges;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      join(corner_parent, half[i].corner_lo, half[k].corner_lo);
+      join(corner_parent, half[i].corner_hi, half[k].corner_hi);
+      join(face_parent, half[i].face, half[k].face);
+    }
+    i = j;
   }
-  vertexComponents(mesh, &s.components);
-  s.euler_characteristic = s.vertices - s.edges + s.faces;
+  std::vector<int> fans(mesh.vertices.size(), 0);
+  for (int c = 0; c < 3 * nf; ++c)
+    if (findRoot(corner_parent, c) == c) ++fans[mesh.faces[c / 3][c % 3]];
+  long surface_vertices = 0;
+  for (int n : fans) {
+    surface_vertices += std::max(n, 1);  // a vertex no face uses still counts once
+    if (n > 1) ++s.nonmanifold_vertices;
+  }
+  int face_components = 0;
+  for (int f = 0; f < nf; ++f)
+    if (findRoot(face_parent, f) == f) ++face_components;
+  long isolated = 0;
+  for (int n : fans) isolated += n == 0 ? 1 : 0;
+  s.components = face_components + static_cast<int>(isolated);
+  s.euler_characteristic = surface_vertices - s.edges + s.faces;
   if (s.boundary_edges == 0 && s.nonmanifold_edges == 0)
     s.genus = static_cast<int>((2L * s.components - s.euler_characteristic) / 2);
   return s;
@@ -114,7 +162,9 @@ std::string MeshStatistics::toString() const {
   std::ostringstream o;
   o << vertices << " vertices, " << faces << " faces, " << components << " component(s), "
     << boundary_edges << " boundary edge(s), " << nonmanifold_edges
-    << " non-manifold edge(s), Euler characteristic " << euler_characteristic;
+    << " non-manifold edge(s)";
+  if (nonmanifold_vertices) o << ", " << nonmanifold_vertices << " non-manifold vertex(es) (split for the genus)";
+  o << ", Euler characteristic " << euler_characteristic;
   if (genus >= 0) o << ", genus " << genus;
   return o.str();
 }

@@ -1,6 +1,7 @@
 #include "medskel/io/mesh_io.h"
 
 #include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 #include "medskel/io/ply.h"
 
 #include <Eigen/Geometry>
@@ -9,7 +10,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <new>
 #include <numeric>
 #include <sstream>
 #include <sys/stat.h>
@@ -27,16 +30,7 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-std::string readWholeFile(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": no such file");
-  if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open file (permission denied?)");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error(path + ": read error");
-  return data;
-}
+std::string readWholeFile(const std::string& path) { return readRegularFile(path, "mesh file"); }
 
 // Adds polygon `poly` (already 0-based and range-checked) as a triangle fan.
 void addPolygon(TriangleMesh& m, const std::vector<int>& poly, long* triangulated) {
@@ -90,80 +84,121 @@ double parseNumber(const std::string& path, const std::string& tok, const char* 
   return v;
 }
 
+// A count or an index: a whole number in [lo, hi], named in the message otherwise.
+long long parseCount(const std::string& path, const std::string& tok, long long lo, long long hi, const char* what) {
+  long long v = 0;
+  if (!parseInteger(tok, lo, hi, v))
+    throw Error(path + ": " + std::string(what) + " '" + tok.substr(0, 40) + "' is not a whole number in [" +
+                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+constexpr long long kMaxIndex = std::numeric_limits<int>::max();
+
 TriangleMesh readOff(const std::string& path, const std::string& data, long* tri) {
   Tokens t(data);
   std::string tok;
-  if (!t.next(tok) || tok.find("OFF") == std::string::npos)
+  if (!t.next(tok) || tok.size() < 3 || tok.compare(tok.size() - 3, 3, "OFF") != 0 ||
+      tok.find_first_not_of("CNOFF") != std::string::npos)
     throw Error(path + ": not an OFF file (missing OFF header)");
   const bool has_colour_vertex = tok.find('C') != std::string::npos;
   const bool has_normal_vertex = tok.find('N') != std::string::npos;
   std::string a, b, c;
   if (!t.next(a) || !t.next(b) || !t.next(c)) throw Error(path + ": OFF header lacks the counts");
-  const double nv = parseNumber(path, a, "vertex count"), nf = parseNumber(path, b, "face count");
-  if (nv < 0 || nf < 0) throw Error(path + ": negative counts in OFF header");
+  // Every vertex takes at least 6 bytes ("0 0 0\n"), every face at least 8 ("3 0 1 2\n"): counts
+  // beyond that are refused before any memory is taken.
+  const long long limit = static_cast<long long>(data.size());
+  const long long nv = parseCount(path, a, 0, std::min(kMaxIndex, limit / 6 + 1), "OFF vertex count");
+  const long long nf = parseCount(path, b, 0, limit / 8 + 1, "OFF face count");
+  parseCount(path, c, 0, std::numeric_limits<long long>::max(), "OFF edge count");
   TriangleMesh m;
   m.vertices.resize(static_cast<std::size_t>(nv));
-  const int extra = (has_colour_vertex ? 4 : 0) + (has_normal_vertex ? 3 : 0);
   for (auto& v : m.vertices) {
     for (int k = 0; k < 3; ++k) {
       if (!t.next(tok)) throw Error(path + ": file ends inside the vertex list");
       v[k] = parseNumber(path, tok, "coordinate");
     }
     if (has_normal_vertex)
-      for (int k = 0; k < 3; ++k) t.next(tok);
+      for (int k = 0; k < 3; ++k) {
+        if (!t.next(tok)) throw Error(path + ": file ends inside the vertex list");
+        parseNumber(path, tok, "normal");
+      }
     if (has_colour_vertex) t.skipLine();
-    (void)extra;
   }
   std::vector<int> poly;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(nf); ++f) {
+  for (long long f = 0; f < nf; ++f) {
     if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
-    const double n = parseNumber(path, tok, "face size");
-    poly.resize(static_cast<std::size_t>(std::max(0.0, n)));
+    const long long n = parseCount(path, tok, 0, std::min<long long>(1000000, limit / 2 + 1), "OFF face size");
+    poly.resize(static_cast<std::size_t>(n));
     for (auto& i : poly) {
       if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
-      i = static_cast<int>(parseNumber(path, tok, "vertex index"));
+      i = static_cast<int>(parseCount(path, tok, 0, kMaxIndex, "vertex index"));
     }
     t.skipLine();
-    checkIndices(path, poly, m.vertices.size(), f);
+    checkIndices(path, poly, m.vertices.size(), static_cast<std::size_t>(f));
     addPolygon(m, poly, tri);
   }
+  if (t.next(tok)) throw Error(path + ": unexpected data '" + tok.substr(0, 40) + "' after the last face");
   return m;
 }
 
-TriangleMesh readObj(const std::string& path, const std::string& data, long* tri) {
+// Splits an OBJ line into whitespace-separated tokens (spaces, tabs, CR).
+std::vector<std::string> objTokens(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    const std::size_t s = i;
+    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    if (i > s) out.push_back(line.substr(s, i - s));
+  }
+  return out;
+}
+
+TriangleMesh readObj(const std::string& path, const std::string& data_in, long* tri) {
+  // A UTF-8 byte-order mark is not part of the first line's keyword.
+  const std::size_t start = data_in.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   TriangleMesh m;
-  std::istringstream in(data);
-  std::string line;
   std::vector<int> poly;
   std::vector<std::vector<int>> polys;
-  std::size_t line_no = 0;
-  while (std::getline(in, line)) {
+  std::vector<std::size_t> poly_lines;
+  std::size_t line_no = 0, pos = start;
+  while (pos < data_in.size()) {
+    const std::size_t eol = data_in.find('\n', pos);
+    const std::string line = data_in.substr(pos, (eol == std::string::npos ? data_in.size() : eol) - pos);
+    pos = eol == std::string::npos ? data_in.size() : eol + 1;
     ++line_no;
-    if (line.size() < 2) continue;
-    if (line[0] == 'v' && line[1] == ' ') {
-      std::istringstream ls(line.substr(2));
+    const auto at = [&]() { return path + ": line " + std::to_string(line_no) + ": "; };
+    const std::vector<std::string> tokens = objTokens(line);
+    if (tokens.empty() || tokens[0][0] == '#') continue;
+    if (tokens[0] == "v") {
+      if (tokens.size() < 4) throw Error(at() + "vertex needs 3 coordinates");
       Eigen::Vector3d v;
-      std::string tok;
-      for (int k = 0; k < 3; ++k) {
-        if (!(ls >> tok)) throw Error(path + ": line " + std::to_string(line_no) + ": vertex needs 3 coordinates");
-        v[k] = parseNumber(path, tok, "coordinate");
-      }
+      for (int k = 0; k < 3; ++k) v[k] = parseNumber(path, tokens[k + 1], "coordinate");
       m.vertices.push_back(v);
-    } else if (line[0] == 'f' && line[1] == ' ') {
-      std::istringstream ls(line.substr(2));
-      std::string tok;
+    } else if (tokens[0] == "f") {
       poly.clear();
-      while (ls >> tok) {
-        const std::string idx = tok.substr(0, tok.find('/'));
-        long i = static_cast<long>(parseNumber(path, idx, "vertex index"));
-        i = i < 0 ? static_cast<long>(m.vertices.size()) + i : i - 1;
+      for (std::size_t k = 1; k < tokens.size(); ++k) {
+        const std::string idx = tokens[k].substr(0, tokens[k].find('/'));
+        long long i = 0;
+        if (!parseInteger(idx, -kMaxIndex, kMaxIndex, i) || i == 0)
+          throw Error(at() + "vertex index '" + idx.substr(0, 40) + "' is not a non-zero whole number");
+        // Negative indices count back from the vertices read so far.
+        i = i < 0 ? static_cast<long long>(m.vertices.size()) + i : i - 1;
+        if (i < 0 || i > kMaxIndex)
+          throw Error(at() + "vertex index '" + idx.substr(0, 40) + "' refers before the first vertex");
         poly.push_back(static_cast<int>(i));
       }
       polys.push_back(poly);
+      poly_lines.push_back(line_no);
     }
   }
   for (std::size_t f = 0; f < polys.size(); ++f) {
-    checkIndices(path, polys[f], m.vertices.size(), f);
+    try {
+      checkIndices(path, polys[f], m.vertices.size(), f);
+    } catch (const Error& e) {
+      throw Error(path + ": line " + std::to_string(poly_lines[f]) + std::string(e.what()).substr(path.size()));
+    }
     addPolygon(m, polys[f], tri);
   }
   return m;
@@ -195,23 +230,48 @@ TriangleMesh readStl(const std::string& path, const std::string& data) {
   }
   if (data.compare(0, 5, "solid") != 0)
     throw Error(path + ": not an STL file (neither binary of matching size nor 'solid')");
+  // ASCII: solid NAME { facet normal x y z  outer loop  vertex x y z (x3)  endloop  endfacet }
+  // endsolid NAME. A file cut anywhere before 'endsolid' is refused, not read in part.
   std::istringstream in(data);
-  std::string tok;
+  std::string tok, name_line;
+  std::getline(in, name_line);  // "solid NAME"
   Eigen::Vector3d v[3];
   int k = 0;
+  bool in_facet = false, ended = false;
+  long facet = 0;
+  auto where = [&]() { return path + ": facet " + std::to_string(facet) + ": "; };
   while (in >> tok) {
-    if (tok == "vertex") {
+    if (tok == "facet") {
+      if (in_facet) throw Error(where() + "'facet' inside a facet (missing 'endfacet')");
+      in_facet = true;
+      ++facet;
+      k = 0;
+      std::string normal[4];  // "normal nx ny nz": recomputed from the vertices
+      if (!(in >> normal[0] >> normal[1] >> normal[2] >> normal[3]))
+        throw Error(where() + "file ends inside a facet (in its normal)");
+      if (normal[0] != "normal") throw Error(where() + "'facet' without 'normal'");
+      for (int d = 1; d < 4; ++d) parseNumber(path, normal[d], "normal");
+    } else if (tok == "vertex") {
+      if (!in_facet) throw Error(where() + "'vertex' outside a facet");
       std::string x, y, z;
-      in >> x >> y >> z;
-      if (k >= 3) throw Error(path + ": facet with more than 3 vertices");
+      if (!(in >> x >> y >> z)) throw Error(where() + "file ends inside a facet (in a vertex)");
+      if (k >= 3) throw Error(where() + "facet with more than 3 vertices");
       v[k++] = Eigen::Vector3d(parseNumber(path, x, "coordinate"), parseNumber(path, y, "coordinate"),
                                parseNumber(path, z, "coordinate"));
     } else if (tok == "endfacet") {
-      if (k != 3) throw Error(path + ": facet without 3 vertices");
+      if (!in_facet || k != 3) throw Error(where() + "facet without 3 vertices");
       addTriangle(v);
-      k = 0;
+      in_facet = false;
+    } else if (tok == "endsolid") {
+      if (in_facet) throw Error(where() + "'endsolid' inside a facet");
+      ended = true;
+      break;
+    } else if (tok != "outer" && tok != "loop" && tok != "endloop") {
+      throw Error(where() + "unexpected word '" + tok.substr(0, 40) + "'");
     }
   }
+  if (in_facet) throw Error(where() + "file ends inside a facet (missing 'endfacet')");
+  if (!ended) throw Error(path + ": file ends before 'endsolid' (truncated after facet " + std::to_string(facet) + ")");
   return m;
 }
 
@@ -337,7 +397,6 @@ TriangleMesh readMeshFile(const std::string& path, long* triangulated) {
     throw Error(path + ": unknown mesh file extension '" + ext + "' (expected .ply, .obj, .off or .stl)");
   TriangleMesh m;
   if (ext == "ply") {
-    readWholeFile(path);  // for the existence / directory checks with their messages
     m = readPly(path, triangulated);
   } else {
     const std::string data = readWholeFile(path);
@@ -348,6 +407,11 @@ TriangleMesh readMeshFile(const std::string& path, long* triangulated) {
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (!m.vertices[i].allFinite())
       throw Error(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
+  // The stages work in single precision: a coordinate float cannot hold is refused, not
+  // turned into infinity.
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (m.vertices[i].cwiseAbs().maxCoeff() > std::numeric_limits<float>::max())
+      throw Error(path + ": vertex " + std::to_string(i) + " has a coordinate beyond single precision (|x| > 3.4e38)");
   return m;
 }
 
@@ -436,9 +500,13 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
 TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report) {
   MeshCleaningReport local;
   MeshCleaningReport& r = report ? *report : local;
-  TriangleMesh m = readMeshFile(path, &r.triangulated_polygons);
-  cleanMesh(m, r, path);
-  return m;
+  try {
+    TriangleMesh m = readMeshFile(path, &r.triangulated_polygons);
+    cleanMesh(m, r, path);
+    return m;
+  } catch (const std::bad_alloc&) {
+    throw Error(path + ": out of memory while reading and cleaning the mesh");
+  }
 }
 
 std::string MeshCleaningReport::toString() const {

@@ -1,10 +1,13 @@
 #include "medskel/io/ply.h"
 
 #include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -48,7 +51,8 @@ void PlyData::write(const std::string& path) const {
     out << "ply\nformat binary_little_endian 1.0\ncomment written by medskel\n";
     out << "element vertex " << num_vertices << "\n";
     for (const auto& c : columns)
-      out << "property " << (c.type == Type::Float32 ? "float" : "int") << " " << c.name << "\n";
+      out << "property " << (c.type == Type::Float32 ? "float" : c.type == Type::Float64 ? "double" : "int") << " "
+          << c.name << "\n";
     if (!faces.empty()) out << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\n";
     if (!edges.empty()) out << "element edge " << edges.size() << "\nproperty int vertex1\nproperty int vertex2\n";
     out << "end_header\n";
@@ -56,15 +60,19 @@ void PlyData::write(const std::string& path) const {
     for (std::size_t v = 0; v < num_vertices; ++v) {
       row.clear();
       for (const auto& c : columns) {
-        char buf[4];
+        char buf[8];
+        int size = 4;
         if (c.type == Type::Float32) {
           const float f = static_cast<float>(c.values[v]);
           std::memcpy(buf, &f, 4);
+        } else if (c.type == Type::Float64) {
+          std::memcpy(buf, &c.values[v], 8);
+          size = 8;
         } else {
           const std::int32_t i = static_cast<std::int32_t>(c.values[v]);
           std::memcpy(buf, &i, 4);
         }
-        row.insert(row.end(), buf, buf + 4);
+        row.insert(row.end(), buf, buf + size);
       }
       out.write(row.data(), static_cast<std::streamsize>(row.size()));
     }
@@ -120,6 +128,9 @@ struct Element {
   std::vector<Property> properties;
 };
 
+// The largest list a PLY file may declare per row (a face of a million corners is no mesh).
+constexpr double kMaxListLength = 1e6;
+
 class Reader {
 public:
   Reader(const std::string& path, const std::string& data, std::size_t pos, Format fmt)
@@ -128,7 +139,7 @@ public:
   double scalar(Scalar type) {
     if (fmt_ == Format::Ascii) return asciiNumber();
     const int size = typeSize(type);
-    if (pos_ + size > data_.size()) throw Error(path_ + ": file ends inside the data");
+    if (pos_ + size > data_.size()) fail("file ends inside the data");
     unsigned char b[8];
     std::memcpy(b, data_.data() + pos_, size);
     pos_ += size;
@@ -146,15 +157,51 @@ public:
     }
   }
 
+  /** A value that must be a whole number in [lo, hi] (a list length, a vertex index). */
+  long long integer(Scalar type, double lo, double hi, const char* what) {
+    const std::size_t at = pos_;
+    const double v = scalar(type);
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+      pos_ = at;
+      char text[64];
+      std::snprintf(text, sizeof text, "%.17g", v);
+      fail(std::string(what) + " " + text + " is not a whole number in [" + std::to_string(static_cast<long long>(lo)) +
+           ", " + std::to_string(static_cast<long long>(hi)) + "]");
+    }
+    return static_cast<long long>(v);
+  }
+
+  /** Refuses anything but whitespace (ascii) or nothing (binary) after the last element. */
+  void expectEnd() {
+    if (fmt_ == Format::Ascii) {
+      while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
+      if (pos_ < data_.size()) fail("unexpected data after the last element");
+    } else if (pos_ < data_.size()) {
+      fail(std::to_string(data_.size() - pos_) + " byte(s) after the last element (counts do not match the data)");
+    }
+  }
+
+  std::size_t remaining() const { return data_.size() - pos_; }
+
+  [[noreturn]] void fail(const std::string& problem) const {
+    if (fmt_ == Format::Ascii) {
+      const long line = 1 + static_cast<long>(std::count(data_.begin(), data_.begin() + static_cast<long>(pos_), '\n'));
+      throw Error(path_ + ": line " + std::to_string(line) + ": " + problem);
+    }
+    throw Error(path_ + ": byte " + std::to_string(pos_) + ": " + problem);
+  }
+
 private:
   double asciiNumber() {
     while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
-    if (pos_ >= data_.size()) throw Error(path_ + ": file ends inside the data");
-    const char* begin = data_.c_str() + pos_;
-    char* end = nullptr;
-    const double v = std::strtod(begin, &end);
-    if (end == begin) throw Error(path_ + ": malformed number in the data section");
-    pos_ += static_cast<std::size_t>(end - begin);
+    if (pos_ >= data_.size()) fail("file ends inside the data");
+    std::size_t end = pos_;
+    while (end < data_.size() && !std::isspace(static_cast<unsigned char>(data_[end]))) ++end;
+    const std::string token = data_.substr(pos_, end - pos_);
+    char* stop = nullptr;
+    const double v = std::strtod(token.c_str(), &stop);
+    if (token.empty() || *stop != '\0') fail("malformed number '" + token.substr(0, 40) + "' in the data section");
+    pos_ = end;
     return v;
   }
 
@@ -167,59 +214,104 @@ private:
 }  // namespace
 
 PlyData PlyData::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open file");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t header_end = data.find("end_header");
-  if (data.compare(0, 3, "ply") != 0 || header_end == std::string::npos)
-    throw Error(path + ": not a PLY file (missing 'ply' magic or 'end_header')");
-  std::size_t body = data.find('\n', header_end);
-  body = body == std::string::npos ? data.size() : body + 1;
-  std::istringstream header(data.substr(0, header_end));
+  const std::string data = readRegularFile(path, "PLY file");
+  // The magic is the whole first line: "ply" (LF or CRLF).
+  if (!(data.compare(0, 4, "ply\n") == 0 || data.compare(0, 5, "ply\r\n") == 0))
+    throw Error(path + ": not a PLY file (the first line is not 'ply')");
   Format fmt = Format::Ascii;
+  bool have_format = false, have_end = false;
   std::vector<Element> elements;
-  std::string line;
-  while (std::getline(header, line)) {
+  std::size_t pos = data.find('\n') + 1, line_no = 1;
+  auto headerError = [&](const std::string& problem) {
+    return Error(path + ": line " + std::to_string(line_no) + ": " + problem);
+  };
+  while (pos < data.size()) {
+    const std::size_t eol = data.find('\n', pos);
+    std::string line = data.substr(pos, (eol == std::string::npos ? data.size() : eol) - pos);
+    pos = eol == std::string::npos ? data.size() : eol + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
-    std::string word;
-    ls >> word;
+    std::vector<std::string> words;
+    for (std::string w; ls >> w;) words.push_back(w);
+    if (words.empty()) continue;
+    const std::string& word = words[0];
+    if (word == "end_header") {
+      have_end = true;
+      break;
+    }
+    if (word == "comment" || word == "obj_info") continue;
     if (word == "format") {
-      std::string f;
-      ls >> f;
+      if (have_format) throw headerError("a second 'format' line");
+      if (words.size() != 3 || words[2] != "1.0") throw headerError("malformed format line '" + line + "'");
+      const std::string& f = words[1];
       if (f == "ascii") fmt = Format::Ascii;
       else if (f == "binary_little_endian") fmt = Format::BinaryLE;
       else if (f == "binary_big_endian") fmt = Format::BinaryBE;
-      else throw Error(path + ": unknown PLY format '" + f + "'");
+      else throw headerError("unknown PLY format '" + f + "'");
+      have_format = true;
     } else if (word == "element") {
+      long long count = 0;
+      if (words.size() != 3 || !parseInteger(words[2], 0, std::numeric_limits<long long>::max(), count))
+        throw headerError("malformed element line '" + line + "' (expected: element NAME COUNT, COUNT >= 0)");
+      for (const auto& e : elements)
+        if (e.name == words[1]) throw headerError("element '" + words[1] + "' is declared twice");
       Element e;
-      ls >> e.name >> e.count;
-      if (!ls) throw Error(path + ": malformed PLY element line '" + line + "'");
+      e.name = words[1];
+      e.count = static_cast<std::size_t>(count);
       elements.push_back(e);
     } else if (word == "property") {
-      if (elements.empty()) throw Error(path + ": PLY property before any element");
+      if (elements.empty()) throw headerError("PLY property before any element");
       Property p;
-      std::string t, count_type;
-      ls >> t;
-      p.list = t == "list";
-      if (p.list) ls >> count_type >> t;
-      ls >> p.name;
-      p.type = scalarType(t);
-      if (p.list) p.count_type = scalarType(count_type);
-      if (!ls || p.type == Scalar::Invalid || (p.list && p.count_type == Scalar::Invalid))
-        throw Error(path + ": malformed PLY property line '" + line + "'");
+      p.list = words.size() > 1 && words[1] == "list";
+      if (words.size() != (p.list ? 5u : 3u)) throw headerError("malformed PLY property line '" + line + "'");
+      p.type = scalarType(words[p.list ? 3 : 1]);
+      if (p.list) p.count_type = scalarType(words[2]);
+      p.name = words.back();
+      if (p.type == Scalar::Invalid || (p.list && p.count_type == Scalar::Invalid))
+        throw headerError("malformed PLY property line '" + line + "'");
+      if (p.list && (p.count_type == Scalar::Float32 || p.count_type == Scalar::Float64))
+        throw headerError("a list length must have an integer type: '" + line + "'");
+      for (const auto& q : elements.back().properties)
+        if (q.name == p.name) throw headerError("property '" + p.name + "' is declared twice");
       elements.back().properties.push_back(p);
+    } else {
+      throw headerError("unknown PLY header line '" + line.substr(0, 60) + "'");
     }
   }
+  if (!have_end) throw Error(path + ": not a PLY file (no 'end_header' line)");
+  if (!have_format) throw Error(path + ": the PLY header has no 'format' line");
+  // Declared counts against what the data can hold, before any memory is taken: a binary row
+  // needs at least its fixed-size fields, an ascii value at least one character and a separator.
+  {
+    const double available = static_cast<double>(data.size() - pos);
+    double needed = 0;
+    for (const Element& e : elements) {
+      double row = 0;
+      for (const auto& p : e.properties)
+        row += fmt == Format::Ascii ? 2.0 : static_cast<double>(typeSize(p.list ? p.count_type : p.type));
+      needed += row * static_cast<double>(e.count);
+      if (e.properties.empty() && e.count > 0 && (e.name == "vertex" || e.name == "face"))
+        throw Error(path + ": element '" + e.name + "' has no properties");
+    }
+    if (needed > available + 1)
+      throw Error(path + ": the header declares more data (at least " + std::to_string(static_cast<long long>(needed)) +
+                  " bytes) than the file holds (" + std::to_string(static_cast<long long>(available)) +
+                  " bytes after the header)");
+  }
   PlyData ply;
-  Reader reader(path, data, body, fmt);
+  Reader reader(path, data, pos, fmt);
   for (const Element& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face", is_edge = e.name == "edge";
+    if (e.properties.empty()) continue;  // count-only elements carry no data
     if (is_vertex) {
       ply.num_vertices = e.count;
       for (const auto& p : e.properties)
         if (!p.list)
           ply.columns.push_back({p.name,
-                                 (p.type == Scalar::Float32 || p.type == Scalar::Float64) ? Type::Float32 : Type::Int32,
+                                 p.type == Scalar::Float64 ? Type::Float64
+                                 : p.type == Scalar::Float32 ? Type::Float32
+                                                             : Type::Int32,
                                  std::vector<double>(e.count)});
     }
     // What each property is for, decided once per element rather than once per value.
@@ -231,27 +323,34 @@ PlyData PlyData::read(const std::string& path) {
                      : is_edge && p.name == "vertex1" ? kVertex1
                      : is_edge && p.name == "vertex2" ? kVertex2
                                                       : kSkip);
+    constexpr double kIndexMax = std::numeric_limits<int>::max();
     for (std::size_t i = 0; i < e.count; ++i) {
       std::size_t column = 0;
       int v1 = -1, v2 = -1;
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
         if (p.list) {
-          const double n = reader.scalar(p.count_type);
-          if (n < 0 || n > 1e6) throw Error(path + ": bad list length in element " + e.name);
-          std::vector<int> list(static_cast<std::size_t>(n));
-          for (auto& x : list) x = static_cast<int>(reader.scalar(p.type));
-          if (role[k] == kPolygon) ply.polygons.push_back(std::move(list));
+          const long long n = reader.integer(p.count_type, 0, kMaxListLength, "list length");
+          if (role[k] == kPolygon) {
+            std::vector<int> list(static_cast<std::size_t>(n));
+            for (auto& x : list) x = static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "vertex index"));
+            ply.polygons.push_back(std::move(list));
+          } else {
+            for (long long m = 0; m < n; ++m) reader.scalar(p.type);
+          }
+        } else if (role[k] == kColumn) {
+          ply.columns[column++].values[i] = reader.scalar(p.type);
+        } else if (role[k] == kVertex1 || role[k] == kVertex2) {
+          const int v = static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "edge vertex"));
+          (role[k] == kVertex1 ? v1 : v2) = v;
         } else {
-          const double v = reader.scalar(p.type);
-          if (role[k] == kColumn) ply.columns[column++].values[i] = v;
-          else if (role[k] == kVertex1) v1 = static_cast<int>(v);
-          else if (role[k] == kVertex2) v2 = static_cast<int>(v);
+          reader.scalar(p.type);
         }
       }
       if (is_edge) ply.edges.emplace_back(v1, v2);
     }
   }
+  reader.expectEnd();
   for (const auto& poly : ply.polygons)
     if (poly.size() == 3) ply.faces.push_back({poly[0], poly[1], poly[2]});
   return ply;

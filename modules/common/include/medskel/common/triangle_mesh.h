@@ -47,10 +47,14 @@ std::vector<int> vertexComponents(const TriangleMesh& mesh, int* num_components)
 
 struct MeshStatistics {
   long vertices = 0, faces = 0, edges = 0;
-  int components = 0;
+  int components = 0;  ///< faces joined across shared edges (a pinch vertex does not join)
   long boundary_edges = 0, nonmanifold_edges = 0;
+  /** Vertices where two or more fans of faces meet only at the vertex (a pinch). */
+  long nonmanifold_vertices = 0;
+  /** V - E + F with every pinch vertex counted once per fan (the surface it bounds). */
   long euler_characteristic = 0;
-  /** (2C - chi)/2 for a closed manifold mesh; -1 when undefined (boundary or non-manifold). */
+  /** (2C - chi)/2 for a closed mesh without non-manifold edges (pinch vertices split);
+   *  -1 when undefined (boundary or non-manifold edges). */
   int genus = -1;
   std::string toString() const;
 };

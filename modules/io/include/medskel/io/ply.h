@@ -19,7 +19,7 @@ void writeFileAtomically(const std::string& path,
  *  (vertex1 vertex2). Writes binary little-endian PLY; reads ascii and binary PLY. */
 class PlyData {
 public:
-  enum class Type { Float32, Int32 };
+  enum class Type { Float32, Int32, Float64 };
   struct Column {
     std::string name;
     Type type;
