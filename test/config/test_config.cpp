@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdio>
 #include <fstream>
 
 using namespace medskel;
@@ -110,4 +113,54 @@ TEST(Batch, ManifestEntriesAndErrors) {
   }
   EXPECT_THROW(loadBatchManifest(writeFile("map.yaml", "input: a.off\n")), Error);
   EXPECT_THROW(loadBatchManifest(test::tempDir() + "/missing.yaml"), Error);
+}
+
+// Hostile configurations (issue 15): each was accepted, ran with the defaults or took gigabytes.
+TEST(ConfigHostile, RepeatedKeysAndSectionsAreRefused) {
+  expectContains(errorOf("curve:\n  epsilon: 0.1\n  epsilon: 0.2\n"), {"my.yaml:3", "'curve.epsilon' appears twice"});
+  expectContains(errorOf("curve:\n  epsilon: 0.1\nrun:\n  threads: 1\ncurve:\n  thinness: 0.5\n"),
+                 {"my.yaml:5", "section 'curve' appears twice"});
+  // A non-scalar key was a yaml-cpp "bad conversion" without the file's name.
+  expectContains(errorOf("[a, b]: 1\n"), {"my.yaml:1", "section name"});
+  expectContains(errorOf("curve:\n  [a]: 1\n"), {"my.yaml:2", "a key in 'curve'"});
+}
+
+TEST(ConfigHostile, InfinityAndNaNAreNotNumbers) {
+  // Bare 'inf' in report.json made it invalid JSON.
+  for (const char* v : {"inf", "-inf", ".inf", "nan", "1e999"}) {
+    SCOPED_TRACE(v);
+    PipelineConfig c;
+    EXPECT_THROW(applyConfigOverride(c, std::string("geodesic.exact_max_mvisits=") + v), Error);
+    EXPECT_THROW(applyConfigOverride(c, std::string("medial.initial_radius=") + v), Error);
+  }
+  expectContains(errorOf("geodesic:\n  exact_max_mvisits: .inf\n"), {"my.yaml:2", "not a finite number"});
+}
+
+TEST(ConfigHostile, OnlyRegularFilesOfBoundedSizeAreRead) {
+  auto expectLoadError = [](const std::string& path, const char* problem, bool manifest) {
+    try {
+      if (manifest) loadBatchManifest(path);
+      else loadConfigFile(path);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const Error& e) {
+      expectContains(e.what(), {path.c_str(), problem});
+    }
+  };
+  // A directory once ran with the defaults; a FIFO blocked for ever.
+  expectLoadError(test::tempDir(), "is a directory", false);
+  expectLoadError(test::tempDir(), "is a directory", true);
+  const std::string fifo = test::tempDir() + "/fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expectLoadError(fifo, "not a regular file", false);
+  expectLoadError(fifo, "not a regular file", true);
+  std::remove(fifo.c_str());
+  // A 50 MB YAML list took more than 8 GB.
+  std::string big = "# padding\n";
+  while (big.size() <= kMaxConfigBytes) big += "# " + std::string(1000, 'x') + "\n";
+  expectLoadError(writeFile("big.yaml", big), "larger than the limit", false);
+  std::string list;
+  while (list.size() <= kMaxManifestBytes) list += "- m" + std::to_string(list.size()) + ".ply\n";
+  expectLoadError(writeFile("big_manifest.yaml", list), "larger than the limit", true);
+  // A manifest entry with a repeated key.
+  expectLoadError(writeFile("dup.yaml", "- input: a.ply\n  input: b.ply\n"), "appears twice", true);
 }

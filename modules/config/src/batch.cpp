@@ -1,6 +1,7 @@
 #include "medskel/config/batch.h"
 
 #include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <set>
 
 namespace medskel {
 
@@ -33,11 +35,12 @@ std::string at(const std::string& path, const YAML::Node& n) {
 }  // namespace
 
 std::vector<BatchItem> loadBatchManifest(const std::string& path) {
+  // 16 MiB hold some 200,000 entries; the bound keeps yaml-cpp (about 150 bytes of memory per
+  // byte of a list) from taking gigabytes on a wrong file.
+  const std::string text = readRegularFile(path, "manifest", kMaxManifestBytes);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open manifest");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
@@ -49,16 +52,23 @@ std::vector<BatchItem> loadBatchManifest(const std::string& path) {
     if (entry.IsScalar()) {
       item.input = resolve(base, entry.Scalar());
     } else if (entry.IsMap()) {
+      std::set<std::string> seen;
       for (const auto& kv : entry) {
-        const std::string key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar()) throw Error(at(path, kv.first) + ": a manifest key must be a plain word; allowed: input, set");
+        const std::string key = kv.first.Scalar();
+        if (!seen.insert(key).second) throw Error(at(path, kv.first) + ": key '" + key + "' appears twice");
         if (key == "input") {
           if (!kv.second.IsScalar()) throw Error(at(path, kv.second) + ": 'input' needs a path");
           item.input = resolve(base, kv.second.Scalar());
         } else if (key == "set") {
           if (!kv.second.IsMap()) throw Error(at(path, kv.second) + ": 'set' needs a map of section.key: value");
+          std::set<std::string> keys;
           for (const auto& o : kv.second) {
+            if (!o.first.IsScalar()) throw Error(at(path, o.first) + ": an override key is section.key");
             if (!o.second.IsScalar()) throw Error(at(path, o.second) + ": override needs a single value");
-            item.overrides.push_back(o.first.as<std::string>() + "=" + o.second.Scalar());
+            if (!keys.insert(o.first.Scalar()).second)
+              throw Error(at(path, o.first) + ": override '" + o.first.Scalar() + "' appears twice");
+            item.overrides.push_back(o.first.Scalar() + "=" + o.second.Scalar());
           }
         } else {
           throw Error(at(path, kv.first) + ": unknown key '" + key + "' in a manifest entry; allowed: input, set");
@@ -93,7 +103,7 @@ std::vector<BatchItem> scanMeshDirectory(const std::string& dir) {
 ReportSummary readReportSummary(const std::string& path) {
   ReportSummary s;
   try {
-    const YAML::Node r = YAML::LoadFile(path);
+    const YAML::Node r = YAML::Load(readRegularFile(path, "report", kMaxManifestBytes));
     s.vertices = r["input"]["vertices"].as<long>();
     s.faces = r["input"]["faces"].as<long>();
     s.genus = r["input"]["genus"].as<int>();

@@ -1,12 +1,14 @@
 #include "medskel/config/config.h"
 
 #include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace medskel {
@@ -107,8 +109,8 @@ void assign(PipelineConfig& config, const Field& f, const std::string& text, con
   }
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || std::isnan(v))
-    throw Error(at + ": " + name + ": '" + text + "' is not a number" +
+  if (text.empty() || *end != '\0' || !std::isfinite(v))
+    throw Error(at + ": " + name + ": '" + text + "' is not a finite number" +
                 (f.kind == Kind::Int ? " (an integer is expected)" : ""));
   if (f.kind == Kind::Int && v != std::floor(v))
     throw Error(at + ": " + name + ": '" + text + "' is not an integer");
@@ -136,19 +138,33 @@ void applyConfigYaml(PipelineConfig& config, const std::string& text, const std:
   }
   if (!root || root.IsNull()) return;
   if (!root.IsMap()) throw Error(where(origin, root.Mark()) + ": the configuration must be a map of sections");
+  // yaml-cpp keeps a repeated key silently (the last wins for look-ups); a configuration that
+  // sets a value twice is a mistake, so it is refused.
+  std::set<std::string> sections;
   for (const auto& section : root) {
-    const std::string name = section.first.as<std::string>();
+    if (!section.first.IsScalar())
+      throw Error(where(origin, section.first.Mark()) + ": a section name must be a plain word; allowed: " +
+                  allowedSections());
+    const std::string name = section.first.Scalar();
     if (allowedKeys(name).empty())
       throw Error(where(origin, section.first.Mark()) + ": unknown section '" + name + "'; allowed: " + allowedSections());
+    if (!sections.insert(name).second)
+      throw Error(where(origin, section.first.Mark()) + ": section '" + name + "' appears twice");
     if (section.second.IsNull()) continue;
     if (!section.second.IsMap())
       throw Error(where(origin, section.second.Mark()) + ": section '" + name + "' must be a map of keys");
+    std::set<std::string> keys;
     for (const auto& entry : section.second) {
-      const std::string key = entry.first.as<std::string>();
+      if (!entry.first.IsScalar())
+        throw Error(where(origin, entry.first.Mark()) + ": a key in '" + name + "' must be a plain word; allowed: " +
+                    allowedKeys(name));
+      const std::string key = entry.first.Scalar();
       const Field* f = findField(name, key);
       if (!f)
         throw Error(where(origin, entry.first.Mark()) + ": unknown key '" + name + "." + key + "'; allowed in '" +
                     name + "': " + allowedKeys(name));
+      if (!keys.insert(key).second)
+        throw Error(where(origin, entry.first.Mark()) + ": key '" + name + "." + key + "' appears twice");
       if (!entry.second.IsScalar())
         throw Error(where(origin, entry.second.Mark()) + ": " + name + "." + key + " needs a single value");
       assign(config, *f, entry.second.Scalar(), where(origin, entry.second.Mark()));
@@ -163,12 +179,10 @@ PipelineConfig defaultConfig() {
 }
 
 PipelineConfig loadConfigFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open configuration file");
-  std::stringstream text;
-  text << in.rdbuf();
+  // A configuration is a few dozen lines; the bound keeps a wrong file from taking gigabytes.
+  const std::string text = readRegularFile(path, "configuration file", kMaxConfigBytes);
   PipelineConfig config = defaultConfig();
-  applyConfigYaml(config, text.str(), path);
+  applyConfigYaml(config, text, path);
   return config;
 }
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,9 @@ struct BatchItem {
   std::string input;
   std::vector<std::string> overrides;
 };
+
+/** Largest manifest loadBatchManifest() reads (16 MiB). */
+constexpr std::size_t kMaxManifestBytes = std::size_t(1) << 24;
 
 /** Reads a manifest: a YAML list whose entries are either a mesh path or a map
  *  {input: PATH, set: {section.key: value, ...}}. Relative paths are relative to the

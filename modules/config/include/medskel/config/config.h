@@ -14,6 +14,9 @@ struct PipelineConfig {
   bool render = true;
 };
 
+/** Largest configuration file loadConfigFile() reads (1 MiB). */
+constexpr std::size_t kMaxConfigBytes = std::size_t(1) << 20;
+
 /** The text of config/default.yaml, compiled in. */
 const std::string& defaultConfigYaml();
 
@@ -26,7 +29,7 @@ void applyConfigYaml(PipelineConfig& config, const std::string& text, const std:
 /** The struct defaults with config/default.yaml applied (they agree; a test checks). */
 PipelineConfig defaultConfig();
 
-/** defaultConfig(), then the file at `path`. */
+/** defaultConfig(), then the file at `path` (a regular file of at most kMaxConfigBytes). */
 PipelineConfig loadConfigFile(const std::string& path);
 
 /** Applies "section.key=value" (from --set), validated like a file. */
