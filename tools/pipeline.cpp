@@ -13,7 +13,14 @@
 
 #include <sys/stat.h>
 
+#include <dirent.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <new>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -42,23 +49,111 @@ std::string stemOf(const std::string& path) {
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
 
+// A JSON string of `s`: control characters escaped, and bytes that are not valid UTF-8 (a file
+// name is any byte string) replaced by U+FFFD, so report.json always parses.
 std::string json(const std::string& s) {
   std::ostringstream o;
   o << '"';
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') o << '\\' << c;
-    else if (c == '\n') o << "\\n";
-    else if (c < 0x20) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
-    else o << c;
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      if (c == '"' || c == '\\') o << '\\' << c;
+      else if (c == '\n') o << "\\n";
+      else if (c < 0x20 || c == 0x7f) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
+      else o << c;
+      ++i;
+      continue;
+    }
+    // Length of a well-formed UTF-8 sequence starting here, or 0.
+    int len = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+    if (len && i + len <= n) {
+      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
+      bool ok = (c1 & 0xC0) == 0x80;
+      if (c == 0xE0) ok = ok && c1 >= 0xA0;  // overlong
+      if (c == 0xED) ok = ok && c1 < 0xA0;   // surrogates
+      if (c == 0xF0) ok = ok && c1 >= 0x90;  // overlong
+      if (c == 0xF4) ok = ok && c1 < 0x90;   // beyond U+10FFFF
+      for (int k = 2; k < len; ++k) ok = ok && (static_cast<unsigned char>(s[i + k]) & 0xC0) == 0x80;
+      if (!ok) len = 0;
+    } else {
+      len = 0;
+    }
+    if (len) {
+      o.write(s.data() + i, len);
+      i += len;
+    } else {
+      o << "\\ufffd";
+      ++i;
+    }
   }
   o << '"';
   return o.str();
 }
+// A JSON number; JSON has no infinity or NaN, so those are written as null.
 std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
   std::ostringstream o;
   o.precision(6);
   o << v;
   return o.str();
+}
+
+// Every file a run may leave in its output folder. A new run removes them all (and the
+// temporary files of a killed run) before it writes, so a folder never mixes two runs.
+const char* const kOutputFiles[] = {"report.json",        "error.txt",           "surface.ply",
+                                    "medial_points.ply",  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
+                                    "curve_skeleton.ply", "surface_skeleton.png", "medial_points.png",
+                                    "curve_skeleton.png"};
+
+void clearOutputs(const std::string& dir) {
+  if (!isDirectory(dir)) return;
+  // report.json first: from here on nothing in the folder claims to be a complete run.
+  for (const char* name : kOutputFiles) {
+    const std::string path = dir + "/" + name;
+    if (std::remove(path.c_str()) != 0 && errno != ENOENT)
+      throw Error(path + ": cannot remove the previous run's file: " + std::strerror(errno));
+  }
+  if (DIR* d = ::opendir(dir.c_str())) {
+    std::vector<std::string> stale;
+    while (dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      for (const char* out : kOutputFiles) {
+        const std::string prefix = std::string(out) + ".tmp";
+        if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0 &&
+            std::isdigit(static_cast<unsigned char>(name[prefix.size()])))
+          stale.push_back(dir + "/" + name);
+      }
+    }
+    ::closedir(d);
+    for (const auto& path : stale) std::remove(path.c_str());
+  }
+}
+
+// The output folder of a batch input: its file stem, with anything but letters, digits and
+// ". _ + -" replaced by '_', and '_' put before a name that starts with '.' or is empty, so no
+// folder is "", "." or "..", hidden, or outside OUT_ROOT.
+std::string folderNameOf(const std::string& input) {
+  std::string name;
+  for (unsigned char c : stemOf(input))
+    name += std::isalnum(c) || c == '.' || c == '_' || c == '+' || c == '-' ? static_cast<char>(c) : '_';
+  if (name.empty() || name[0] == '.') name = "_" + name;
+  return name;
+}
+
+// Output folders of the batch items, in manifest order: the folder name, and for the second,
+// third, ... input with the same name "-2", "-3", ... appended.
+std::vector<std::string> batchFolders(const std::vector<BatchItem>& items) {
+  std::vector<std::string> folders;
+  std::set<std::string> used;
+  for (const auto& item : items) {
+    const std::string base = folderNameOf(item.input);
+    std::string name = base;
+    for (int k = 2; used.count(name); ++k) name = base + "-" + std::to_string(k);
+    used.insert(name);
+    folders.push_back(name);
+  }
+  return folders;
 }
 
 struct ItemOutcome {
@@ -82,7 +177,6 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   say("load", t_load.seconds(), cleaning.toString());
   std::vector<std::string> warnings = cleaning.warnings;
   for (const auto& w : warnings) std::fprintf(stderr, "medskel_pipeline: warning: %s\n", w.c_str());
-  tools::makeDirectories(out_dir);
   PipelineResult r;
   try {
     r = runPipeline(
@@ -95,6 +189,9 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   } catch (const Error& e) {
     progress.finish();
     throw Error(input + ": " + e.what());  // name the file the stage could not handle
+  } catch (const std::bad_alloc&) {
+    progress.finish();
+    throw Error(input + ": out of memory while computing the skeleton");
   }
   progress.finish();
   for (const auto& w : r.warnings) {
@@ -103,6 +200,9 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   }
 
   tools::StageTimer t_save;
+  // The folder is made only now: a run that fails before leaves nothing behind.
+  tools::makeDirectories(out_dir);
+  clearOutputs(out_dir);
   saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
   saveMedialPoints(out_dir + "/medial_points.ply", *r.medial);
   saveSurfaceSkeleton(out_dir + "/surface_skeleton.ply", r.surface_skeleton);
@@ -145,7 +245,8 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   o << "  \"input\": {\"path\": " << json(input) << ", \"file_vertices\": " << cleaning.input_vertices
     << ", \"file_faces\": " << cleaning.input_faces << ", \"vertices\": " << stats.vertices << ", \"faces\": " << stats.faces
     << ", \"components\": " << stats.components << ", \"boundary_edges\": " << stats.boundary_edges
-    << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"euler_characteristic\": " << stats.euler_characteristic
+    << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"nonmanifold_vertices\": " << stats.nonmanifold_vertices
+    << ", \"euler_characteristic\": " << stats.euler_characteristic
     << ", \"genus\": " << stats.genus << "},\n";
   o << "  \"cleaning\": {\"triangulated_polygons\": " << cleaning.triangulated_polygons << ", \"merged_vertices\": "
     << cleaning.merged_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
@@ -203,7 +304,7 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
   if (items.empty()) throw Error(source + ": no inputs");
   // Validate everything before any work: per-item overrides and output folder names.
   std::vector<PipelineConfig> configs;
-  std::map<std::string, std::string> stems;
+  const std::vector<std::string> folders = batchFolders(items);
   for (const auto& item : items) {
     PipelineConfig c = base;
     for (const auto& o : item.overrides) {
@@ -214,10 +315,6 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
       }
     }
     configs.push_back(c);
-    const std::string stem = stemOf(item.input);
-    if (stems.count(stem))
-      throw Error(source + ": inputs " + stems[stem] + " and " + item.input + " would both write " + root + "/" + stem);
-    stems[stem] = item.input;
   }
   int shard = 1, shards = 1;
   if (args.has("shard")) {
@@ -233,7 +330,7 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
     std::ostringstream csv;
     csv << "input,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds\n";
     for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::string dir = root + "/" + stemOf(items[i].input);
+      const std::string dir = root + "/" + folders[i];
       const ReportSummary s = readReportSummary(dir + "/report.json");
       std::string status = "pending", error;
       if (s.ok) status = "ok";
@@ -253,7 +350,7 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
   };
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (static_cast<int>(i % shards) != shard - 1) continue;
-    const std::string dir = root + "/" + stemOf(items[i].input);
+    const std::string dir = root + "/" + folders[i];
     if (!force && readReportSummary(dir + "/report.json").ok) {
       ++skipped;
       if (!quiet) std::printf("== %s: complete, skipped (--force redoes it)\n", items[i].input.c_str());
@@ -263,14 +360,15 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
     std::fflush(stdout);
     ++ran;
     try {
-      tools::makeDirectories(dir);
-      std::remove((dir + "/report.json").c_str());
-      std::remove((dir + "/error.txt").c_str());
+      // Nothing of an earlier run survives beside this one's outputs or its error.txt.
+      clearOutputs(dir);
       runOne(items[i].input, dir, configs[i], quiet);
     } catch (const std::exception& e) {
       ++failed;
       std::fprintf(stderr, "medskel_pipeline: error: %s\n", e.what());
       try {
+        tools::makeDirectories(dir);
+        clearOutputs(dir);
         writeFileAtomically(dir + "/error.txt", [&](std::ostream& out) { out << e.what() << "\n"; });
       } catch (const std::exception&) {
       }

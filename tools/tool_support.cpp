@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <new>
 #include <sys/stat.h>
 
 namespace medskel {
@@ -116,6 +117,9 @@ int runTool(const std::string& tool, const std::function<int()>& body) {
     return 2;
   } catch (const medskel::Error& e) {
     std::cerr << tool << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << tool << ": error: out of memory\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << tool << ": error: " << e.what() << "\n";
