@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <functional>
 
 using namespace medskel;
 
@@ -191,4 +193,63 @@ TEST(Pipeline, CostlyExactStagesSwitchToAnchorsWithAWarning) {
   // The anchors march fewer pairs: "<marched> of <unique> pairs marched".
   const auto marched = [](const PipelineResult& r) { return std::stol(r.timings.at(1).detail); };
   EXPECT_LT(marched(approx), marched(exact_run));
+}
+
+namespace {
+// A fingerprint of every output of the pipeline, bit for bit (FNV-1a over the raw bytes).
+std::uint64_t fingerprint(const PipelineResult& r) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&](const void* data, std::size_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  for (const auto& p : *r.medial) {
+    const float v[5] = {p.x, p.y, p.z, p.radius, p.importance};
+    add(v, sizeof v);
+    add(&p.f1, sizeof p.f1);
+    add(&p.f2, sizeof p.f2);
+  }
+  for (const auto* t : {&r.tangents->t1, &r.tangents->t2})
+    for (const auto& v : *t) add(v.data(), sizeof(float) * 3);
+  for (const auto* m : {&r.surface_skeleton, &r.collapsed})
+    for (const auto& v : m->mesh.vertices) add(v.data(), sizeof(double) * 3);
+  const CurveSkeleton& cs = r.curve_skeleton;
+  for (const auto& v : cs.nodes) add(v.data(), sizeof(double) * 3);
+  add(cs.radius.data(), cs.radius.size() * sizeof(double));
+  add(cs.edges.data(), cs.edges.size() * sizeof(cs.edges[0]));
+  add(cs.vertex_to_node.data(), cs.vertex_to_node.size() * sizeof(int));
+  return h;
+}
+}  // namespace
+
+// Same input, same bytes: every mode, exact and approximate, gives identical outputs for 1, 2
+// and 4 threads and over two runs. Anchors once depended on the thread count (elk: three
+// different curve skeletons for 1, 2 and all threads): a pair whose far end was the march's
+// source read a start direction left over from the thread's previous march.
+TEST(Determinism, EveryModeIsIdenticalForAnyThreadCountAndRun) {
+  struct Mode {
+    const char* name;
+    std::function<void(PipelineParameters&)> set;
+  };
+  const Mode modes[] = {
+      {"exact", [](PipelineParameters&) {}},
+      {"anchors 0.02", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.02; }},
+      {"anchors 0.05", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.05; }},
+      {"euclidean guidance", [](PipelineParameters& p) { p.geodesic.euclidean_guidance = true; }},
+  };
+  std::vector<std::pair<std::string, TriangleMesh>> meshes;
+  meshes.emplace_back("double torus", shapes::doubleTorus(1.0, 0.35, 0.1));
+  if (!test::sharedMesh("elk.off").empty()) meshes.emplace_back("elk", loadSurfaceMesh(test::sharedMesh("elk.off")));
+  for (const auto& [mesh_name, mesh] : meshes)
+    for (const Mode& mode : modes) {
+      SCOPED_TRACE(mesh_name + ", " + mode.name);
+      std::vector<std::uint64_t> prints;
+      for (int threads : {1, 2, 4, 2}) {
+        PipelineParameters p;
+        mode.set(p);
+        p.threads = threads;
+        prints.push_back(fingerprint(runPipeline(mesh, p)));
+      }
+      for (std::size_t i = 1; i < prints.size(); ++i) EXPECT_EQ(prints[i], prints[0]) << "run " << i;
+    }
 }

@@ -149,8 +149,11 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         int source = nearEnd(group[0]);
         for (int j : group)
           if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = nearEnd(j);
+        // A pair with an end at the source is marched exactly to its other end: at the source
+        // itself the transported start direction is undefined.
+        auto targetOf = [&](int j) { return farEnd(j) == source ? nearEnd(j) : farEnd(j); };
         targets.clear();
-        for (int j : group) targets.push_back(farEnd(j));
+        for (int j : group) targets.push_back(targetOf(j));
         std::size_t visits = 0;
         double bound = std::numeric_limits<double>::infinity();
         if (pruning_) {
@@ -167,19 +170,25 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           for (int j : group) fallback[j] = 1;
         }
         for (int j : group) {
-          const int a = nearEnd(j), b = farEnd(j);
-          const double t_b = query.distance(b);
+          const int a = nearEnd(j), b = farEnd(j), target = targetOf(j);
+          const double t_target = query.distance(target);
           visited[j] = 0;
-          if (!std::isfinite(t_b)) {
-            length[j] = t_b;
+          if (!std::isfinite(t_target)) {
+            length[j] = t_target;
             continue;
           }
-          const Eigen::Vector3d t = query.initialDirection(b);
-          const double rho = a == source ? t_b : t_b - t.dot(V[a] - V[source]);
-          length[j] = std::max(rho, (V[a] - V[b]).norm());
-          const GeodesicPath path = query.traceTo(source, b);
-          const Eigen::Vector3f t_near = a == source ? path.source_tangent.cast<float>() : tangentAt(t, a);
-          const Eigen::Vector3f t_far = path.target_tangent.cast<float>();
+          const GeodesicPath path = query.traceTo(source, target);
+          Eigen::Vector3f t_near, t_far;
+          if (a == source || b == source) {  // exact: the march ran from one end to the other
+            length[j] = std::max(t_target, (V[a] - V[b]).norm());
+            t_near = (a == source ? path.source_tangent : path.target_tangent).cast<float>();
+            t_far = (a == source ? path.target_tangent : path.source_tangent).cast<float>();
+          } else {
+            const Eigen::Vector3d t = query.initialDirection(b);
+            length[j] = std::max(t_target - t.dot(V[a] - V[source]), (V[a] - V[b]).norm());
+            t_near = tangentAt(t, a);
+            t_far = path.target_tangent.cast<float>();
+          }
           ta[j] = a_near[j] ? t_near : t_far;
           tb[j] = a_near[j] ? t_far : t_near;
           traced[j] = path.traced;
