@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       throw Error(in + ": " + e.what());  // name the file the stage could not handle
     }
     tools::StageTimer t_save;
-    saveMedialPoints(out + "/medial_points.ply", *r.medial);
+    saveMedialPoints(out + "/medial_points.ply", *r.medial, r.origin);
     saveSurfaceSkeleton(out + "/surface_skeleton.ply", r.surface_skeleton);
     if (curve) {
       saveSurfaceSkeleton(out + "/curve_skeleton_mesh.ply", r.collapsed);

@@ -49,9 +49,13 @@ int main(int argc, char** argv) {
 
     tools::StageTimer t_medial;
     pcl::PointCloud<MedialPoint> medial;
-    stage.setInputCloud(toPointNormalCloud(mesh));
+    // Far from the world origin the stage runs on a translated copy, as runPipeline does.
+    const Eigen::Vector3d origin = localFrameOrigin(mesh.vertices);
+    TriangleMesh local = mesh;
+    for (auto& v : local.vertices) v -= origin;
+    stage.setInputCloud(toPointNormalCloud(local));
     if (args.getInt("triangles") != 0)
-      stage.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh)));
+      stage.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local)));
     try {
       stage.compute(medial);
     } catch (const Error& e) {
@@ -62,7 +66,7 @@ int main(int argc, char** argv) {
                        std::to_string(st.valid) + " of " + std::to_string(st.points) +
                            " points valid, mean " + std::to_string(st.mean_iterations) + " iterations");
     tools::StageTimer t_save;
-    saveMedialPoints(out, medial);
+    saveMedialPoints(out, medial, origin);
     tools::reportStage("save", t_save.seconds(), out);
     return 0;
   });

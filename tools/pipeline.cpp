@@ -204,7 +204,7 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   tools::makeDirectories(out_dir);
   clearOutputs(out_dir);
   saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
-  saveMedialPoints(out_dir + "/medial_points.ply", *r.medial);
+  saveMedialPoints(out_dir + "/medial_points.ply", *r.medial, r.origin);
   saveSurfaceSkeleton(out_dir + "/surface_skeleton.ply", r.surface_skeleton);
   saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
   saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
@@ -215,7 +215,13 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   if (config.render) {
     tools::StageTimer t_render;
     try {
-      pictures = renderPictures(out_dir, mesh, r.surface_skeleton, *r.medial, r.curve_skeleton);
+      pcl::PointCloud<MedialPoint> medial_world;  // world positions: pictures need no more than float
+      if (!r.origin.isZero()) {
+        medial_world = *r.medial;
+        for (auto& p : medial_world) p.getVector3fMap() += r.origin.cast<float>();
+      }
+      pictures = renderPictures(out_dir, mesh, r.surface_skeleton, r.origin.isZero() ? *r.medial : medial_world,
+                                r.curve_skeleton);
     } catch (const Error& e) {
       warnings.push_back(std::string("no pictures: ") + e.what());
       std::fprintf(stderr, "medskel_pipeline: warning: no pictures: %s\n", e.what());

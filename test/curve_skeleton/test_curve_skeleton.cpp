@@ -1,6 +1,8 @@
 #include "medskel/common/geometry.h"
 #include "medskel/common/shapes.h"
+#include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
 #include "test_support.h"
 #include "medskel/pipeline/pipeline.h"
 
@@ -9,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 using namespace medskel;
 
@@ -252,4 +255,80 @@ TEST(Determinism, EveryModeIsIdenticalForAnyThreadCountAndRun) {
       }
       for (std::size_t i = 1; i < prints.size(); ++i) EXPECT_EQ(prints[i], prints[0]) << "run " << i;
     }
+}
+
+namespace {
+// Largest distance from a node of `a` to the nearest edge (or lone node) of `b`.
+double directedGraphDistance(const CurveSkeleton& a, const CurveSkeleton& b) {
+  double worst = 0;
+  for (const auto& p : a.nodes) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& e : b.edges)
+      best = std::min(best, (p - closestPointOnSegment(p, b.nodes[e.first], b.nodes[e.second])).norm());
+    for (const auto& q : b.nodes) best = std::min(best, (p - q).norm());
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+TriangleMesh translated(TriangleMesh m, const Eigen::Vector3d& t) {
+  for (auto& v : m.vertices) v += t;
+  return m;
+}
+}  // namespace
+
+// Map frames put shapes 1e5 to 1e7 away from the origin, where float32 loses digits (a unit
+// sphere at x = 1e7 lost 144 of its 642 vertices to rounding and got radius 0.5). The stages
+// run in a local frame: the skeleton of a translated shape is the skeleton translated. (Not bit
+// for bit: translating in double moves a vertex by up to 1e-9, which flips a few float32
+// roundings, and on a symmetric torus the graph's tie-breaks amplify that to ~1e-3 of the
+// diagonal; without the local frame the positions are quantised to whole units at 1e7.)
+TEST(LocalFrame, FarAwayShapesGiveTheTranslatedSkeleton) {
+  const Eigen::Vector3d offsets[] = {{3e5, 5e6, 10}, {1e7, 0, 0}, {-2e6, 1e5, -7e6}};
+  const TriangleMesh torus = shapes::torus(1.0, 0.3, 48, 16);
+  const PipelineResult home = run(torus);
+  EXPECT_TRUE(home.origin.isZero());
+  const double diagonal = boundingBoxDiagonal(torus.vertices);
+  for (const auto& t : offsets) {
+    SCOPED_TRACE(t.transpose());
+    const PipelineResult away = run(translated(torus, t));
+    EXPECT_LT((away.origin - t).norm(), 1e-6);
+    EXPECT_EQ(away.curve_skeleton.cycles(), 1);
+    CurveSkeleton back = away.curve_skeleton;
+    for (auto& n : back.nodes) n -= t;
+    EXPECT_LT(directedGraphDistance(back, home.curve_skeleton), 2e-3 * diagonal);
+    EXPECT_LT(directedGraphDistance(home.curve_skeleton, back), 2e-3 * diagonal);
+    ASSERT_EQ(away.medial->size(), home.medial->size());
+    int close = 0, valid = 0;
+    for (std::size_t i = 0; i < home.medial->size(); ++i) {
+      const MedialPoint &a = (*away.medial)[i], &h = (*home.medial)[i];
+      if (!h.isValid() || !a.isValid()) continue;
+      ++valid;
+      const Eigen::Vector3d pa = a.getVector3fMap().cast<double>() + away.origin - t;
+      close += (pa - h.getVector3fMap().cast<double>()).norm() < 1e-4 * diagonal &&
+               std::abs(a.radius - h.radius) < 1e-4 * diagonal;
+    }
+    EXPECT_GE(close, 0.97 * valid);  // the rest are ties between equally near contacts
+  }
+  // A unit sphere at x = 1e7: every ball as at home, centred on (1e7, 0, 0).
+  const TriangleMesh sphere = shapes::sphere(1.0, 3);
+  const PipelineResult s0 = runPipeline(sphere, PipelineParameters(), PipelineStage::Medial);
+  const PipelineResult s = runPipeline(translated(sphere, Eigen::Vector3d(1e7, 0, 0)), PipelineParameters(),
+                                       PipelineStage::Medial);
+  int valid = 0;
+  for (std::size_t i = 0; i < s.medial->size(); ++i) {
+    const MedialPoint& p = (*s.medial)[i];
+    if (!p.isValid()) continue;
+    ++valid;
+    EXPECT_NEAR(p.radius, (*s0.medial)[i].radius, 1e-5);
+    EXPECT_LT((p.getVector3fMap().cast<double>() + s.origin - Eigen::Vector3d(1e7, 0, 0)).norm(), 0.05);
+  }
+  EXPECT_GT(valid, 600);
+  // Saved positions are world positions in double precision.
+  const std::string path = test::tempDir() + "/far_medial.ply";
+  saveMedialPoints(path, *s.medial, s.origin);
+  const PlyData ply = PlyData::read(path);
+  ASSERT_NE(ply.column("x"), nullptr);
+  EXPECT_EQ(ply.column("x")->type, PlyData::Type::Float64);
+  for (std::size_t i = 0; i < ply.num_vertices; ++i)
+    if ((*s.medial)[i].isValid()) EXPECT_NEAR(ply.column("x")->values[i], 1e7, 0.05);
 }

@@ -199,6 +199,18 @@ double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
   return (hi - lo).norm();
 }
 
+Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double reach = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  if (!(reach > kLocalFrameDistance * (hi - lo).norm())) return Eigen::Vector3d::Zero();
+  return 0.5 * (lo + hi);
+}
+
 double signedVolume(const TriangleMesh& mesh) {
   double v = 0.0;
   for (const Face& f : mesh.faces)

@@ -5,7 +5,8 @@
 
 namespace medskel {
 
-void saveMedialPoints(const std::string& path, const pcl::PointCloud<MedialPoint>& cloud) {
+void saveMedialPoints(const std::string& path, const pcl::PointCloud<MedialPoint>& cloud,
+                      const Eigen::Vector3d& origin) {
   PlyData ply;
   ply.num_vertices = cloud.size();
   auto column = [&](const char* name, PlyData::Type type, auto get) {
@@ -14,9 +15,10 @@ void saveMedialPoints(const std::string& path, const pcl::PointCloud<MedialPoint
     ply.addColumn(name, type, std::move(v));
   };
   using T = PlyData::Type;
-  column("x", T::Float32, [](const MedialPoint& p) { return p.x; });
-  column("y", T::Float32, [](const MedialPoint& p) { return p.y; });
-  column("z", T::Float32, [](const MedialPoint& p) { return p.z; });
+  const T position = origin.isZero() ? T::Float32 : T::Float64;
+  column("x", position, [&](const MedialPoint& p) { return p.x + origin.x(); });
+  column("y", position, [&](const MedialPoint& p) { return p.y + origin.y(); });
+  column("z", position, [&](const MedialPoint& p) { return p.z + origin.z(); });
   column("radius", T::Float32, [](const MedialPoint& p) { return p.radius; });
   column("importance", T::Float32, [](const MedialPoint& p) { return p.importance; });
   column("f1", T::Int32, [](const MedialPoint& p) { return p.f1; });

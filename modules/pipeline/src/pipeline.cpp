@@ -34,7 +34,26 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
                            const std::function<void(const std::string&, double)>& progress) {
   if (surface.normals.size() != surface.vertices.size()) throw Error("runPipeline: the surface has no vertex normals");
   PipelineResult R;
-  const auto surface_ptr = std::make_shared<const TriangleMesh>(surface);
+  // Far from the world origin the stages' float32 positions would lose digits (a unit sphere at
+  // x = 1e7 lost 144 of its 642 vertices to rounding): they run on a translated copy.
+  R.origin = localFrameOrigin(surface.vertices);
+  const bool translated = !R.origin.isZero();
+  std::shared_ptr<const TriangleMesh> surface_ptr;
+  if (translated) {
+    auto local = std::make_shared<TriangleMesh>(surface);
+    for (auto& v : local->vertices) v -= R.origin;
+    surface_ptr = local;
+  } else {
+    surface_ptr = std::make_shared<const TriangleMesh>(surface);
+  }
+  const TriangleMesh& local_surface = *surface_ptr;
+  // Every result but the float medial cloud goes back to world coordinates (double: exact).
+  auto finish = [&]() -> PipelineResult& {
+    if (translated)
+      for (auto* points : {&R.surface_skeleton.mesh.vertices, &R.collapsed.mesh.vertices, &R.curve_skeleton.nodes})
+        for (auto& p : *points) p += R.origin;
+    return R;
+  };
   auto done = [&](const std::string& stage, const Clock& c, const std::string& detail) {
     struct rusage usage;
     ::getrusage(RUSAGE_SELF, &usage);
@@ -51,24 +70,24 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setMinRadius(P.medial.min_radius);
     sb.setContactTolerance(P.medial.contact_tolerance);
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
-    sb.setInputCloud(toPointNormalCloud(surface));
-    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(surface));
+    sb.setInputCloud(toPointNormalCloud(local_surface));
+    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface));
     sb.setInputPolygons(polygons);
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
     done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) +
                                    " valid, " + std::to_string(sb.getStats().face_shrunk) + " shrunk against triangles");
   }
-  if (last == PipelineStage::Medial) return R;
+  if (last == PipelineStage::Medial) return finish();
   {
     Clock c;
     GeodesicImportance gi;
     gi.setInputCloud(R.medial);
-    gi.setSurface(std::make_shared<FastMarchingMesh>(surface));
+    gi.setSurface(std::make_shared<FastMarchingMesh>(local_surface));
     gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
     gi.setPruning(P.geodesic.pruning);
     gi.setSharedSources(P.geodesic.shared_sources);
-    const double estimate = P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(surface, *R.medial);
+    const double estimate = P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(local_surface, *R.medial);
     const double spacing = effectiveAnchorSpacing(P, estimate);
     if (spacing != P.geodesic.anchor_spacing) {
       char text[256];
@@ -89,7 +108,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     done("geodesic importance", c, std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) + " pairs marched, " +
                                        std::to_string(static_cast<long>(s.mean_visited_vertices)) + " vertices per march");
   }
-  if (last == PipelineStage::Importance) return R;
+  if (last == PipelineStage::Importance) return finish();
   {
     Clock c;
     SurfaceSkeletonReconstruction rec;
@@ -100,7 +119,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     rec.reconstruct(R.surface_skeleton);
     done("surface skeleton", c, std::to_string(rec.smoothedVertices()) + " vertices smoothed");
   }
-  if (last == PipelineStage::SurfaceSkeleton) return R;
+  if (last == PipelineStage::SurfaceSkeleton) return finish();
   {
     Clock c;
     CurveSkeletonAdvection adv;
@@ -112,7 +131,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     adv.setBlockOnlyWhereSingular(P.curve.singular_only);
     adv.setSmoothingWeight(P.curve.smoothing_weight);
     adv.setConvergenceTolerance(P.curve.tolerance);
-    adv.setScale(boundingBoxDiagonal(surface.vertices));
+    adv.setScale(boundingBoxDiagonal(local_surface.vertices));
     if (progress) adv.setProgressCallback([&](double f) { progress("advection", f); });
     R.collapsed = R.surface_skeleton;
     adv.extract(R.collapsed);
@@ -125,20 +144,25 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     graph.setMinBranchLength(P.curve.min_branch_length);
     graph.setBranchRadiusFactor(P.curve.branch_radius_factor);
     graph.setNodeSpacing(P.curve.node_spacing);
-    graph.extract(R.collapsed.mesh, surface, R.curve_skeleton);
+    graph.extract(R.collapsed.mesh, local_surface, R.curve_skeleton);
     done("skeleton graph", c, std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
                                   std::to_string(R.curve_skeleton.cycles()) + " cycles");
   }
-  return R;
+  return finish();
 }
 
 namespace {
-void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y, const char* z) {
+// Positions in float32, or in float64 where float32 would lose digits (far from the origin);
+// directions (normals) always in float32.
+void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y, const char* z,
+            bool positions = true) {
   const char* names[3] = {x, y, z};
+  const PlyData::Type type =
+      positions && !localFrameOrigin(v).isZero() ? PlyData::Type::Float64 : PlyData::Type::Float32;
   for (int d = 0; d < 3; ++d) {
     std::vector<double> col(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) col[i] = v[i][d];
-    ply.addColumn(names[d], PlyData::Type::Float32, std::move(col));
+    ply.addColumn(names[d], type, std::move(col));
   }
 }
 }  // namespace
@@ -166,7 +190,7 @@ void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface
   PlyData ply;
   ply.num_vertices = surface.vertices.size();
   addXyz(ply, surface.vertices, "x", "y", "z");
-  if (surface.normals.size() == surface.vertices.size()) addXyz(ply, surface.normals, "nx", "ny", "nz");
+  if (surface.normals.size() == surface.vertices.size()) addXyz(ply, surface.normals, "nx", "ny", "nz", false);
   if (map) ply.addColumn("skeleton_node", PlyData::Type::Int32, *map);
   ply.faces = surface.faces;
   ply.write(path);

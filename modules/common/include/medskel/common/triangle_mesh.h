@@ -66,6 +66,16 @@ void computeVertexNormals(TriangleMesh& mesh);
 /** Axis-aligned bounding-box diagonal length: the scale all relative parameters refer to. */
 double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points);
 
+/** How many bounding-box diagonals from the world origin a shape may lie before the stages,
+ *  which store positions in single precision, work in a local frame instead: at 100 diagonals
+ *  float32 rounds a coordinate by at most 6e-6 of the diagonal. */
+constexpr double kLocalFrameDistance = 100.0;
+
+/** The origin of the local frame for `points`: the centre of their bounding box when a corner of
+ *  the box lies farther than kLocalFrameDistance diagonals from the world origin (a scan in map
+ *  coordinates, a part placed in a large assembly), else exactly zero (no translation). */
+Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points);
+
 /** Signed volume enclosed by the mesh (positive for an outward-oriented closed surface). */
 double signedVolume(const TriangleMesh& mesh);
 

@@ -59,7 +59,11 @@ double effectiveAnchorSpacing(const PipelineParameters& params, double estimated
 
 struct PipelineResult {
   std::vector<std::string> warnings;             ///< e.g. the automatic switch to anchors
-  pcl::PointCloud<MedialPoint>::Ptr medial;      ///< stage 1+2: with importance
+  /// The stages run in a local frame whose origin is localFrameOrigin(surface.vertices): zero
+  /// unless the surface lies far from the world origin. The medial cloud (single precision) is
+  /// stored in that frame, world = point + origin; every other result is in world coordinates.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  pcl::PointCloud<MedialPoint>::Ptr medial;      ///< stage 1+2: with importance, relative to origin
   std::shared_ptr<GeodesicTangents> tangents;    ///< stage 2
   SurfaceSkeletonMesh surface_skeleton;          ///< stage 3 (smoothed)
   SurfaceSkeletonMesh collapsed;                 ///< stage 4: advected M_S
@@ -83,6 +87,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
                            const std::function<void(const std::string& stage, double fraction)>& progress = {});
 
 /** Writers for the PLY outputs (atomic). */
+/** The savers write positions in single precision, or in double where a shape lies so far from
+ *  the world origin that float32 would lose digits (localFrameOrigin() is not zero). */
 void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms);
 void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs);
 /** The mesh the pipeline used: x y z nx ny nz, plus skeleton_node when `vertex_to_node` is given. */
