@@ -13,6 +13,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MEDSKEL_BUILD_TOOLS "Build the command-line tools" ON)
 option(MEDSKEL_BUILD_TESTS "Build the gtest suite" ON)
 option(MEDSKEL_BUILD_BENCH "Build the benchmark tools (needs CGAL, libcgal-dev)" OFF)
+option(MEDSKEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(MEDSKEL_SANITIZE)
+  # float-cast-overflow is not part of -fsanitize=undefined; no recovery: the first report fails.
+  set(MEDSKEL_SANITIZE_FLAGS "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g1")
+  string(APPEND CMAKE_CXX_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")
+  string(APPEND CMAKE_EXE_LINKER_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")
+  string(APPEND CMAKE_SHARED_LINKER_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -1,7 +1,21 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test through ctest. Non-zero on any failure.
+#   scripts/test.sh               Release build in build/
+#   scripts/test.sh --sanitize    the same suite built with AddressSanitizer and
+#                                 UndefinedBehaviorSanitizer (float-cast-overflow included,
+#                                 no recovery) in build-sanitize/
+# Further arguments go to ctest (e.g. -R Config).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+CMAKE_ARGS=()
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  BUILD_DIR="${MEDSKEL_SANITIZE_BUILD_DIR:-$ROOT/build-sanitize}"
+  CMAKE_ARGS=(-DMEDSKEL_SANITIZE=ON)
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+  export LSAN_OPTIONS="suppressions=$ROOT/test/sanitizer/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+fi
 install_deps
-configure_and_build
+configure_and_build "${CMAKE_ARGS[@]}"
 cd "$BUILD_DIR"
 ctest --output-on-failure -j "$JOBS" "$@"

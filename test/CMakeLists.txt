@@ -20,6 +20,7 @@ endfunction()
 
 medskel_add_test(test_common common/test_common.cpp medskel::common)
 medskel_add_test(test_io io/test_io.cpp medskel::io)
+target_compile_definitions(test_io PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 medskel_add_test(test_medial medial/test_shrinking_ball.cpp medskel::medial medskel::io)
 
 add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
@@ -31,7 +32,8 @@ add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
 
 add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
          -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer.cmake)
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer "-DFLAGS=${MEDSKEL_SANITIZE_FLAGS}"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer.cmake)
 set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)
 medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic medskel::medial)
 medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp medskel::pipeline)
@@ -51,4 +53,11 @@ if(XVFB_RUN)
   # VTK renders through X: each test runs inside its own virtual display.
   set_property(TARGET test_render PROPERTY CROSSCOMPILING_EMULATOR ${XVFB_RUN} -a)
 endif()
-gtest_discover_tests(test_render DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+set(render_test_properties TIMEOUT 300)
+if(MEDSKEL_SANITIZE)
+  # Mesa's software GL driver, which VTK's context loads and unloads, keeps two 56-byte blocks
+  # to the end; after the unload LeakSanitizer can neither name nor suppress them. ASan and
+  # UBSan stay on for these tests; only the leak check at exit is off.
+  list(APPEND render_test_properties ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+gtest_discover_tests(test_render DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${render_test_properties})

@@ -66,7 +66,6 @@ int main(int argc, char** argv) {
     const TriangleMesh mesh = loadSurfaceMesh(in, &report);
     tools::reportStage("load", t_load.seconds(), report.toString());
     for (const auto& w : report.warnings) std::fprintf(stderr, "%s: warning: %s\n", tool.c_str(), w.c_str());
-    tools::makeDirectories(out);
     PipelineResult r;
     try {
       r = runPipeline(mesh, p, MEDSKEL_LAST_STAGE, [](const PipelineResult::Timing& t) {
@@ -76,6 +75,7 @@ int main(int argc, char** argv) {
       throw Error(in + ": " + e.what());  // name the file the stage could not handle
     }
     tools::StageTimer t_save;
+    tools::makeDirectories(out);  // only now: a stage that fails leaves no folder behind
     saveMedialPoints(out + "/medial_points.ply", *r.medial, r.origin);
     saveSurfaceSkeleton(out + "/surface_skeleton.ply", r.surface_skeleton);
     if (curve) {

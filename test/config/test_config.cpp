@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <dirent.h>
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -163,4 +164,27 @@ TEST(ConfigHostile, OnlyRegularFilesOfBoundedSizeAreRead) {
   expectLoadError(writeFile("big_manifest.yaml", list), "larger than the limit", true);
   // A manifest entry with a repeated key.
   expectLoadError(writeFile("dup.yaml", "- input: a.ply\n  input: b.ply\n"), "appears twice", true);
+}
+
+// The configuration fuzzer's corpus (seeds and former crashes) applies or is refused cleanly.
+TEST(FuzzCorpus, EveryConfigurationAppliesOrIsRefusedCleanly) {
+  const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/config";
+  DIR* d = ::opendir(dir.c_str());
+  ASSERT_NE(d, nullptr) << dir;
+  int files = 0;
+  while (dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name[0] == '.') continue;
+    std::ifstream in(dir + "/" + name, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    PipelineConfig c;
+    try {
+      applyConfigYaml(c, text, name);
+    } catch (const Error& err) {
+      EXPECT_NE(name.compare(0, 5, "crash"), 0) << "a seed was refused: " << err.what();
+    }
+    ++files;
+  }
+  ::closedir(d);
+  EXPECT_GE(files, 4);
 }

@@ -239,6 +239,10 @@ TEST(Determinism, EveryModeIsIdenticalForAnyThreadCountAndRun) {
       {"anchors 0.02", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.02; }},
       {"anchors 0.05", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.05; }},
       {"euclidean guidance", [](PipelineParameters& p) { p.geodesic.euclidean_guidance = true; }},
+      {"one march per pair, unpruned", [](PipelineParameters& p) {
+         p.geodesic.shared_sources = false;
+         p.geodesic.pruning = false;
+       }},
   };
   std::vector<std::pair<std::string, TriangleMesh>> meshes;
   meshes.emplace_back("double torus", shapes::doubleTorus(1.0, 0.35, 0.1));

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <dirent.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -393,4 +394,35 @@ TEST(MeshStatistics, PinchedVertexIsSplitForTheGenus) {
   // Unpinched meshes are unchanged.
   EXPECT_EQ(computeStatistics(torus).genus, 1);
   EXPECT_EQ(computeStatistics(torus).nonmanifold_vertices, 0);
+}
+
+// Every file of the fuzzers' corpora (test/fuzz/corpus: the seeds, and every input that once
+// crashed a reader) is read or refused with medskel::Error, never anything worse; the seeds,
+// valid files of each format, are read.
+TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
+  int files = 0;
+  for (const char* format : {"ply", "obj", "off", "stl"}) {
+    const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/" + format;
+    DIR* d = ::opendir(dir.c_str());
+    ASSERT_NE(d, nullptr) << dir;
+    while (dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      if (name[0] == '.') continue;
+      SCOPED_TRACE(name);
+      std::ifstream in(dir + "/" + name, std::ios::binary);
+      const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const bool seed = name.compare(0, 5, "crash") != 0;
+      try {
+        TriangleMesh m = parseMeshData(data, format, name);
+        MeshCleaningReport report;
+        cleanMesh(m, report, name);
+        EXPECT_GT(m.faces.size(), 0u);
+      } catch (const Error& err) {
+        EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
+      }
+      ++files;
+    }
+    ::closedir(d);
+  }
+  EXPECT_GE(files, 11);
 }

@@ -9,6 +9,7 @@ endif()
 foreach(sample consumer embed)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE}/samples/${sample} -B ${WORK}/${sample}
                   -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release
+                  "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${FLAGS}"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${sample}: configure failed: ${out} ${err}")

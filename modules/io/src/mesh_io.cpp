@@ -275,8 +275,8 @@ TriangleMesh readStl(const std::string& path, const std::string& data) {
   return m;
 }
 
-TriangleMesh readPly(const std::string& path, long* tri) {
-  const PlyData ply = PlyData::read(path);
+TriangleMesh readPly(const std::string& path, const std::string& data, long* tri) {
+  const PlyData ply = PlyData::parse(data, path);
   const auto *x = ply.column("x"), *y = ply.column("y"), *z = ply.column("z");
   if (!x || !y || !z) throw Error(path + ": PLY vertex element lacks x, y or z");
   TriangleMesh m;
@@ -395,23 +395,25 @@ TriangleMesh readMeshFile(const std::string& path, long* triangulated) {
   if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
   if (!isMeshFileName(path))
     throw Error(path + ": unknown mesh file extension '" + ext + "' (expected .ply, .obj, .off or .stl)");
+  return parseMeshData(readWholeFile(path), ext, path, triangulated);
+}
+
+TriangleMesh parseMeshData(const std::string& data, const std::string& format, const std::string& name,
+                           long* triangulated) {
   TriangleMesh m;
-  if (ext == "ply") {
-    m = readPly(path, triangulated);
-  } else {
-    const std::string data = readWholeFile(path);
-    if (ext == "off") m = readOff(path, data, triangulated);
-    else if (ext == "obj") m = readObj(path, data, triangulated);
-    else m = readStl(path, data);
-  }
+  if (format == "ply") m = readPly(name, data, triangulated);
+  else if (format == "off") m = readOff(name, data, triangulated);
+  else if (format == "obj") m = readObj(name, data, triangulated);
+  else if (format == "stl") m = readStl(name, data);
+  else throw Error(name + ": unknown mesh format '" + format + "' (expected ply, obj, off or stl)");
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (!m.vertices[i].allFinite())
-      throw Error(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
+      throw Error(name + ": vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
   // The stages work in single precision: a coordinate float cannot hold is refused, not
   // turned into infinity.
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (m.vertices[i].cwiseAbs().maxCoeff() > std::numeric_limits<float>::max())
-      throw Error(path + ": vertex " + std::to_string(i) + " has a coordinate beyond single precision (|x| > 3.4e38)");
+      throw Error(name + ": vertex " + std::to_string(i) + " has a coordinate beyond single precision (|x| > 3.4e38)");
   return m;
 }
 

@@ -213,8 +213,9 @@ private:
 
 }  // namespace
 
-PlyData PlyData::read(const std::string& path) {
-  const std::string data = readRegularFile(path, "PLY file");
+PlyData PlyData::read(const std::string& path) { return parse(readRegularFile(path, "PLY file"), path); }
+
+PlyData PlyData::parse(const std::string& data, const std::string& path) {
   // The magic is the whole first line: "ply" (LF or CRLF).
   if (!(data.compare(0, 4, "ply\n") == 0 || data.compare(0, 5, "ply\r\n") == 0))
     throw Error(path + ": not a PLY file (the first line is not 'ply')");

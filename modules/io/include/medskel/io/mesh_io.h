@@ -24,6 +24,11 @@ struct MeshCleaningReport {
  *  unknown extension, a malformed file, an index out of range or a non-finite coordinate. */
 TriangleMesh readMeshFile(const std::string& path, long* triangulated_polygons = nullptr);
 
+/** readMeshFile() on the bytes of a file in memory: `format` is "ply", "obj", "off" or "stl",
+ *  `name` stands for the path in messages. */
+TriangleMesh parseMeshData(const std::string& data, const std::string& format, const std::string& name,
+                           long* triangulated_polygons = nullptr);
+
 /** Merges exact duplicate vertices that lie on boundary edges (a soup or a seam; coincident
  *  vertices inside a closed surface stay distinct), drops degenerate and duplicate faces and unused vertices,
  *  makes the orientation consistent and outward per component, and computes angle-weighted

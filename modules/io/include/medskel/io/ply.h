@@ -41,7 +41,11 @@ public:
   const Column* column(const std::string& name) const;
 
   void write(const std::string& path) const;
+  /** Reads a PLY file (a regular file; see readRegularFile). Throws medskel::Error naming the
+   *  path and the line (ascii) or byte offset (binary) of the problem. */
   static PlyData read(const std::string& path);
+  /** The same from the file's bytes in memory; `name` stands for the path in messages. */
+  static PlyData parse(const std::string& data, const std::string& name);
 };
 
 }  // namespace medskel

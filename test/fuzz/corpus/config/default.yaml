@@ -1,0 +1,32 @@
+# medskel pipeline configuration: every parameter of every stage, with its default.
+# This file is compiled into the tools, so they run without it. "x diagonal" means a fraction
+# of the input mesh's bounding-box diagonal.
+medial:                       # stage 1: shrinking balls (Ma, Bae and Choi 2012)
+  initial_radius: 0           # initial ball radius; <= 0 means the bounding-box diagonal
+  max_iterations: 30          # cap of the shrinking loop per point
+  denoise_planar_deg: 32      # first shrink: reject a ball whose spokes are closer than this (degrees); 0 = off
+  denoise_preserve_deg: 20    # later shrinks: keep the previous ball when the spokes are closer than this; 0 = off
+  min_radius: 0               # balls with a smaller radius are marked invalid
+  contact_tolerance: 0.01     # f2 = the farthest sample within (1 + this) x radius of the centre
+geodesic:                     # stage 2: importance rho by fast marching
+  euclidean_guidance: false   # A* order: fewer vertices visited but rho up to ~6% longer (approximate)
+  pruning: true               # exact speed-up: the shortest edge path bounds rho, the march skips what lies beyond
+  shared_sources: true        # exact speed-up: the pairs that start at one vertex share one march
+  anchor_spacing: 0           # approximate: march one pair per cell of this x diagonal, extrapolate the rest; 0 = exact
+  exact_max_mvisits: 100      # if the exact stage would visit more million vertices, anchors at 0.02 (with a warning); 0 = always exact
+surface:                      # stage 3: surface-skeleton mesh
+  smoothing_iterations: 3     # constrained Laplacian passes (the paper uses 2 to 5); 0 = off
+  importance_threshold: 0.1   # tau as a fraction of the largest rho; vertices below tau move
+curve:                        # stage 4: advection of the surface-skeleton mesh, and the graph
+  max_iterations: 40          # advection iterations at most
+  epsilon: 1.0e-5             # a fan with area below this x diagonal^2 counts as collapsed
+  thinness: 0.1               # ... as does a fan with area below this x the sum of its squared spokes
+  singular_only: true         # block a collapsed vertex only where the direction field turns back
+  smoothing_weight: 0.1       # weight of the Laplacian pass after each advection iteration
+  tolerance: 1.0e-5           # stop when no vertex moved more than this x diagonal
+  min_branch_length: 0.03     # prune leaf branches shorter than this x diagonal ...
+  branch_radius_factor: 1.0   # ... or shorter than this x the radius at their junction
+  node_spacing: 0.01          # spacing of the graph's nodes along branches, x diagonal
+run:
+  threads: 0                  # worker threads; 0 = all cores
+  render: true                # write the PNG pictures
