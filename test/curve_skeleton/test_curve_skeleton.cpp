@@ -333,6 +333,9 @@ TEST(LocalFrame, FarAwayShapesGiveTheTranslatedSkeleton) {
   const PlyData ply = PlyData::read(path);
   ASSERT_NE(ply.column("x"), nullptr);
   EXPECT_EQ(ply.column("x")->type, PlyData::Type::Float64);
-  for (std::size_t i = 0; i < ply.num_vertices; ++i)
-    if ((*s.medial)[i].isValid()) EXPECT_NEAR(ply.column("x")->values[i], 1e7, 0.05);
+  for (std::size_t i = 0; i < ply.num_vertices; ++i) {
+    if ((*s.medial)[i].isValid()) {
+      EXPECT_NEAR(ply.column("x")->values[i], 1e7, 0.05);
+    }
+  }
 }
