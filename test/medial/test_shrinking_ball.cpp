@@ -40,7 +40,7 @@ TEST(ShrinkingBallKernel, ExactRadiusOnTinyInputs) {
   EXPECT_NEAR(separationAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), M_PI / 2, 1e-12);
 }
 
-// Ellipsoid a,b,c = 2,1.2,0.6 (ALGORITHMS.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <= 1,
+// Ellipsoid a,b,c = 2,1.2,0.6 (docs/algorithms.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <= 1,
 // radius c*sqrt(1 - x^2/(a^2-c^2) - y^2/(b^2-c^2)). Tolerances are multiples of the mean edge
 // length h, so they tighten with resolution: |z| <= 0.1 h, region excess <= 0.15 h / B,
 // radius error <= 0.05 h, for every valid point; at least 99.5% of the points valid.

@@ -7,7 +7,7 @@ namespace medskel {
 namespace shapes {
 
 /** Closed, outward-oriented triangle meshes of shapes whose skeletons are known in closed form
- *  (ALGORITHMS.md). Normals are computed. Sizes are in the shapes' own units. */
+ *  (docs/algorithms.md). Normals are computed. Sizes are in the shapes' own units. */
 
 /** Sphere of radius R: icosahedron subdivided `subdivisions` times (10*4^k+2 vertices). */
 TriangleMesh sphere(double R, int subdivisions);

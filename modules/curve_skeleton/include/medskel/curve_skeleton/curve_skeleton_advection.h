@@ -10,7 +10,7 @@
 
 namespace medskel {
 
-/** The advection direction at a skeleton point: -(t1 + t2), normalised (ALGORITHMS.md section
+/** The advection direction at a skeleton point: -(t1 + t2), normalised (docs/algorithms.md section
  *  4: (t1 + t2)/2 points towards the nearest skeleton boundary; we move away from it). Zero
  *  when the tangents cancel (the point is on the curve skeleton already) or are missing. */
 Eigen::Vector3f advectionDirection(const Eigen::Vector3f& t1, const Eigen::Vector3f& t2);

@@ -31,7 +31,7 @@ struct GeodesicImportanceStats {
   std::size_t pruning_fallbacks = 0; ///< pruned marches that missed the target and were redone
 };
 
-/** Importance rho of every surface-skeleton point (ALGORITHMS.md section 2): the geodesic
+/** Importance rho of every surface-skeleton point (docs/algorithms.md section 2): the geodesic
  *  length on the input mesh between its feature points f1 and f2, by fast marching from one
  *  and tracing back from the other, with the path's end tangents.
  *

@@ -26,7 +26,7 @@ struct ShrinkingBallStats {
   double mean_iterations = 0.0;
 };
 
-/** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), ALGORITHMS.md section 1.
+/** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), docs/algorithms.md section 1.
  *
  *  Input: a cloud with consistent OUTWARD unit normals (a mesh's vertex normals). For every
  *  input point p (or every index of setIndices) a ball tangent at p is shrunk until no other

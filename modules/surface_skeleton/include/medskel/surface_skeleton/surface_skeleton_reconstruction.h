@@ -23,7 +23,7 @@ struct SurfaceSkeletonMesh {
   pcl::PolygonMesh toPolygonMesh() const;
 };
 
-/** Constrained Laplacian smoothing of M_S (ALGORITHMS.md section 3): `iterations` Jacobi passes
+/** Constrained Laplacian smoothing of M_S (docs/algorithms.md section 3): `iterations` Jacobi passes
  *  moving every vertex with importance < tau to the mean of its neighbours; vertices at or
  *  above tau are anchors. Returns how many vertices were free to move. */
 std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdjacency& adjacency,
