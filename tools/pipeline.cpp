@@ -255,7 +255,8 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
     << ", \"euler_characteristic\": " << stats.euler_characteristic
     << ", \"genus\": " << stats.genus << "},\n";
   o << "  \"cleaning\": {\"triangulated_polygons\": " << cleaning.triangulated_polygons << ", \"merged_vertices\": "
-    << cleaning.merged_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
+    << cleaning.merged_vertices << ", \"flipped_edges\": " << cleaning.flipped_edges << ", \"collapsed_vertices\": "
+    << cleaning.collapsed_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
     << ", \"dropped_duplicate_faces\": " << cleaning.dropped_duplicate_faces << ", \"dropped_unused_vertices\": "
     << cleaning.dropped_unused_vertices << ", \"flipped_faces\": " << cleaning.flipped_faces << "},\n";
   o << "  \"parameters\": {";

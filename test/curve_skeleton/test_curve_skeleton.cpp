@@ -339,3 +339,26 @@ TEST(LocalFrame, FarAwayShapesGiveTheTranslatedSkeleton) {
     }
   }
 }
+
+// Shapes of genus 1, 2 and 5 with hundreds of zero-area slivers (as CAD exports and marching
+// cubes make them) keep their tunnels through cleaning, and the graph has a cycle for each.
+TEST(CurveSkeleton, SliversDoNotCostTheGraphItsCycles) {
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+    int genus;
+  };
+  const Case cases[] = {{"torus", shapes::torus(1.0, 0.3, 48, 16), 1},
+                        {"double torus", shapes::doubleTorus(1.0, 0.35, 0.1), 2},
+                        {"plate with 5 holes", shapes::holedPlate(5, 0.35, 0.3, 0.06), 5}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    TriangleMesh m = shapes::withZeroAreaFaces(c.mesh, 300, 0.3, 11);
+    MeshCleaningReport report;
+    cleanMesh(m, report, c.name);
+    ASSERT_EQ(computeStatistics(m).genus, c.genus);
+    const PipelineResult r = run(m);
+    EXPECT_EQ(r.curve_skeleton.cycles(), c.genus);
+    EXPECT_EQ(r.curve_skeleton.components(), 1);
+  }
+}

@@ -426,3 +426,63 @@ TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
   }
   EXPECT_GE(files, 11);
 }
+
+// Zero-area faces once were dropped, which opens the surface (a closed genus-38 lattice with 638
+// slivers came out with 416 boundary edges and no genus). Closed shapes of genus 0, 1, 2 and 5,
+// each with hundreds of T-junction slivers (collinear corners, and coincident corners), stay
+// closed with their genus and no zero-area face is left.
+TEST(Cleaning, ZeroAreaFacesAreRemovedWithoutOpeningTheSurface) {
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+    int genus;
+  };
+  const Case cases[] = {{"sphere", shapes::sphere(1.0, 3), 0},
+                        {"torus", shapes::torus(1.0, 0.3, 48, 16), 1},
+                        {"double torus", shapes::doubleTorus(1.0, 0.35, 0.1), 2},
+                        {"plate with 5 holes", shapes::holedPlate(5, 0.35, 0.3, 0.06), 5}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    ASSERT_EQ(computeStatistics(c.mesh).genus, c.genus);
+    int inserted = 0;
+    TriangleMesh m = shapes::withZeroAreaFaces(c.mesh, 300, 0.3, 7, &inserted);
+    EXPECT_GE(inserted, 250);
+    const MeshStatistics raw = computeStatistics(m);
+    EXPECT_EQ(raw.boundary_edges, 0);
+    EXPECT_EQ(raw.genus, c.genus);
+    long zero = 0;
+    for (const Face& f : m.faces)
+      zero += (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).squaredNorm() == 0;
+    EXPECT_GE(zero, inserted);  // the generator makes what it promises
+    MeshCleaningReport report;
+    cleanMesh(m, report, c.name);
+    const MeshStatistics s = computeStatistics(m);
+    EXPECT_EQ(s.boundary_edges, 0);
+    EXPECT_EQ(s.nonmanifold_edges, 0);
+    EXPECT_EQ(s.genus, c.genus);
+    EXPECT_EQ(s.components, 1);
+    EXPECT_EQ(report.dropped_degenerate_faces, 0);
+    EXPECT_EQ(report.flipped_edges + report.collapsed_vertices, inserted);
+    for (const Face& f : m.faces)
+      ASSERT_GT((m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).squaredNorm(), 0.0);
+    for (const auto& w : report.warnings) EXPECT_EQ(w.find("changed the topology"), std::string::npos) << w;
+  }
+}
+
+// What cannot be repaired is dropped, and the run says loudly that the topology changed. A
+// tetrahedron whose fourth vertex sits on the midpoint of edge (0, 1): the zero-area face's
+// flip partner is the face across (0, 1), and the flipped edge (3, 2) exists already.
+TEST(Cleaning, AnUnrepairableZeroAreaFaceIsReportedAsATopologyChange) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5, 0, 0}};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+  ASSERT_EQ(computeStatistics(m).genus, 0);
+  MeshCleaningReport report;
+  cleanMesh(m, report, "flat.off");
+  EXPECT_EQ(report.flipped_edges, 0);
+  EXPECT_EQ(report.dropped_degenerate_faces, 1);
+  EXPECT_EQ(computeStatistics(m).boundary_edges, 3);
+  bool said = false;
+  for (const auto& w : report.warnings) said = said || w.find("flat.off: cleaning changed the topology") != std::string::npos;
+  EXPECT_TRUE(said);
+}

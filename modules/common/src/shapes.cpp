@@ -333,5 +333,65 @@ TriangleMesh doubleTorus(double R, double r, double h) {
                          Eigen::Vector3d(2 * R + m, R + m, r + 2 * h), h);
 }
 
+TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double h) {
+  // A row of `holes` round holes, 3 hole radii apart, through a slab with rounded rims: the
+  // slab is the set within thickness/2 of a flat rectangle minus the holes' discs.
+  const double pitch = 3.0 * hole_radius, half = thickness / 2;
+  const double length = pitch * holes / 2.0, width = 1.5 * hole_radius;
+  auto f = [=](const Eigen::Vector3d& p) {
+    // Distance in the plane to the rectangle minus the discs, then to the slab around it.
+    const double dx = std::max(std::abs(p.x()) - length, 0.0), dy = std::max(std::abs(p.y()) - width, 0.0);
+    double planar = std::hypot(dx, dy);
+    for (int k = 0; k < holes; ++k) {
+      const double cx = -length + pitch * (k + 0.5);
+      planar = std::max(planar, hole_radius - std::hypot(p.x() - cx, p.y()));
+    }
+    return std::hypot(planar, p.z()) - half;
+  };
+  const Eigen::Vector3d margin(half + 2 * h, half + 2 * h, half + 2 * h);
+  return implicitSurface(f, Eigen::Vector3d(-length, -width, 0) - margin, Eigen::Vector3d(length, width, 0) + margin, h);
+}
+
+TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction, unsigned seed,
+                               int* inserted) {
+  TriangleMesh m = input;
+  // Coordinates on a dyadic grid (2^-16) make midpoints and cross products exact, so the
+  // inserted slivers have exactly zero area, as they do in CAD exports.
+  for (auto& v : m.vertices)
+    for (int d = 0; d < 3; ++d) v[d] = std::ldexp(std::round(std::ldexp(v[d], 16)), -16);
+  // Directed edge -> face.
+  std::map<std::pair<int, int>, int> face_of;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+    for (int k = 0; k < 3; ++k) face_of[{m.faces[f][k], m.faces[f][(k + 1) % 3]}] = f;
+  std::vector<char> used(m.faces.size(), 0);
+  unsigned state = seed * 2654435761u + 1u;
+  auto next = [&]() {
+    state = state * 1664525u + 1013904223u;
+    return state >> 8;
+  };
+  int done = 0;
+  const int nf = static_cast<int>(m.faces.size());
+  for (int attempt = 0; attempt < 20 * count && done < count; ++attempt) {
+    const int f = static_cast<int>(next() % static_cast<unsigned>(nf)), k = static_cast<int>(next() % 3u);
+    const Face F = m.faces[f];
+    const int a = F[k], b = F[(k + 1) % 3], c = F[(k + 2) % 3];
+    const auto across = face_of.find({b, a});
+    if (used[f] || across == face_of.end() || used[across->second]) continue;
+    used[f] = used[across->second] = 1;
+    const bool duplicate = (next() % 1000u) < static_cast<unsigned>(1000 * duplicate_fraction);
+    const int mid = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(duplicate ? m.vertices[a] : 0.5 * (m.vertices[a] + m.vertices[b]));
+    // Face (a, b, c) is split at mid on its side only; the sliver (a, b, mid) closes the
+    // T-junction against the unsplit face across (b, a).
+    m.faces[f] = {a, mid, c};
+    m.faces.push_back({mid, b, c});
+    m.faces.push_back({a, b, mid});
+    ++done;
+  }
+  if (inserted) *inserted = done;
+  if (!m.normals.empty()) computeVertexNormals(m);
+  return m;
+}
+
 }  // namespace shapes
 }  // namespace medskel

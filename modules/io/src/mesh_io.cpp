@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <new>
@@ -417,6 +418,155 @@ TriangleMesh parseMeshData(const std::string& data, const std::string& format, c
   return m;
 }
 
+namespace {
+
+// The faces of m over only the vertices they use (statistics count unused vertices as components).
+TriangleMesh withoutUnusedVertices(const TriangleMesh& m) {
+  TriangleMesh out;
+  std::vector<int> index(m.vertices.size(), -1);
+  out.faces = m.faces;
+  for (Face& f : out.faces)
+    for (int& v : f) {
+      if (index[v] < 0) {
+        index[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(m.vertices[v]);
+      }
+      v = index[v];
+    }
+  return out;
+}
+
+bool zeroArea(const TriangleMesh& m, const Face& f) {
+  const auto& a = m.vertices[f[0]];
+  return (m.vertices[f[1]] - a).cross(m.vertices[f[2]] - a).squaredNorm() == 0.0;
+}
+
+// Removes zero-area faces with three distinct vertices without opening the surface (dropping
+// them leaves a hole: a closed genus-38 lattice with 638 such slivers came out with 416 boundary
+// edges). A face with two coincident corners is removed by collapsing that zero-length edge
+// (when the link condition holds, so the topology cannot change); a face whose middle corner
+// lies on its longest edge (a T-junction's sliver, as CAD exports and marching cubes make) by
+// flipping that edge with the face across it, which splits the neighbour at the middle corner.
+// Faces are processed in passes; in each pass a face is changed at most once. Returns the faces
+// it could not repair.
+long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<char> removed(m.faces.size(), 0);
+  long left = 0;
+  for (int pass = 0; pass < 16; ++pass) {
+    std::vector<int> slivers;
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+      if (!removed[f] && zeroArea(m, m.faces[f])) slivers.push_back(f);
+    left = static_cast<long>(slivers.size());
+    if (slivers.empty()) break;
+    // Vertex -> faces (live faces only) for this pass.
+    std::vector<int> offset(nv + 1, 0), incident;
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+      if (!removed[f])
+        for (int v : m.faces[f]) ++offset[v + 1];
+    for (int v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+    incident.resize(offset[nv]);
+    {
+      std::vector<int> cursor(offset.begin(), offset.end() - 1);
+      for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+        if (!removed[f])
+          for (int v : m.faces[f]) incident[cursor[v]++] = f;
+    }
+    std::vector<char> touched(m.faces.size(), 0);
+    auto facesOf = [&](int v) { return std::make_pair(incident.data() + offset[v], incident.data() + offset[v + 1]); };
+    auto has = [](const Face& f, int v) { return f[0] == v || f[1] == v || f[2] == v; };
+    auto neighbourhoodTouched = [&](std::initializer_list<int> vs) {
+      for (int v : vs)
+        for (auto [it, end] = facesOf(v); it != end; ++it)
+          if (touched[*it] || removed[*it]) return true;
+      return false;
+    };
+    auto touch = [&](std::initializer_list<int> vs) {
+      for (int v : vs)
+        for (auto [it, end] = facesOf(v); it != end; ++it) touched[*it] = 1;
+    };
+    auto neighbours = [&](int v) {
+      std::vector<int> out;
+      for (auto [it, end] = facesOf(v); it != end; ++it)
+        for (int w : m.faces[*it])
+          if (w != v) out.push_back(w);
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+      return out;
+    };
+    bool changed = false;
+    for (int f : slivers) {
+      const Face F = m.faces[f];
+      if (neighbourhoodTouched({F[0], F[1], F[2]})) continue;
+      // Corner k's opposite edge is (F[k+1], F[k+2]); the longest edge is opposite the middle corner.
+      double len[3];
+      for (int k = 0; k < 3; ++k) len[k] = (m.vertices[F[(k + 1) % 3]] - m.vertices[F[(k + 2) % 3]]).squaredNorm();
+      const int shortest = static_cast<int>(std::min_element(len, len + 3) - len);
+      if (len[shortest] == 0.0) {
+        // Collapse the zero-length edge (a, b) into a: the faces holding both disappear.
+        const int a = F[(shortest + 1) % 3], b = F[(shortest + 2) % 3];
+        std::vector<int> opposite;
+        for (auto [it, end] = facesOf(a); it != end; ++it)
+          if (has(m.faces[*it], b))
+            for (int w : m.faces[*it])
+              if (w != a && w != b) opposite.push_back(w);
+        std::sort(opposite.begin(), opposite.end());
+        const auto na = neighbours(a), nb = neighbours(b);
+        std::vector<int> common;
+        std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
+        if (common != opposite || opposite.size() != 2) continue;  // the collapse would pinch the surface
+        touch({a, b});
+        for (auto [it, end] = facesOf(b); it != end; ++it) {
+          Face& g = m.faces[*it];
+          if (has(g, a)) {
+            removed[*it] = 1;
+            ++report.collapsed_faces;
+          } else {
+            for (int& v : g)
+              if (v == b) v = a;
+          }
+        }
+        ++report.collapsed_vertices;
+        changed = true;
+      } else {
+        const int longest = static_cast<int>(std::max_element(len, len + 3) - len);
+        const int c = F[longest], a = F[(longest + 1) % 3], b = F[(longest + 2) % 3];  // F = (c, a, b)
+        // The face across (a, b), traversing it as b -> a (consistent orientation).
+        int g = -1, d = -1, count = 0;
+        for (auto [it, end] = facesOf(a); it != end; ++it) {
+          const Face& G = m.faces[*it];
+          if (*it == f || !has(G, b)) continue;
+          ++count;
+          for (int k = 0; k < 3; ++k)
+            if (G[k] == b && G[(k + 1) % 3] == a) {
+              g = *it;
+              d = G[(k + 2) % 3];
+            }
+        }
+        if (count != 1 || g < 0 || d == c) continue;
+        const auto nc = neighbours(c);
+        if (std::binary_search(nc.begin(), nc.end(), d)) continue;  // edge (c, d) exists already
+        touch({a, b, c, d});
+        // (c, a, b) + (b, a, d) -> (c, a, d) + (c, d, b): the neighbour split at c.
+        m.faces[f] = {c, a, d};
+        m.faces[g] = {c, d, b};
+        ++report.flipped_edges;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  if (std::find(removed.begin(), removed.end(), 1) != removed.end()) {
+    std::vector<Face> kept;
+    for (std::size_t f = 0; f < m.faces.size(); ++f)
+      if (!removed[f]) kept.push_back(m.faces[f]);
+    m.faces.swap(kept);
+  }
+  return left;
+}
+
+}  // namespace
+
 void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& what) {
   report.input_vertices = static_cast<long>(m.vertices.size());
   report.input_faces = static_cast<long>(m.faces.size());
@@ -452,7 +602,25 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
   for (Face& f : m.faces)
     for (int& v : f) v = rep[v];
 
-  // 2. Drop degenerate (repeated vertex or zero area) and duplicate faces.
+  // 2. Faces with a repeated vertex go first (they bound nothing); zero-area faces are then
+  //    repaired without opening the surface, and only what cannot be repaired is dropped, with
+  //    the topology compared before and after.
+  {
+    std::vector<Face> distinct;
+    distinct.reserve(m.faces.size());
+    for (const Face& f : m.faces) {
+      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) ++report.dropped_degenerate_faces;
+      else distinct.push_back(f);
+    }
+    m.faces.swap(distinct);
+  }
+  bool any_zero = false;
+  for (const Face& f : m.faces) any_zero = any_zero || zeroArea(m, f);
+  MeshStatistics before;  // the topology as given, for the check after cleaning
+  if (any_zero) {
+    before = computeStatistics(withoutUnusedVertices(m));
+    repairZeroAreaFaces(m, report);
+  }
   std::vector<Face> kept;
   kept.reserve(m.faces.size());
   std::map<std::array<int, 3>, int> seen;
@@ -486,13 +654,21 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
     }
   for (Face& f : m.faces)
     for (int& v : f) v = new_index[v];
-  report.dropped_unused_vertices =
-      static_cast<long>(nv) - report.merged_vertices - static_cast<long>(vertices.size());
+  report.dropped_unused_vertices = static_cast<long>(nv) - report.merged_vertices - report.collapsed_vertices -
+                                   static_cast<long>(vertices.size());
   m.vertices.swap(vertices);
 
   // 4. Orientation, 5. normals.
   orientConsistently(m, report, what);
   const MeshStatistics stats = computeStatistics(m);
+  const bool was_closed = any_zero && before.boundary_edges == 0 && before.nonmanifold_edges == 0;
+  if (was_closed && (stats.boundary_edges > 0 || stats.genus != before.genus || stats.components != before.components))
+    report.warnings.push_back(what + ": cleaning changed the topology of the closed input (genus " +
+                              std::to_string(before.genus) + " -> " + std::to_string(stats.genus) + ", " +
+                              std::to_string(before.components) + " -> " + std::to_string(stats.components) +
+                              " component(s), " + std::to_string(stats.boundary_edges) +
+                              " boundary edges): zero-area faces that neither an edge flip nor an edge collapse "
+                              "could remove were dropped");
   if (stats.boundary_edges > 0)
     report.warnings.push_back(what + ": the mesh is not closed (" + std::to_string(stats.boundary_edges) +
                               " boundary edges); inside and outside are not well defined");
@@ -516,6 +692,8 @@ std::string MeshCleaningReport::toString() const {
   o << "read " << input_vertices << " vertices, " << input_faces << " faces";
   if (triangulated_polygons) o << "; triangulated " << triangulated_polygons << " polygon(s)";
   if (merged_vertices) o << "; merged " << merged_vertices << " duplicate vertex(es)";
+  if (flipped_edges) o << "; flipped " << flipped_edges << " edge(s) under zero-area face(s)";
+  if (collapsed_vertices) o << "; collapsed " << collapsed_vertices << " zero-length edge(s)";
   if (dropped_degenerate_faces) o << "; dropped " << dropped_degenerate_faces << " degenerate face(s)";
   if (dropped_duplicate_faces) o << "; dropped " << dropped_duplicate_faces << " duplicate face(s)";
   if (dropped_unused_vertices) o << "; dropped " << dropped_unused_vertices << " unused vertex(es)";

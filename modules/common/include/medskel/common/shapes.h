@@ -41,5 +41,18 @@ TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>
  *  origin. Meshed by implicitSurface with cell size h. */
 TriangleMesh doubleTorus(double R, double r, double h);
 
+/** Genus `holes`: a slab of the given thickness with rounded rims and a row of round holes of
+ *  radius `hole_radius`, 3 radii apart, meshed by implicitSurface with cell size h. */
+TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double h);
+
+/** Failure-class generator: `input` (closed, oriented) with its coordinates snapped to a 2^-16
+ *  grid and `count` T-junction slivers inserted: an edge (a, b) is split at a new vertex m on
+ *  one side only, and the zero-area face (a, b, m) closes the surface. m is the midpoint
+ *  (three collinear corners) or, for a share `duplicate_fraction` of them, a copy of a (two
+ *  coincident corners, a second zero-area face). Still closed, same genus. Deterministic in
+ *  `seed`; `inserted` receives how many were placed (edits never share a face). */
+TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction, unsigned seed,
+                               int* inserted = nullptr);
+
 }  // namespace shapes
 }  // namespace medskel
