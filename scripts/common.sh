@@ -8,7 +8,7 @@ export CCACHE_BASEDIR="$ROOT"
 export CCACHE_NOHASHDIR=1
 
 # Debian 12 packages the build, the tests and the tools need.
-# xvfb/xauth: the pictures are rendered by VTK, which needs an X display (Xvfb on servers).
+# xvfb/xauth: the pictures are rendered by VTK through X; without a display the tools start Xvfb.
 PACKAGES=(build-essential cmake ccache pkg-config libpcl-dev libflann-dev libeigen3-dev
           libboost-dev libyaml-cpp-dev libgtest-dev xvfb xauth)
 

@@ -6,10 +6,8 @@ install_deps
 configure_and_build
 OUT="${1:-$ROOT/out/demo}"
 mkdir -p "$OUT"
-# VTK draws through X: use a virtual display when there is none.
-RUN=()
-if [ -z "${DISPLAY:-}" ]; then RUN=(xvfb-run -a); fi
-"${RUN[@]}" "$BUILD_DIR/tools/medskel_pipeline" --batch "$ROOT/samples" "$OUT" --quiet
+# VTK draws through X; without a display the tool starts a private Xvfb itself.
+"$BUILD_DIR/tools/medskel_pipeline" --batch "$ROOT/samples" "$OUT" --quiet
 echo
 cat "$OUT/summary.csv"
 echo

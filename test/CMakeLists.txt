@@ -48,12 +48,9 @@ set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
 find_package(VTK REQUIRED COMPONENTS IOImage CommonDataModel)
 add_executable(test_render render/test_render.cpp)
 target_link_libraries(test_render PRIVATE medskel_test_main medskel::render medskel::pipeline ${VTK_LIBRARIES})
-find_program(XVFB_RUN xvfb-run)
-if(XVFB_RUN)
-  # VTK renders through X: each test runs inside its own virtual display.
-  set_property(TARGET test_render PROPERTY CROSSCOMPILING_EMULATOR ${XVFB_RUN} -a)
-endif()
-set(render_test_properties TIMEOUT 300)
+# No xvfb-run: without DISPLAY the renderer starts a private Xvfb itself (ensureXDisplay), and
+# the tests run that way.
+set(render_test_properties TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 if(MEDSKEL_SANITIZE)
   # Mesa's software GL driver, which VTK's context loads and unloads, keeps two 56-byte blocks
   # to the end; after the unload LeakSanitizer can neither name nor suppress them. ASan and

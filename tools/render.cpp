@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   return tools::runTool("medskel_render", [&] {
     tools::Arguments args("medskel_render", "OUT_DIR [options]",
                           "Renders surface_skeleton.png, medial_points.png and curve_skeleton.png from the PLY\n"
-                          "files of a medskel_pipeline output folder (needs an X display: run under xvfb-run).",
+                          "files of a medskel_pipeline output folder (through X: without DISPLAY a private Xvfb is started).",
                           {"OUT_DIR"},
                           {{"width", "PIXELS", "image width", "1200"}, {"height", "PIXELS", "image height", "900"}});
     if (!args.parse(argc, argv)) return 0;

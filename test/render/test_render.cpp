@@ -54,8 +54,8 @@ PixelStats readPng(const std::string& path) {
 
 // The three pictures exist, have the requested size, are not blank, and the medial points show
 // both ends of the colour map (the ellipsoid's rho runs from ~0 at the rim to its maximum).
+// ctest runs it with DISPLAY unset: the renderer starts its own Xvfb.
 TEST(Render, PicturesAreDrawnWithTheColourMap) {
-  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (the test runs under xvfb-run when installed)";
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 3);
   const auto r = runPipeline(mesh, PipelineParameters());
   RenderOptions opt;

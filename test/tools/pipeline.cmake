@@ -169,3 +169,15 @@ string(FIND "${report}" "odd\\ufffdname.off" replaced)
 expect(NOT replaced EQUAL -1)
 run(${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/inf --set geodesic.exact_max_mvisits=inf)
 expect(NOT rc EQUAL 0 AND NOT EXISTS ${WORK}/inf)
+
+# Pictures with no display and no xvfb-run: the tool starts a private Xvfb and stops it.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY ${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/headless
+                --quiet RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+expect(rc EQUAL 0)
+foreach(png surface_skeleton.png medial_points.png curve_skeleton.png)
+  expect(EXISTS ${WORK}/headless/${png})
+  file(SIZE ${WORK}/headless/${png} png_size)
+  expect(png_size GREATER 10000)
+endforeach()
+string(FIND "${err}" "no pictures" no_pictures)
+expect(no_pictures EQUAL -1)

@@ -1,6 +1,7 @@
 #include "medskel/render/render.h"
 
 #include "medskel/common/error.h"
+#include "medskel/render/x_display.h"
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
@@ -80,8 +81,7 @@ vtkSmartPointer<vtkActor> meshActor(const TriangleMesh& m, const double rgb[3], 
 class Scene {
 public:
   Scene(const TriangleMesh& surface, const RenderOptions& o) : options_(o) {
-    if (!std::getenv("DISPLAY"))
-      throw Error("rendering needs an X display (DISPLAY is not set); run under xvfb-run");
+    ensureXDisplay();  // a private Xvfb on a server without a display
     renderer_->SetBackground(1, 1, 1);
     window_->SetOffScreenRendering(1);
     window_->SetSize(o.width, o.height);

@@ -18,8 +18,8 @@ struct RenderOptions {
   double elevation_deg = 25;
 };
 
-/** Pictures like the paper's Figure 1, rendered off-screen with VTK (needs an X display; the
- *  scripts run under Xvfb) into `out_dir`:
+/** Pictures like the paper's Figure 1, rendered off-screen with VTK through an X display (a
+ *  private Xvfb when DISPLAY is unset, see ensureXDisplay) into `out_dir`:
  *  - surface_skeleton.png: the surface-skeleton mesh, shaded;
  *  - medial_points.png: the medial points coloured by importance, blue (low) to red (high);
  *  - curve_skeleton.png: the curve-skeleton graph as tubes with balls at its nodes, inside the
