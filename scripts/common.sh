@@ -9,8 +9,9 @@ export CCACHE_NOHASHDIR=1
 
 # Debian 12 packages the build, the tests and the tools need.
 # xvfb/xauth: the pictures are rendered by VTK through X; without a display the tools start Xvfb.
+# libxml2-utils: xmllint, the strict XML parser the tests read the GraphML and VTP exports with.
 PACKAGES=(build-essential cmake ccache pkg-config libpcl-dev libflann-dev libeigen3-dev
-          libboost-dev libyaml-cpp-dev libgtest-dev xvfb xauth)
+          libboost-dev libyaml-cpp-dev libgtest-dev xvfb xauth libxml2-utils)
 
 # install_deps [EXTRA_PACKAGE...]: the packages above and the extra ones, when missing.
 install_deps() {

@@ -42,10 +42,12 @@ medskel_add_test(test_config config/test_config.cpp medskel::config)
 target_compile_definitions(test_config PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME tools_pipeline COMMAND ${CMAKE_COMMAND}
          -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
+         -DCONVERT=$<TARGET_FILE:medskel_convert>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_pipeline -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/pipeline.cmake)
 set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
 
-find_package(VTK REQUIRED COMPONENTS IOImage CommonDataModel)
+find_package(VTK REQUIRED COMPONENTS IOImage IOXML CommonDataModel)
+medskel_add_test(test_export io/test_export.cpp medskel::io ${VTK_LIBRARIES})
 add_executable(test_render render/test_render.cpp)
 target_link_libraries(test_render PRIVATE medskel_test_main medskel::render medskel::pipeline ${VTK_LIBRARIES})
 # No xvfb-run: without DISPLAY the renderer starts a private Xvfb itself (ensureXDisplay), and

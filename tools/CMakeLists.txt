@@ -21,3 +21,4 @@ target_include_directories(medskel_tool_progress PUBLIC ${CMAKE_CURRENT_SOURCE_D
 medskel_add_tool(medskel_pipeline pipeline.cpp medskel_tool_progress medskel::config medskel::render medskel::pipeline)
 target_compile_definitions(medskel_pipeline PRIVATE MEDSKEL_VERSION="${PROJECT_VERSION}")
 medskel_add_tool(medskel_render render.cpp medskel::render medskel::io)
+medskel_add_tool(medskel_convert convert.cpp medskel::io)

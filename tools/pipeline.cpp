@@ -6,6 +6,7 @@
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/ply.h"
+#include "medskel/io/skeleton_export.h"
 #include "medskel/pipeline/pipeline.h"
 #include "medskel/render/render.h"
 #include "progress.h"
@@ -15,6 +16,7 @@
 
 #include <dirent.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -101,15 +103,23 @@ std::string num(double v) {
 
 // Every file a run may leave in its output folder. A new run removes them all (and the
 // temporary files of a killed run) before it writes, so a folder never mixes two runs.
-const char* const kOutputFiles[] = {"report.json",        "error.txt",           "surface.ply",
-                                    "medial_points.ply",  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
-                                    "curve_skeleton.ply", "surface_skeleton.png", "medial_points.png",
-                                    "curve_skeleton.png"};
+const std::vector<std::string>& outputFiles() {
+  static const std::vector<std::string> files = [] {
+    std::vector<std::string> f = {"report.json",        "error.txt",           "surface.ply",
+                                  "medial_points.ply",  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
+                                  "curve_skeleton.ply", "surface_skeleton.png", "medial_points.png",
+                                  "curve_skeleton.png"};
+    for (const auto& format : exportFormats())
+      for (const auto& name : exportFiles(format)) f.push_back(name);
+    return f;
+  }();
+  return files;
+}
 
 void clearOutputs(const std::string& dir) {
   if (!isDirectory(dir)) return;
   // report.json first: from here on nothing in the folder claims to be a complete run.
-  for (const char* name : kOutputFiles) {
+  for (const auto& name : outputFiles()) {
     const std::string path = dir + "/" + name;
     if (std::remove(path.c_str()) != 0 && errno != ENOENT)
       throw Error(path + ": cannot remove the previous run's file: " + std::strerror(errno));
@@ -118,8 +128,8 @@ void clearOutputs(const std::string& dir) {
     std::vector<std::string> stale;
     while (dirent* e = ::readdir(d)) {
       const std::string name = e->d_name;
-      for (const char* out : kOutputFiles) {
-        const std::string prefix = std::string(out) + ".tmp";
+      for (const auto& out : outputFiles()) {
+        const std::string prefix = out + ".tmp";
         if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0 &&
             std::isdigit(static_cast<unsigned char>(name[prefix.size()])))
           stale.push_back(dir + "/" + name);
@@ -164,7 +174,7 @@ struct ItemOutcome {
 // Runs stages 1-4 on `input` into `out_dir`; report.json is written last, so its presence
 // marks a complete run. Throws medskel::Error.
 ReportSummary runOne(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
-                     bool quiet) {
+                     const std::vector<std::string>& exports, bool quiet) {
   tools::StageTimer total;
   tools::ProgressReporter progress(quiet);
   auto say = [&](const std::string& stage, double s, const std::string& detail) {
@@ -209,6 +219,20 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
   saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
   say("save", t_save.seconds(), out_dir);
+  std::vector<std::string> exported;
+  std::vector<std::pair<int, int>> swc_cut_edges;
+  if (!exports.empty()) {
+    tools::StageTimer t_export;
+    for (const auto& format : exports) {
+      const ExportResult e = exportOutputs(out_dir, format);
+      exported.insert(exported.end(), e.files.begin(), e.files.end());
+      if (format == "swc") swc_cut_edges = e.swc_cut_edges;
+    }
+    if (!swc_cut_edges.empty())
+      warnings.push_back("curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges.size()) +
+                         " edge(s) closing the graph's cycles are left out (listed in report.json)");
+    say("export", t_export.seconds(), std::to_string(exported.size()) + " file(s)");
+  }
 
   std::vector<std::string> pictures;
   double render_seconds = 0;
@@ -284,6 +308,23 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
     << cs.edges.size() << ", \"graph_components\": " << cs.components() << ", \"graph_cycles\": " << cs.cycles()
     << ", \"pictures\": [";
   for (std::size_t i = 0; i < pictures.size(); ++i) o << (i ? ", " : "") << json(pictures[i].substr(out_dir.size() + 1));
+  o << "]},\n";
+  const SkeletonBranches branches = skeletonBranches(cs);
+  double total_length = 0;
+  for (const auto& b : branches.branches) total_length += b.length;
+  o << "  \"branches\": {\"count\": " << branches.branches.size() << ", \"junctions\": " << branches.junctions.size()
+    << ", \"total_length\": " << num(total_length) << ", \"list\": [";
+  for (std::size_t i = 0; i < branches.branches.size(); ++i) {
+    const auto& b = branches.branches[i];
+    o << (i ? ",\n    " : "\n    ") << "{\"from\": " << b.nodes.front() << ", \"to\": " << b.nodes.back()
+      << ", \"nodes\": " << b.nodes.size() << ", \"length\": " << num(b.length) << ", \"mean_radius\": "
+      << num(b.mean_radius) << ", \"closed\": " << (b.closed ? "true" : "false") << "}";
+  }
+  o << "]},\n  \"exports\": {\"files\": [";
+  for (std::size_t i = 0; i < exported.size(); ++i) o << (i ? ", " : "") << json(exported[i]);
+  o << "], \"swc_cut_edges\": [";
+  for (std::size_t i = 0; i < swc_cut_edges.size(); ++i)
+    o << (i ? ", " : "") << "[" << swc_cut_edges[i].first << ", " << swc_cut_edges[i].second << "]";
   o << "]},\n  \"warnings\": [";
   for (std::size_t i = 0; i < warnings.size(); ++i) o << (i ? ", " : "") << json(warnings[i]);
   o << "],\n  \"total_seconds\": " << num(summary.seconds) << "\n}\n";
@@ -305,7 +346,7 @@ std::string readFirstLine(const std::string& path) {
   return line;
 }
 
-int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
+int runBatch(const tools::Arguments& args, const PipelineConfig& base, const std::vector<std::string>& exports) {
   const std::string source = args.positional(0), root = args.positional(1);
   std::vector<BatchItem> items = isDirectory(source) ? scanMeshDirectory(source) : loadBatchManifest(source);
   if (items.empty()) throw Error(source + ": no inputs");
@@ -369,7 +410,7 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base) {
     try {
       // Nothing of an earlier run survives beside this one's outputs or its error.txt.
       clearOutputs(dir);
-      runOne(items[i].input, dir, configs[i], quiet);
+      runOne(items[i].input, dir, configs[i], exports, quiet);
     } catch (const std::exception& e) {
       ++failed;
       std::fprintf(stderr, "medskel_pipeline: error: %s\n", e.what());
@@ -409,6 +450,7 @@ int main(int argc, char** argv) {
          {"shard", "K/N", "batch: run only the K-th of N disjoint slices of the items", ""},
          {"no-render", "", "skip the pictures (same as --set run.render=false)", ""},
          {"quiet", "", "no progress or stage lines", ""},
+         {"export", "FORMAT", "also write the outputs as vtp, swc, graphml or polyline; repeatable", ""},
          {"print-config", "", "print the configuration in effect and exit", ""}});
     if (!args.parse(argc, argv)) return 0;
     PipelineConfig config = args.has("config") ? loadConfigFile(args.get("config")) : defaultConfig();
@@ -418,9 +460,16 @@ int main(int argc, char** argv) {
       std::printf("%s", toYaml(config).c_str());
       return 0;
     }
-    if (args.flag("batch")) return runBatch(args, config);
+    std::vector<std::string> exports;
+    for (const auto& format : args.getAll("export")) {
+      const auto& known = exportFormats();
+      if (std::find(known.begin(), known.end(), format) == known.end())
+        throw tools::UsageError("--export " + format + ": unknown format (known: vtp, swc, graphml, polyline)");
+      if (std::find(exports.begin(), exports.end(), format) == exports.end()) exports.push_back(format);
+    }
+    if (args.flag("batch")) return runBatch(args, config, exports);
     if (args.has("shard") || args.flag("force")) throw tools::UsageError("--shard and --force go with --batch");
-    runOne(args.positional(0), args.positional(1), config, args.flag("quiet"));
+    runOne(args.positional(0), args.positional(1), config, exports, args.flag("quiet"));
     return 0;
   });
 }

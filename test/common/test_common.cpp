@@ -1,3 +1,4 @@
+#include "medskel/common/curve_skeleton.h"
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 #include "medskel/common/kd_tree.h"
@@ -202,4 +203,60 @@ TEST(QuaternaryHeap, PopsInTheOrderOfAPriorityQueue) {
   while (!heap.empty()) tail.push_back(quaternaryHeapPop(heap));
   EXPECT_EQ(tail.size(), reference.size());
   EXPECT_TRUE(std::is_sorted(tail.begin(), tail.end()));
+}
+
+namespace {
+CurveSkeleton graphOf(const std::vector<Eigen::Vector3d>& nodes, const std::vector<std::pair<int, int>>& edges) {
+  CurveSkeleton s;
+  s.nodes = nodes;
+  s.radius.assign(nodes.size(), 0.5);
+  s.edges = edges;
+  return s;
+}
+}  // namespace
+
+// Branches: paths between junctions and leaves, each edge in exactly one; closed loops whole.
+TEST(SkeletonBranches, StarSquareWithChordAndLoop) {
+  // A star: centre 0, arms of 2, 1 and 3 unit edges.
+  const CurveSkeleton star = graphOf({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 2}, {0, 0, 3}},
+                                     {{0, 1}, {1, 2}, {0, 3}, {0, 4}, {4, 5}, {5, 6}});
+  const SkeletonBranches b = skeletonBranches(star);
+  ASSERT_EQ(b.branches.size(), 3u);
+  EXPECT_EQ(b.junctions, std::vector<int>{0});
+  std::vector<double> lengths;
+  for (const auto& br : b.branches) {
+    EXPECT_EQ(br.nodes.front(), 0);
+    EXPECT_FALSE(br.closed);
+    EXPECT_DOUBLE_EQ(br.mean_radius, 0.5);
+    lengths.push_back(br.length);
+  }
+  std::sort(lengths.begin(), lengths.end());
+  EXPECT_EQ(lengths, (std::vector<double>{1, 2, 3}));
+  // A unit square with a chord (0, 2): two junctions, three branches of lengths 2, 2, sqrt 2.
+  const CurveSkeleton square = graphOf({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}});
+  const SkeletonBranches q = skeletonBranches(square);
+  EXPECT_EQ(q.junctions, (std::vector<int>{0, 2}));
+  ASSERT_EQ(q.branches.size(), 3u);
+  double total = 0;
+  for (const auto& br : q.branches) total += br.length;
+  EXPECT_NEAR(total, 4 + std::sqrt(2.0), 1e-12);
+  const SkeletonForest f = skeletonForest(square);
+  EXPECT_EQ(f.trees, 1);
+  EXPECT_EQ(f.cut_edges.size(), 2u);  // E - V + C = 5 - 4 + 1
+  EXPECT_EQ(f.parent[0], -1);
+  for (std::size_t k = 1; k < f.order.size(); ++k) {
+    const int v = f.order[k];
+    const auto at = std::find(f.order.begin(), f.order.end(), f.parent[v]);
+    EXPECT_LT(at - f.order.begin(), static_cast<long>(k));  // parents first
+  }
+  // A loop of degree-2 nodes is one closed branch; an isolated node is listed.
+  const CurveSkeleton loop = graphOf({{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {5, 5, 5}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
+  const SkeletonBranches l = skeletonBranches(loop);
+  ASSERT_EQ(l.branches.size(), 1u);
+  EXPECT_TRUE(l.branches[0].closed);
+  EXPECT_EQ(l.branches[0].nodes.size(), 5u);
+  EXPECT_NEAR(l.branches[0].length, 4 * std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(l.isolated, std::vector<int>{4});
+  EXPECT_EQ(skeletonForest(loop).trees, 2);
+  EXPECT_EQ(loop.cycles(), 1);
 }

@@ -1,3 +1,4 @@
+#include "medskel/common/union_find.h"
 #include "medskel/common/triangle_mesh.h"
 
 #include "medskel/common/geometry.h"
@@ -10,14 +11,6 @@
 namespace medskel {
 
 namespace {
-int findRoot(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 // Fills CSR offsets/values from (key, value) pairs, keys in [0, n).
 void fillCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<int>& offsets,
              std::vector<int>& values) {

@@ -3,6 +3,7 @@
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 #include "medskel/common/quaternary_heap.h"
+#include "medskel/common/union_find.h"
 
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -19,11 +20,6 @@
 namespace medskel {
 
 namespace {
-int findRoot(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
 // A plain graph used between the steps: node positions, member weights, adjacency sets.
 struct Graph {
   std::vector<Eigen::Vector3d> pos;
@@ -395,16 +391,6 @@ Graph resample(const Graph& g, double spacing) {
   return out;
 }
 }  // namespace
-
-int CurveSkeleton::components() const {
-  Graph g;
-  g.pos = nodes;
-  g.edges = edges;
-  return g.components();
-}
-int CurveSkeleton::cycles() const {
-  return static_cast<int>(edges.size()) - static_cast<int>(nodes.size()) + components();
-}
 
 SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
     : surface_(surface), adjacency_(buildAdjacency(surface)) {

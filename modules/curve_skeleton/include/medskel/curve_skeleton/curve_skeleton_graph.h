@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/curve_skeleton.h"
 #include "medskel/common/triangle_mesh.h"
 
 #include <pcl/point_types.h>
@@ -9,19 +10,6 @@
 #include <vector>
 
 namespace medskel {
-
-/** The 1D curve skeleton: nodes with position and radius (distance to the input surface),
- *  edges, and for every input-mesh vertex the node it belongs to. */
-struct CurveSkeleton {
-  std::vector<Eigen::Vector3d> nodes;
-  std::vector<double> radius;
-  std::vector<std::pair<int, int>> edges;
-  std::vector<int> vertex_to_node;
-
-  int components() const;
-  /** Independent cycles: E - V + C. */
-  int cycles() const;
-};
 
 struct CurveSkeletonGraphStats {
   std::size_t collapsed_edges = 0;
