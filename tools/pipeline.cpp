@@ -1,6 +1,8 @@
 // medskel_pipeline: stages 1-4 on one mesh or on a batch, configured by YAML, with a report
 // and pictures.
 #include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
+#include "medskel/common/sha256.h"
 #include "medskel/config/batch.h"
 #include "medskel/config/config.h"
 #include "medskel/io/medial_io.h"
@@ -15,12 +17,15 @@
 #include <sys/stat.h>
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <new>
 #include <fstream>
@@ -166,6 +171,29 @@ std::vector<std::string> batchFolders(const std::vector<BatchItem>& items) {
   return folders;
 }
 
+// The command line, for report.json.
+std::vector<std::string> g_command_line;
+
+std::string inputSha256(const std::string& input) { return sha256Hex(readRegularFile(input, "mesh file")); }
+
+// The effective configuration of a run: every parameter and the exports; a batch re-run redoes
+// an item whose hash differs from its report's.
+std::string configSha256(const PipelineConfig& config, const std::vector<std::string>& exports) {
+  std::string text = toYaml(config) + "exports:";
+  for (const auto& e : exports) text += " " + e;
+  return sha256Hex(text);
+}
+
+std::string absolutePath(const std::string& path) {
+  char* real = ::realpath(path.c_str(), nullptr);
+  if (!real) return path;
+  const std::string out = real;
+  std::free(real);
+  return out;
+}
+
+std::string jsonVector(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
+
 struct ItemOutcome {
   std::string error;
   ReportSummary summary;
@@ -183,6 +211,9 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   tools::StageTimer t_load;
   MeshCleaningReport cleaning;
   const TriangleMesh mesh = loadSurfaceMesh(input, &cleaning);
+  const std::string input_bytes_text = readRegularFile(input, "mesh file");
+  const std::size_t input_bytes = input_bytes_text.size();
+  const std::string input_sha256 = sha256Hex(input_bytes_text);
   const MeshStatistics stats = computeStatistics(mesh);
   say("load", t_load.seconds(), cleaning.toString());
   std::vector<std::string> warnings = cleaning.warnings;
@@ -259,6 +290,16 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
                        std::to_string(stats.genus));
   long valid = 0;
   for (const auto& p : *r.medial) valid += p.isValid() ? 1 : 0;
+  // Most vertices of a closed, outward-oriented mesh give a ball; many that do not point at
+  // inverted normals, holes or a surface sampled far too coarsely.
+  const long points = static_cast<long>(r.medial->size());
+  if (points > 0 && valid < 0.95 * points) {
+    char text[200];
+    std::snprintf(text, sizeof text, "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
+                  points - valid, points, 100.0 * (points - valid) / points);
+    warnings.push_back(text);
+    std::fprintf(stderr, "medskel_pipeline: warning: %s: %s\n", input.c_str(), text);
+  }
 
   ReportSummary summary;
   summary.ok = true;
@@ -272,7 +313,18 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
 
   std::ostringstream o;
   o << "{\n  \"tool\": \"medskel_pipeline\",\n  \"version\": " << json(MEDSKEL_VERSION) << ",\n  \"status\": \"ok\",\n";
-  o << "  \"input\": {\"path\": " << json(input) << ", \"file_vertices\": " << cleaning.input_vertices
+  o << "  \"command_line\": [";
+  for (std::size_t i = 0; i < g_command_line.size(); ++i) o << (i ? ", " : "") << json(g_command_line[i]);
+  o << "],\n";
+  Eigen::Vector3d lo = mesh.vertices[0], hi = mesh.vertices[0];
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  o << "  \"input\": {\"path\": " << json(input) << ", \"absolute_path\": " << json(absolutePath(input))
+    << ", \"size_bytes\": " << input_bytes << ", \"sha256\": " << json(input_sha256)
+    << ", \"bounding_box\": {\"min\": " << jsonVector(lo) << ", \"max\": " << jsonVector(hi) << "}"
+    << ", \"file_vertices\": " << cleaning.input_vertices
     << ", \"file_faces\": " << cleaning.input_faces << ", \"vertices\": " << stats.vertices << ", \"faces\": " << stats.faces
     << ", \"components\": " << stats.components << ", \"boundary_edges\": " << stats.boundary_edges
     << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"nonmanifold_vertices\": " << stats.nonmanifold_vertices
@@ -295,7 +347,28 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
     const bool literal = v == "true" || v == "false";
     o << json(k) << ": " << (literal ? v : num(std::stod(v)));
   });
-  o << "}},\n  \"stages\": [";
+  o << "}},\n  \"config_sha256\": " << json(configSha256(config, exports)) << ",\n";
+  {
+    const auto& m = r.medial_stats;
+    const auto& g = r.geodesic_stats;
+    const auto& a = r.advection_stats;
+    const auto& k = r.graph_stats;
+    const char* stop = a.stop == AdvectionStats::Stop::AllBlocked ? "all blocked"
+                       : a.stop == AdvectionStats::Stop::Converged ? "converged"
+                                                                   : "max iterations";
+    o << "  \"figures\": {\"medial\": {\"points\": " << m.points << ", \"valid\": " << m.valid
+      << ", \"invalid\": " << m.points - m.valid << ", \"mean_iterations\": " << num(m.mean_iterations)
+      << ", \"hit_max_iterations\": " << m.hit_max_iterations << ", \"denoised\": " << m.denoised
+      << ", \"shrunk_against_triangles\": " << m.face_shrunk << "},\n    \"geodesic\": {\"mode\": " << json(r.geodesic_mode)
+      << ", \"anchor_spacing\": " << num(r.anchor_spacing) << ", \"unique_pairs\": " << g.unique_pairs
+      << ", \"marched\": " << g.marched_pairs << ", \"mean_visited_vertices\": " << num(g.mean_visited_vertices)
+      << ", \"unreachable\": " << g.unreachable << ", \"pruning_fallbacks\": " << g.pruning_fallbacks
+      << "},\n    \"advection\": {\"iterations\": " << a.iterations << ", \"blocked\": " << a.blocked
+      << ", \"last_max_move\": " << num(a.last_max_move) << ", \"stop\": " << json(stop)
+      << "},\n    \"graph\": {\"collapsed_edges\": " << k.collapsed_edges << ", \"spurious_cycles_removed\": "
+      << k.spurious_cycles_removed << ", \"branches_pruned\": " << k.branches_pruned << "}},\n";
+  }
+  o << "  \"stages\": [";
   for (std::size_t i = 0; i < r.timings.size(); ++i) {
     const auto& t = r.timings[i];
     o << (i ? ",\n    " : "\n    ") << "{\"name\": " << json(t.stage) << ", \"seconds\": " << num(t.seconds)
@@ -373,38 +446,63 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base, const std
   const bool force = args.flag("force"), quiet = args.flag("quiet");
   tools::makeDirectories(root);
   int failed = 0, ran = 0, skipped = 0;
-  std::map<std::size_t, std::string> errors;
-  auto writeSummary = [&]() {
-    std::ostringstream csv;
-    csv << "input,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds\n";
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::string dir = root + "/" + folders[i];
-      const ReportSummary s = readReportSummary(dir + "/report.json");
-      std::string status = "pending", error;
-      if (s.ok) status = "ok";
-      else if (exists(dir + "/error.txt")) {
-        status = "failed";
-        error = readFirstLine(dir + "/error.txt");
-      }
-      csv << csvField(items[i].input) << "," << status << "," << csvField(error) << ",";
-      if (s.ok)
-        csv << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << "," << s.graph_nodes << ","
-            << s.graph_cycles << "," << num(s.seconds);
-      else
-        csv << ",,,,,,";
-      csv << "\n";
+  // summary.csv grows by one appended line per item handled (one write: shards may append to
+  // the same file); a re-run appends again, so the last row of an input is its state.
+  const std::string summary_path = root + "/summary.csv";
+  if (!exists(summary_path))
+    writeFileAtomically(summary_path, [&](std::ostream& out) {
+      out << "input,folder,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds,note\n";
+    });
+  auto appendRow = [&](std::size_t i, const std::string& note) {
+    const std::string dir = root + "/" + folders[i];
+    const ReportSummary s = readReportSummary(dir + "/report.json");
+    std::string status = "pending", error;
+    if (s.ok) status = "ok";
+    else if (exists(dir + "/error.txt")) {
+      status = "failed";
+      error = readFirstLine(dir + "/error.txt");
     }
-    writeFileAtomically(root + "/summary.csv", [&](std::ostream& out) { out << csv.str(); });
+    std::ostringstream row;
+    row << csvField(items[i].input) << "," << csvField(folders[i]) << "," << status << "," << csvField(error) << ",";
+    if (s.ok)
+      row << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << "," << s.graph_nodes << ","
+          << s.graph_cycles << "," << num(s.seconds);
+    else
+      row << ",,,,,,";
+    row << "," << csvField(note) << "\n";
+    const std::string text = row.str();
+    const int fd = ::open(summary_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd < 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
+      if (fd >= 0) ::close(fd);
+      throw Error(summary_path + ": cannot append: " + std::strerror(errno));
+    }
+    ::close(fd);
   };
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (static_cast<int>(i % shards) != shard - 1) continue;
     const std::string dir = root + "/" + folders[i];
-    if (!force && readReportSummary(dir + "/report.json").ok) {
-      ++skipped;
-      if (!quiet) std::printf("== %s: complete, skipped (--force redoes it)\n", items[i].input.c_str());
-      continue;
+    // Skip only a complete run of the same input bytes with the same configuration.
+    std::string why;
+    if (!force) {
+      const ReportSummary previous = readReportSummary(dir + "/report.json");
+      if (previous.ok) {
+        std::string current_input;
+        try {
+          current_input = inputSha256(items[i].input);
+        } catch (const Error&) {
+        }
+        if (previous.input_sha256 != current_input) why = "the input changed since its last run";
+        else if (previous.config_sha256 != configSha256(configs[i], exports)) why = "the configuration changed since its last run";
+        else {
+          ++skipped;
+          if (!quiet) std::printf("== %s: complete and unchanged, skipped (--force redoes it)\n", items[i].input.c_str());
+          appendRow(i, "skipped: complete and unchanged");
+          continue;
+        }
+      }
     }
-    if (!quiet) std::printf("== %s -> %s\n", items[i].input.c_str(), dir.c_str());
+    if (!quiet)
+      std::printf("== %s -> %s%s\n", items[i].input.c_str(), dir.c_str(), why.empty() ? "" : (" (" + why + ")").c_str());
     std::fflush(stdout);
     ++ran;
     try {
@@ -421,10 +519,10 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base, const std
       } catch (const std::exception&) {
       }
     }
-    writeSummary();
+    appendRow(i, why.empty() ? (force ? "redone (--force)" : "") : "redone: " + why);
   }
-  writeSummary();
-  std::printf("batch: %d run, %d failed, %d skipped as complete; summary in %s/summary.csv\n", ran, failed, skipped,
+  std::printf("batch: %d run, %d failed, %d skipped as complete and unchanged; summary in %s/summary.csv\n", ran,
+              failed, skipped,
               root.c_str());
   return failed ? 1 : 0;
 }
@@ -432,6 +530,7 @@ int runBatch(const tools::Arguments& args, const PipelineConfig& base, const std
 }  // namespace
 
 int main(int argc, char** argv) {
+  g_command_line.assign(argv, argv + argc);
   return tools::runTool("medskel_pipeline", [&] {
     tools::Arguments args(
         "medskel_pipeline",

@@ -3,6 +3,7 @@
 #include "medskel/common/geometry.h"
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/quaternary_heap.h"
+#include "medskel/common/sha256.h"
 #include "medskel/common/shapes.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -259,4 +260,15 @@ TEST(SkeletonBranches, StarSquareWithChordAndLoop) {
   EXPECT_EQ(l.isolated, std::vector<int>{4});
   EXPECT_EQ(skeletonForest(loop).trees, 2);
   EXPECT_EQ(loop.cycles(), 1);
+}
+
+// FIPS 180-4 test vectors, and the padding's block boundaries (55, 56, 64 bytes).
+TEST(Sha256, KnownVectors) {
+  EXPECT_EQ(sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_NE(sha256Hex(std::string(55, 'x')), sha256Hex(std::string(56, 'x')));
+  EXPECT_NE(sha256Hex(std::string(63, 'x')), sha256Hex(std::string(64, 'x')));
 }

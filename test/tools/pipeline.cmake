@@ -170,8 +170,11 @@ expect(NOT replaced EQUAL -1)
 run(${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/inf --set geodesic.exact_max_mvisits=inf)
 expect(NOT rc EQUAL 0 AND NOT EXISTS ${WORK}/inf)
 
-# Pictures with no display and no xvfb-run: the tool starts a private Xvfb and stops it.
-execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY ${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/headless
+# Pictures with no display and no xvfb-run: the tool starts a private Xvfb and stops it. (In the
+# sanitizer build, Mesa's GL driver leaves two blocks LeakSanitizer cannot name after unloading;
+# see test/CMakeLists.txt. The leak check is off for this run only.)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
+                ${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/headless
                 --quiet RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
 expect(rc EQUAL 0)
 foreach(png surface_skeleton.png medial_points.png curve_skeleton.png)
@@ -218,3 +221,37 @@ run(${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/exports --no-render --quiet --e
 expect(rc EQUAL 2)
 run(${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/exports --no-render --quiet)
 expect(rc EQUAL 0 AND NOT EXISTS ${WORK}/exports/curve_skeleton.vtp AND NOT EXISTS ${WORK}/exports/curve_skeleton.swc)
+
+# Honest batch state: a re-run skips an item only when its input bytes and its configuration are
+# those of its report; otherwise it redoes it and says why. summary.csv grows by appending.
+file(MAKE_DIRECTORY ${WORK}/honest)
+file(COPY_FILE ${WORK}/meshes/ellipsoid.ply ${WORK}/honest/a.ply)
+file(COPY_FILE ${WORK}/meshes/torus.off ${WORK}/honest/b.off)
+run(${PIPELINE} --batch ${WORK}/honest ${WORK}/honest_out --no-render --quiet)
+expect(rc EQUAL 0)
+file(READ ${WORK}/honest_out/b/report.json report)
+string(JSON sha GET "${report}" input sha256)
+string(LENGTH "${sha}" sha_length)
+string(JSON mode GET "${report}" figures geodesic mode)
+string(JSON iterations GET "${report}" figures advection iterations)
+string(JSON command GET "${report}" command_line 1)
+expect(sha_length EQUAL 64 AND mode STREQUAL "exact" AND iterations GREATER 0 AND command STREQUAL "--batch")
+file(SHA256 ${WORK}/honest/b.off file_sha)
+expect(sha STREQUAL file_sha)
+run(${MAKE_SHAPE} torus ${WORK}/honest/b.off --resolution 5)
+run(${PIPELINE} --batch ${WORK}/honest ${WORK}/honest_out --no-render)
+string(FIND "${out}" "b.off -> ${WORK}/honest_out/b (the input changed since its last run)" redone)
+string(FIND "${out}" "a.ply: complete and unchanged, skipped" kept)
+expect(rc EQUAL 0 AND NOT redone EQUAL -1 AND NOT kept EQUAL -1)
+run(${PIPELINE} --batch ${WORK}/honest ${WORK}/honest_out --no-render --quiet --set curve.node_spacing=0.02)
+string(FIND "${out}" "2 run" both)
+expect(rc EQUAL 0 AND NOT both EQUAL -1)
+file(STRINGS ${WORK}/honest_out/summary.csv rows)
+list(LENGTH rows n)
+expect(n EQUAL 7)  # header, then 2 + 2 + 2 appended rows
+list(GET rows 4 changed)
+string(FIND "${changed}" "redone: the input changed" noted)
+expect(NOT noted EQUAL -1)
+list(GET rows 6 config_row)
+string(FIND "${config_row}" "redone: the configuration changed" noted)
+expect(NOT noted EQUAL -1)

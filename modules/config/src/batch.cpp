@@ -111,6 +111,8 @@ ReportSummary readReportSummary(const std::string& path) {
     s.graph_nodes = r["outputs"]["graph_nodes"].as<long>();
     s.graph_cycles = r["outputs"]["graph_cycles"].as<int>();
     s.seconds = r["total_seconds"].as<double>();
+    if (r["input"]["sha256"]) s.input_sha256 = r["input"]["sha256"].as<std::string>();
+    if (r["config_sha256"]) s.config_sha256 = r["config_sha256"].as<std::string>();
     s.ok = r["status"].as<std::string>() == "ok";
   } catch (const std::exception&) {
     s.ok = false;

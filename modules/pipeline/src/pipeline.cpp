@@ -75,6 +75,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setInputPolygons(polygons);
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
+    R.medial_stats = sb.getStats();
     done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) +
                                    " valid, " + std::to_string(sb.getStats().face_shrunk) + " shrunk against triangles");
   }
@@ -98,13 +99,15 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
       R.warnings.push_back(text);
     }
     gi.setAnchorSpacing(spacing);
+    R.anchor_spacing = spacing;
+    R.geodesic_mode = spacing > 0 ? "anchors" : P.geodesic.euclidean_guidance ? "euclidean guidance" : "exact";
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     R.tangents = std::make_shared<GeodesicTangents>();
     gi.compute(*with_rho, *R.tangents);
     R.medial = with_rho;
-    const auto& s = gi.getStats();
+    const auto& s = R.geodesic_stats = gi.getStats();
     done("geodesic importance", c, std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) + " pairs marched, " +
                                        std::to_string(static_cast<long>(s.mean_visited_vertices)) + " vertices per march");
   }
@@ -135,6 +138,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     if (progress) adv.setProgressCallback([&](double f) { progress("advection", f); });
     R.collapsed = R.surface_skeleton;
     adv.extract(R.collapsed);
+    R.advection_stats = adv.getStats();
     done("advection", c, std::to_string(adv.getStats().iterations) + " iterations, " +
                              std::to_string(adv.getStats().blocked) + " blocked");
   }
@@ -145,6 +149,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     graph.setBranchRadiusFactor(P.curve.branch_radius_factor);
     graph.setNodeSpacing(P.curve.node_spacing);
     graph.extract(R.collapsed.mesh, local_surface, R.curve_skeleton);
+    R.graph_stats = graph.getStats();
     done("skeleton graph", c, std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
                                   std::to_string(R.curve_skeleton.cycles()) + " cycles");
   }

@@ -30,6 +30,8 @@ struct ReportSummary {
   long medial_points = 0, graph_nodes = 0;
   int graph_cycles = 0;
   double seconds = 0;
+  std::string input_sha256;   ///< content hash of the input the run read
+  std::string config_sha256;  ///< hash of the effective configuration (and exports) it ran with
 };
 /** Reads `path` (a report.json written by medskel_pipeline); ok = false if unreadable. */
 ReportSummary readReportSummary(const std::string& path);

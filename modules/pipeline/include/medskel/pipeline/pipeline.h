@@ -4,6 +4,7 @@
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 
 #include <functional>
@@ -75,6 +76,15 @@ struct PipelineResult {
     double peak_rss_mib = 0;  ///< peak resident memory of the process after the stage
   };
   std::vector<Timing> timings;
+  /// What each stage did, as numbers (report.json's "figures"): the stages' own statistics,
+  /// and the mode the importance stage ran in: "exact", "anchors" (with anchor_spacing, a
+  /// fraction of the diagonal) or "euclidean guidance".
+  ShrinkingBallStats medial_stats;
+  GeodesicImportanceStats geodesic_stats;
+  std::string geodesic_mode;
+  double anchor_spacing = 0;
+  AdvectionStats advection_stats;
+  CurveSkeletonGraphStats graph_stats;
 };
 
 enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, CurveSkeleton = 4 };
