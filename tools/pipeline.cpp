@@ -210,10 +210,15 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
   };
   tools::StageTimer t_load;
   MeshCleaningReport cleaning;
-  const TriangleMesh mesh = loadSurfaceMesh(input, &cleaning);
-  const std::string input_bytes_text = readRegularFile(input, "mesh file");
-  const std::size_t input_bytes = input_bytes_text.size();
-  const std::string input_sha256 = sha256Hex(input_bytes_text);
+  std::string input_sha256;
+  std::size_t input_bytes = 0;
+  TriangleMesh mesh;
+  {
+    std::string bytes;
+    mesh = loadSurfaceMesh(input, &cleaning, &bytes);
+    input_bytes = bytes.size();
+    input_sha256 = sha256Hex(bytes);
+  }
   const MeshStatistics stats = computeStatistics(mesh);
   say("load", t_load.seconds(), cleaning.toString());
   std::vector<std::string> warnings = cleaning.warnings;

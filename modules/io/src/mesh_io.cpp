@@ -389,14 +389,17 @@ bool isMeshFileName(const std::string& path) {
   return ext == "ply" || ext == "obj" || ext == "off" || ext == "stl";
 }
 
-TriangleMesh readMeshFile(const std::string& path, long* triangulated) {
+TriangleMesh readMeshFile(const std::string& path, long* triangulated, std::string* file_bytes) {
   const std::string ext = lowerExtension(path);
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) throw Error(path + ": no such file");
   if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
   if (!isMeshFileName(path))
     throw Error(path + ": unknown mesh file extension '" + ext + "' (expected .ply, .obj, .off or .stl)");
-  return parseMeshData(readWholeFile(path), ext, path, triangulated);
+  std::string local;
+  std::string& data = file_bytes ? *file_bytes : local;
+  data = readWholeFile(path);
+  return parseMeshData(data, ext, path, triangulated);
 }
 
 TriangleMesh parseMeshData(const std::string& data, const std::string& format, const std::string& name,
@@ -675,11 +678,11 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
   computeVertexNormals(m);
 }
 
-TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report) {
+TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report, std::string* file_bytes) {
   MeshCleaningReport local;
   MeshCleaningReport& r = report ? *report : local;
   try {
-    TriangleMesh m = readMeshFile(path, &r.triangulated_polygons);
+    TriangleMesh m = readMeshFile(path, &r.triangulated_polygons, file_bytes);
     cleanMesh(m, r, path);
     return m;
   } catch (const std::bad_alloc&) {

@@ -25,7 +25,8 @@ struct MeshCleaningReport {
 /** Reads .ply (ascii or binary), .obj, .off and .stl (ascii or binary) into a raw mesh: no
  *  cleaning. Throws medskel::Error("<path>: <problem>") for a missing or unreadable file, an
  *  unknown extension, a malformed file, an index out of range or a non-finite coordinate. */
-TriangleMesh readMeshFile(const std::string& path, long* triangulated_polygons = nullptr);
+TriangleMesh readMeshFile(const std::string& path, long* triangulated_polygons = nullptr,
+                          std::string* file_bytes = nullptr);
 
 /** readMeshFile() on the bytes of a file in memory: `format` is "ply", "obj", "off" or "stl",
  *  `name` stands for the path in messages. */
@@ -41,8 +42,10 @@ TriangleMesh parseMeshData(const std::string& data, const std::string& format, c
  *  left. */
 void cleanMesh(TriangleMesh& mesh, MeshCleaningReport& report, const std::string& what);
 
-/** readMeshFile + checks (not empty, has faces) + cleanMesh. */
-TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report = nullptr);
+/** readMeshFile + checks (not empty, has faces) + cleanMesh. `file_bytes`, when given, receives
+ *  the file as read (for its content hash, without reading it twice). */
+TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report = nullptr,
+                             std::string* file_bytes = nullptr);
 
 /** Writes `mesh` as .ply (binary), .obj or .off, chosen by extension, atomically. */
 void saveMesh(const std::string& path, const TriangleMesh& mesh);
