@@ -1,6 +1,7 @@
 add_library(medskel_tool_support STATIC tool_support.cpp)
 target_link_libraries(medskel_tool_support PUBLIC medskel::common)
 target_include_directories(medskel_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(medskel_tool_support PRIVATE MEDSKEL_TOOLS_VERSION="${PROJECT_VERSION}")
 target_compile_options(medskel_tool_support PRIVATE -Wall -Wextra)
 
 function(medskel_add_tool name source)

@@ -97,14 +97,9 @@ std::string json(const std::string& s) {
   o << '"';
   return o.str();
 }
-// A JSON number; JSON has no infinity or NaN, so those are written as null.
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+// A JSON number, the shortest text that reads back exactly; JSON has no infinity or NaN, so
+// those are written as null.
+std::string num(double v) { return std::isfinite(v) ? shortestNumber(v) : "null"; }
 
 // Every file a run may leave in its output folder. A new run removes them all (and the
 // temporary files of a killed run) before it writes, so a folder never mixes two runs.

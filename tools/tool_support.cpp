@@ -32,6 +32,10 @@ bool Arguments::parse(int argc, char** argv) {
       printHelp();
       return false;
     }
+    if (a == "--version") {
+      std::cout << tool_ << " " << MEDSKEL_TOOLS_VERSION << "\n";
+      return false;
+    }
     if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
       std::string name = a.substr(2), value;
       const auto eq = name.find('=');
@@ -57,7 +61,8 @@ bool Arguments::parse(int argc, char** argv) {
       positional_.push_back(a);
     }
   }
-  if (positional_.size() != positional_names_.size()) {
+  // --print-config answers without the inputs; everything else needs them.
+  if (positional_.size() != positional_names_.size() && !(positional_.empty() && has("print-config"))) {
     std::string expected;
     for (const auto& p : positional_names_) expected += " " + p;
     throw UsageError("expected" + expected + " (got " + std::to_string(positional_.size()) +
@@ -106,6 +111,7 @@ void Arguments::printHelp() const {
     if (!o.default_value.empty()) std::cout << " [" << o.default_value << "]";
     std::cout << "\n";
   }
+  std::cout << "  --version                      the tool's version\n";
   std::cout << "  -h, --help                     this text\n";
 }
 

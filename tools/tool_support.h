@@ -23,7 +23,8 @@ public:
   Arguments(std::string tool, std::string synopsis, std::string description,
             std::vector<std::string> positional_names, std::vector<OptionSpec> options);
 
-  /** Parses argv. Returns false after printing help when -h/--help was given. Throws
+  /** Parses argv. Returns false after printing help (-h/--help) or the version (--version);
+   *  with --print-config (where a tool has it) the positional arguments may be left out. Throws
    *  UsageError on an unknown option, a missing value or a wrong number of positionals. */
   bool parse(int argc, char** argv);
   std::size_t positionalCount() const { return positional_.size(); }

@@ -188,3 +188,17 @@ TEST(FuzzCorpus, EveryConfigurationAppliesOrIsRefusedCleanly) {
   ::closedir(d);
   EXPECT_GE(files, 4);
 }
+
+// Printed values are the shortest text that reads back exactly (0.1, not 0.10000000000000001).
+TEST(Config, PrintedNumbersAreShortestRoundTrip) {
+  PipelineConfig c;
+  applyConfigOverride(c, "curve.thinness=0.1");
+  applyConfigOverride(c, "curve.epsilon=1e-5");
+  const std::string yaml = toYaml(c);
+  EXPECT_NE(yaml.find("  thinness: 0.1\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  epsilon: 1e-05\n"), std::string::npos) << yaml;
+  EXPECT_EQ(yaml.find("0000000"), std::string::npos) << yaml;
+  PipelineConfig back;
+  applyConfigYaml(back, yaml, "printed");
+  EXPECT_EQ(toYaml(back), yaml);
+}

@@ -2,6 +2,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/file_input.h"
+#include "medskel/io/skeleton_export.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -209,10 +210,8 @@ void forEachParameter(const PipelineConfig& config,
     std::ostringstream o;
     if (f.kind == Kind::Bool) o << (f.ref_bool(copy) ? "true" : "false");
     else if (f.kind == Kind::Int) o << f.ref_int(copy);
-    else {
-      o.precision(17);
-      o << f.ref_double(copy);
-    }
+    else
+      o << shortestNumber(f.ref_double(copy));  // reads back exactly: 0.1, not 0.10000000000000001
     visit(f.section, f.key, o.str());
   }
 }
