@@ -30,3 +30,4 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
 run:
   threads: 0                  # worker threads; 0 = all cores
   render: true                # write the PNG pictures
+  exports: []                 # also write these formats: vtp, swc, graphml, polyline (--export adds)

@@ -345,7 +345,23 @@ ReportSummary runOne(const std::string& input, const std::string& out_dir, const
       o << ", ";
     }
     const bool literal = v == "true" || v == "false";
-    o << json(k) << ": " << (literal ? v : num(std::stod(v)));
+    if (!v.empty() && v[0] == '[') {  // a list of words: "[vtp, swc]"
+      o << json(k) << ": [";
+      std::string word;
+      bool first = true;
+      for (char c : v.substr(1)) {
+        if (c == ',' || c == ']') {
+          if (!word.empty()) o << (first ? "" : ", ") << json(word);
+          first = first && word.empty();
+          word.clear();
+        } else if (c != ' ') {
+          word += c;
+        }
+      }
+      o << "]";
+    } else {
+      o << json(k) << ": " << (literal ? v : num(std::stod(v)));
+    }
   });
   o << "}},\n  \"config_sha256\": " << json(configSha256(config, exports)) << ",\n";
   {
@@ -559,7 +575,7 @@ int main(int argc, char** argv) {
       std::printf("%s", toYaml(config).c_str());
       return 0;
     }
-    std::vector<std::string> exports;
+    std::vector<std::string> exports = config.exports;
     for (const auto& format : args.getAll("export")) {
       const auto& known = exportFormats();
       if (std::find(known.begin(), known.end(), format) == known.end())

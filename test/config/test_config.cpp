@@ -49,7 +49,7 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
     ++count;
   });
-  EXPECT_EQ(count, 24);
+  EXPECT_EQ(count, 25);  // with run.exports
 }
 
 TEST(Config, PresetsLoadAndDiffer) {
@@ -201,4 +201,19 @@ TEST(Config, PrintedNumbersAreShortestRoundTrip) {
   PipelineConfig back;
   applyConfigYaml(back, yaml, "printed");
   EXPECT_EQ(toYaml(back), yaml);
+}
+
+// run.exports: a YAML list or comma-separated words, each a known format, repeats once.
+TEST(Config, ExportsAreAListOfKnownFormats) {
+  PipelineConfig c;
+  applyConfigYaml(c, "run:\n  exports: [swc, vtp, swc]\n", "my.yaml");
+  EXPECT_EQ(c.exports, (std::vector<std::string>{"swc", "vtp"}));
+  applyConfigOverride(c, "run.exports=graphml,polyline");
+  EXPECT_EQ(c.exports, (std::vector<std::string>{"graphml", "polyline"}));
+  EXPECT_NE(toYaml(c).find("  exports: [graphml, polyline]\n"), std::string::npos);
+  applyConfigYaml(c, "run:\n  exports: []\n", "my.yaml");
+  EXPECT_TRUE(c.exports.empty());
+  expectContains(errorOf("run:\n  exports: [swc, obj]\n"), {"my.yaml:2", "run.exports: 'obj' is not one of vtp, swc, graphml, polyline"});
+  PipelineConfig d;
+  EXPECT_THROW(applyConfigOverride(d, "run.exports=stl"), Error);
 }

@@ -266,3 +266,11 @@ string(FIND "${out}" "  thinness: 0.1\n" printed)
 expect(rc EQUAL 0 AND NOT printed EQUAL -1)
 run(${PIPELINE} --quiet)
 expect(rc EQUAL 2)
+
+# Exports from the configuration: run.exports in a file or --set, added to --export.
+file(WRITE ${WORK}/exports.yaml "run:\n  exports: [graphml]\n")
+run(${PIPELINE} ${WORK}/meshes/torus.off ${WORK}/yaml_exports --no-render --quiet --config ${WORK}/exports.yaml --export swc)
+expect(rc EQUAL 0 AND EXISTS ${WORK}/yaml_exports/curve_skeleton.graphml AND EXISTS ${WORK}/yaml_exports/curve_skeleton.swc)
+file(READ ${WORK}/yaml_exports/report.json report)
+string(JSON listed GET "${report}" parameters run exports 0)
+expect(listed STREQUAL "graphml")

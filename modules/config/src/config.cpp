@@ -6,6 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -16,7 +18,7 @@ namespace medskel {
 
 namespace {
 
-enum class Kind { Int, Double, Bool };
+enum class Kind { Int, Double, Bool, List };
 
 struct Field {
   const char* section;
@@ -27,6 +29,8 @@ struct Field {
   std::function<double&(PipelineConfig&)> ref_double;
   std::function<int&(PipelineConfig&)> ref_int;
   std::function<bool&(PipelineConfig&)> ref_bool;
+  std::function<std::vector<std::string>&(PipelineConfig&)> ref_list = nullptr;
+  const std::vector<std::string>* allowed = nullptr;  ///< List: the words allowed
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -68,6 +72,8 @@ const std::vector<Field>& schema() {
       D("curve", "node_spacing", 0, 1, true, [](PipelineConfig& c) -> double& { return c.params.curve.node_spacing; }),
       I("run", "threads", 0, 1024, [](PipelineConfig& c) -> int& { return c.params.threads; }),
       B("run", "render", [](PipelineConfig& c) -> bool& { return c.render; }),
+      {"run", "exports", Kind::List, 0, 0, false, nullptr, nullptr, nullptr,
+       [](PipelineConfig& c) -> std::vector<std::string>& { return c.exports; }, &exportFormats()},
   };
   return fields;
 }
@@ -102,6 +108,28 @@ std::string rangeText(const Field& f) {
 
 void assign(PipelineConfig& config, const Field& f, const std::string& text, const std::string& at) {
   const std::string name = std::string(f.section) + "." + f.key;
+  if (f.kind == Kind::List) {
+    // Words separated by commas or blanks, each one of the allowed; a repeated word counts once.
+    std::vector<std::string> words;
+    std::string word;
+    for (std::size_t i = 0; i <= text.size(); ++i) {
+      const char c = i < text.size() ? text[i] : ',';
+      if (c == ',' || std::isspace(static_cast<unsigned char>(c))) {
+        if (word.empty()) continue;
+        if (std::find(f.allowed->begin(), f.allowed->end(), word) == f.allowed->end()) {
+          std::string allowed;
+          for (const auto& a : *f.allowed) allowed += (allowed.empty() ? "" : ", ") + a;
+          throw Error(at + ": " + name + ": '" + word + "' is not one of " + allowed);
+        }
+        if (std::find(words.begin(), words.end(), word) == words.end()) words.push_back(word);
+        word.clear();
+      } else {
+        word += c;
+      }
+    }
+    f.ref_list(config) = words;
+    return;
+  }
   if (f.kind == Kind::Bool) {
     if (text == "true" || text == "yes" || text == "on") f.ref_bool(config) = true;
     else if (text == "false" || text == "no" || text == "off") f.ref_bool(config) = false;
@@ -166,6 +194,16 @@ void applyConfigYaml(PipelineConfig& config, const std::string& text, const std:
                     name + "': " + allowedKeys(name));
       if (!keys.insert(key).second)
         throw Error(where(origin, entry.first.Mark()) + ": key '" + name + "." + key + "' appears twice");
+      if (f->kind == Kind::List && entry.second.IsSequence()) {
+        std::string words;
+        for (const auto& item : entry.second) {
+          if (!item.IsScalar())
+            throw Error(where(origin, item.Mark()) + ": " + name + "." + key + " needs a list of words");
+          words += item.Scalar() + ",";
+        }
+        assign(config, *f, words, where(origin, entry.second.Mark()));
+        continue;
+      }
       if (!entry.second.IsScalar())
         throw Error(where(origin, entry.second.Mark()) + ": " + name + "." + key + " needs a single value");
       assign(config, *f, entry.second.Scalar(), where(origin, entry.second.Mark()));
@@ -208,7 +246,11 @@ void forEachParameter(const PipelineConfig& config,
   PipelineConfig copy = config;
   for (const auto& f : schema()) {
     std::ostringstream o;
-    if (f.kind == Kind::Bool) o << (f.ref_bool(copy) ? "true" : "false");
+    if (f.kind == Kind::List) {
+      o << "[";
+      for (std::size_t i = 0; i < f.ref_list(copy).size(); ++i) o << (i ? ", " : "") << f.ref_list(copy)[i];
+      o << "]";
+    } else if (f.kind == Kind::Bool) o << (f.ref_bool(copy) ? "true" : "false");
     else if (f.kind == Kind::Int) o << f.ref_int(copy);
     else
       o << shortestNumber(f.ref_double(copy));  // reads back exactly: 0.1, not 0.10000000000000001

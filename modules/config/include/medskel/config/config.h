@@ -12,6 +12,9 @@ namespace medskel {
 struct PipelineConfig {
   PipelineParameters params;
   bool render = true;
+  /// Export formats written besides the PLYs (run.exports; --export adds to them): any of
+  /// vtp, swc, graphml, polyline (medskel/io/skeleton_export.h).
+  std::vector<std::string> exports;
 };
 
 /** Largest configuration file loadConfigFile() reads (1 MiB). */
