@@ -217,3 +217,14 @@ TEST(Config, ExportsAreAListOfKnownFormats) {
   PipelineConfig d;
   EXPECT_THROW(applyConfigOverride(d, "run.exports=stl"), Error);
 }
+
+// The presets are found by name, compiled in, and equal the files in config/.
+TEST(Config, PresetsAreFoundByName) {
+  for (const char* name : {"fast", "precise", "default"}) {
+    SCOPED_TRACE(name);
+    const std::string file = std::string(MEDSKEL_SOURCE_DIR) + "/config/" + name + ".yaml";
+    EXPECT_EQ(toYaml(loadConfigFile(name)), toYaml(loadConfigFile(file)));
+  }
+  EXPECT_NE(toYaml(loadConfigFile("fast")), toYaml(defaultConfig()));
+  EXPECT_THROW(loadConfigFile("fastest"), Error);
+}

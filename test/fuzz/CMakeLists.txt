@@ -31,6 +31,8 @@ foreach(format ply obj off stl)
 endforeach()
 
 file(READ ${ROOT}/config/default.yaml MEDSKEL_DEFAULT_YAML)
+file(READ ${ROOT}/config/fast.yaml MEDSKEL_FAST_YAML)
+file(READ ${ROOT}/config/precise.yaml MEDSKEL_PRECISE_YAML)
 configure_file(${ROOT}/modules/config/src/default_yaml.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_yaml.cpp @ONLY)
 add_executable(fuzz_config fuzz_config.cpp ${ROOT}/modules/config/src/config.cpp
                ${CMAKE_CURRENT_BINARY_DIR}/default_yaml.cpp)

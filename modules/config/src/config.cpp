@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <sys/stat.h>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -218,6 +219,12 @@ PipelineConfig defaultConfig() {
 }
 
 PipelineConfig loadConfigFile(const std::string& path) {
+  struct stat st;
+  if (const std::string* preset = presetConfigYaml(path); preset && ::stat(path.c_str(), &st) != 0) {
+    PipelineConfig config = defaultConfig();
+    applyConfigYaml(config, *preset, "preset " + path);
+    return config;
+  }
   // A configuration is a few dozen lines; the bound keeps a wrong file from taking gigabytes.
   const std::string text = readRegularFile(path, "configuration file", kMaxConfigBytes);
   PipelineConfig config = defaultConfig();

@@ -29,10 +29,14 @@ const std::string& defaultConfigYaml();
  *  (naming the key, the value and what is allowed). */
 void applyConfigYaml(PipelineConfig& config, const std::string& text, const std::string& origin);
 
+/** The text of a preset compiled in by name: "default", "fast" or "precise"; nullptr otherwise. */
+const std::string* presetConfigYaml(const std::string& name);
+
 /** The struct defaults with config/default.yaml applied (they agree; a test checks). */
 PipelineConfig defaultConfig();
 
-/** defaultConfig(), then the file at `path` (a regular file of at most kMaxConfigBytes). */
+/** defaultConfig(), then the file at `path` (a regular file of at most kMaxConfigBytes); a bare
+ *  preset name ("fast", "precise", "default") that names no file is the compiled-in preset. */
 PipelineConfig loadConfigFile(const std::string& path);
 
 /** Applies "section.key=value" (from --set), validated like a file. */
