@@ -1,5 +1,5 @@
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral
-             FiltersSources IOImage RenderingCore RenderingOpenGL2)
+             FiltersSources IOImage RenderingAnnotation RenderingCore RenderingFreeType RenderingOpenGL2)
 medskel_add_module(render
   SOURCES src/render.cpp src/x_display.cpp
   DEPENDS medskel::curve_skeleton medskel::surface_skeleton medskel::common)
