@@ -47,6 +47,7 @@ add_subdirectory(modules/curve_skeleton)
 add_subdirectory(modules/pipeline)
 add_subdirectory(modules/config)
 add_subdirectory(modules/render)
+add_subdirectory(modules/app)
 
 if(MEDSKEL_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -8,6 +8,8 @@ medial:                       # stage 1: shrinking balls (Ma, Bae and Choi 2012)
   denoise_preserve_deg: 20    # later shrinks: keep the previous ball when the spokes are closer than this; 0 = off
   min_radius: 0               # balls with a smaller radius are marked invalid
   contact_tolerance: 0.01     # f2 = the farthest sample within (1 + this) x radius of the centre
+  warm_start: true            # Morton order, each ball starts from its predecessor's radius (same radii, fewer queries)
+  triangles: true             # shrink against the mesh's triangles too, not only its vertices
 geodesic:                     # stage 2: importance rho by fast marching
   euclidean_guidance: false   # A* order: fewer vertices visited but rho up to ~6% longer (approximate)
   pruning: true               # exact speed-up: the shortest edge path bounds rho, the march skips what lies beyond

@@ -45,6 +45,12 @@ add_test(NAME tools_pipeline COMMAND ${CMAKE_COMMAND}
          -DCONVERT=$<TARGET_FILE:medskel_convert>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_pipeline -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/pipeline.cmake)
 set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
+add_test(NAME tools_stage_options COMMAND ${CMAKE_COMMAND}
+         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
+         -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis> -DSURFACE_SKELETON=$<TARGET_FILE:medskel_surface_skeleton>
+         -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_stage_options -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/stage_tools.cmake)
+set_tests_properties(tools_stage_options PROPERTIES TIMEOUT 600)
 
 find_package(VTK REQUIRED COMPONENTS IOImage IOXML CommonDataModel)
 medskel_add_test(test_export io/test_export.cpp medskel::io ${VTK_LIBRARIES})

@@ -1,553 +1,24 @@
 // medskel_pipeline: stages 1-4 on one mesh or on a batch, configured by YAML, with a report
-// and pictures.
-#include "medskel/common/error.h"
-#include "medskel/common/file_input.h"
-#include "medskel/common/sha256.h"
-#include "medskel/config/batch.h"
-#include "medskel/config/config.h"
-#include "medskel/io/medial_io.h"
-#include "medskel/io/mesh_io.h"
-#include "medskel/io/ply.h"
+// and pictures. The work is medskel::app's (modules/app); this is its command line.
+#include "medskel/app/run.h"
 #include "medskel/io/skeleton_export.h"
-#include "medskel/pipeline/pipeline.h"
-#include "medskel/render/render.h"
-#include "progress.h"
+#include "tool_config.h"
 #include "tool_support.h"
 
-#include <sys/stat.h>
-
-#include <dirent.h>
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cctype>
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <new>
-#include <fstream>
-#include <iomanip>
-#include <map>
-#include <set>
-#include <sstream>
-
-#ifndef MEDSKEL_VERSION
-#define MEDSKEL_VERSION "unknown"
-#endif
 
 using namespace medskel;
 
-namespace {
-
-bool exists(const std::string& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0;
-}
-bool isDirectory(const std::string& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-std::string stemOf(const std::string& path) {
-  std::string name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
-  const auto dot = name.find_last_of('.');
-  return dot == std::string::npos ? name : name.substr(0, dot);
-}
-
-// A JSON string of `s`: control characters escaped, and bytes that are not valid UTF-8 (a file
-// name is any byte string) replaced by U+FFFD, so report.json always parses.
-std::string json(const std::string& s) {
-  std::ostringstream o;
-  o << '"';
-  const std::size_t n = s.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c < 0x80) {
-      if (c == '"' || c == '\\') o << '\\' << c;
-      else if (c == '\n') o << "\\n";
-      else if (c < 0x20 || c == 0x7f) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
-      else o << c;
-      ++i;
-      continue;
-    }
-    // Length of a well-formed UTF-8 sequence starting here, or 0.
-    int len = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
-    if (len && i + len <= n) {
-      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
-      bool ok = (c1 & 0xC0) == 0x80;
-      if (c == 0xE0) ok = ok && c1 >= 0xA0;  // overlong
-      if (c == 0xED) ok = ok && c1 < 0xA0;   // surrogates
-      if (c == 0xF0) ok = ok && c1 >= 0x90;  // overlong
-      if (c == 0xF4) ok = ok && c1 < 0x90;   // beyond U+10FFFF
-      for (int k = 2; k < len; ++k) ok = ok && (static_cast<unsigned char>(s[i + k]) & 0xC0) == 0x80;
-      if (!ok) len = 0;
-    } else {
-      len = 0;
-    }
-    if (len) {
-      o.write(s.data() + i, len);
-      i += len;
-    } else {
-      o << "\\ufffd";
-      ++i;
-    }
-  }
-  o << '"';
-  return o.str();
-}
-// A JSON number, the shortest text that reads back exactly; JSON has no infinity or NaN, so
-// those are written as null.
-std::string num(double v) { return std::isfinite(v) ? shortestNumber(v) : "null"; }
-
-// Every file a run may leave in its output folder. A new run removes them all (and the
-// temporary files of a killed run) before it writes, so a folder never mixes two runs.
-const std::vector<std::string>& outputFiles() {
-  static const std::vector<std::string> files = [] {
-    std::vector<std::string> f = {"report.json",        "error.txt",           "surface.ply",
-                                  "medial_points.ply",  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
-                                  "curve_skeleton.ply", "surface_skeleton.png", "medial_points.png",
-                                  "curve_skeleton.png"};
-    for (const auto& format : exportFormats())
-      for (const auto& name : exportFiles(format)) f.push_back(name);
-    return f;
-  }();
-  return files;
-}
-
-void clearOutputs(const std::string& dir) {
-  if (!isDirectory(dir)) return;
-  // report.json first: from here on nothing in the folder claims to be a complete run.
-  for (const auto& name : outputFiles()) {
-    const std::string path = dir + "/" + name;
-    if (std::remove(path.c_str()) != 0 && errno != ENOENT)
-      throw Error(path + ": cannot remove the previous run's file: " + std::strerror(errno));
-  }
-  if (DIR* d = ::opendir(dir.c_str())) {
-    std::vector<std::string> stale;
-    while (dirent* e = ::readdir(d)) {
-      const std::string name = e->d_name;
-      for (const auto& out : outputFiles()) {
-        const std::string prefix = out + ".tmp";
-        if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0 &&
-            std::isdigit(static_cast<unsigned char>(name[prefix.size()])))
-          stale.push_back(dir + "/" + name);
-      }
-    }
-    ::closedir(d);
-    for (const auto& path : stale) std::remove(path.c_str());
-  }
-}
-
-// The output folder of a batch input: its file stem, with anything but letters, digits and
-// ". _ + -" replaced by '_', and '_' put before a name that starts with '.' or is empty, so no
-// folder is "", "." or "..", hidden, or outside OUT_ROOT.
-std::string folderNameOf(const std::string& input) {
-  std::string name;
-  for (unsigned char c : stemOf(input))
-    name += std::isalnum(c) || c == '.' || c == '_' || c == '+' || c == '-' ? static_cast<char>(c) : '_';
-  if (name.empty() || name[0] == '.') name = "_" + name;
-  return name;
-}
-
-// Output folders of the batch items, in manifest order: the folder name, and for the second,
-// third, ... input with the same name "-2", "-3", ... appended.
-std::vector<std::string> batchFolders(const std::vector<BatchItem>& items) {
-  std::vector<std::string> folders;
-  std::set<std::string> used;
-  for (const auto& item : items) {
-    const std::string base = folderNameOf(item.input);
-    std::string name = base;
-    for (int k = 2; used.count(name); ++k) name = base + "-" + std::to_string(k);
-    used.insert(name);
-    folders.push_back(name);
-  }
-  return folders;
-}
-
-// The command line, for report.json.
-std::vector<std::string> g_command_line;
-
-std::string inputSha256(const std::string& input) { return sha256Hex(readRegularFile(input, "mesh file")); }
-
-// The effective configuration of a run: every parameter and the exports; a batch re-run redoes
-// an item whose hash differs from its report's.
-std::string configSha256(const PipelineConfig& config, const std::vector<std::string>& exports) {
-  std::string text = toYaml(config) + "exports:";
-  for (const auto& e : exports) text += " " + e;
-  return sha256Hex(text);
-}
-
-std::string absolutePath(const std::string& path) {
-  char* real = ::realpath(path.c_str(), nullptr);
-  if (!real) return path;
-  const std::string out = real;
-  std::free(real);
-  return out;
-}
-
-std::string jsonVector(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
-
-struct ItemOutcome {
-  std::string error;
-  ReportSummary summary;
-};
-
-// Runs stages 1-4 on `input` into `out_dir`; report.json is written last, so its presence
-// marks a complete run. Throws medskel::Error.
-ReportSummary runOne(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
-                     const std::vector<std::string>& exports, bool quiet) {
-  tools::StageTimer total;
-  tools::ProgressReporter progress(quiet);
-  auto say = [&](const std::string& stage, double s, const std::string& detail) {
-    if (!quiet) tools::reportStage(stage, s, detail);
-  };
-  tools::StageTimer t_load;
-  MeshCleaningReport cleaning;
-  std::string input_sha256;
-  std::size_t input_bytes = 0;
-  TriangleMesh mesh;
-  {
-    std::string bytes;
-    mesh = loadSurfaceMesh(input, &cleaning, &bytes);
-    input_bytes = bytes.size();
-    input_sha256 = sha256Hex(bytes);
-  }
-  const MeshStatistics stats = computeStatistics(mesh);
-  say("load", t_load.seconds(), cleaning.toString());
-  std::vector<std::string> warnings = cleaning.warnings;
-  for (const auto& w : warnings) std::fprintf(stderr, "medskel_pipeline: warning: %s\n", w.c_str());
-  PipelineResult r;
-  try {
-    r = runPipeline(
-        mesh, config.params, PipelineStage::CurveSkeleton,
-        [&](const PipelineResult::Timing& t) {
-          progress.finish();
-          say(t.stage, t.seconds, t.detail);
-        },
-        [&](const std::string& stage, double f) { progress.update(stage, f); });
-  } catch (const Error& e) {
-    progress.finish();
-    throw Error(input + ": " + e.what());  // name the file the stage could not handle
-  } catch (const std::bad_alloc&) {
-    progress.finish();
-    throw Error(input + ": out of memory while computing the skeleton");
-  }
-  progress.finish();
-  for (const auto& w : r.warnings) {
-    std::fprintf(stderr, "medskel_pipeline: warning: %s: %s\n", input.c_str(), w.c_str());
-    warnings.push_back(w);
-  }
-
-  tools::StageTimer t_save;
-  // The folder is made only now: a run that fails before leaves nothing behind.
-  tools::makeDirectories(out_dir);
-  clearOutputs(out_dir);
-  saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
-  saveMedialPoints(out_dir + "/medial_points.ply", *r.medial, r.origin);
-  saveSurfaceSkeleton(out_dir + "/surface_skeleton.ply", r.surface_skeleton);
-  saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
-  saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
-  say("save", t_save.seconds(), out_dir);
-  std::vector<std::string> exported;
-  std::vector<std::pair<int, int>> swc_cut_edges;
-  if (!exports.empty()) {
-    tools::StageTimer t_export;
-    for (const auto& format : exports) {
-      const ExportResult e = exportOutputs(out_dir, format);
-      exported.insert(exported.end(), e.files.begin(), e.files.end());
-      if (format == "swc") swc_cut_edges = e.swc_cut_edges;
-    }
-    if (!swc_cut_edges.empty())
-      warnings.push_back("curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges.size()) +
-                         " edge(s) closing the graph's cycles are left out (listed in report.json)");
-    say("export", t_export.seconds(), std::to_string(exported.size()) + " file(s)");
-  }
-
-  std::vector<std::string> pictures;
-  double render_seconds = 0;
-  if (config.render) {
-    tools::StageTimer t_render;
-    try {
-      pcl::PointCloud<MedialPoint> medial_world;  // world positions: pictures need no more than float
-      if (!r.origin.isZero()) {
-        medial_world = *r.medial;
-        for (auto& p : medial_world) p.getVector3fMap() += r.origin.cast<float>();
-      }
-      pictures = renderPictures(out_dir, mesh, r.surface_skeleton, r.origin.isZero() ? *r.medial : medial_world,
-                                r.curve_skeleton);
-    } catch (const Error& e) {
-      warnings.push_back(std::string("no pictures: ") + e.what());
-      std::fprintf(stderr, "medskel_pipeline: warning: no pictures: %s\n", e.what());
-    }
-    render_seconds = t_render.seconds();
-    say("render", render_seconds, std::to_string(pictures.size()) + " picture(s)");
-  }
-  const CurveSkeleton& cs = r.curve_skeleton;
-  if (stats.genus >= 0 && cs.cycles() != stats.genus)
-    warnings.push_back("the curve skeleton has " + std::to_string(cs.cycles()) + " cycle(s) but the surface has genus " +
-                       std::to_string(stats.genus));
-  long valid = 0;
-  for (const auto& p : *r.medial) valid += p.isValid() ? 1 : 0;
-  // Most vertices of a closed, outward-oriented mesh give a ball; many that do not point at
-  // inverted normals, holes or a surface sampled far too coarsely.
-  const long points = static_cast<long>(r.medial->size());
-  if (points > 0 && valid < 0.95 * points) {
-    char text[200];
-    std::snprintf(text, sizeof text, "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
-                  points - valid, points, 100.0 * (points - valid) / points);
-    warnings.push_back(text);
-    std::fprintf(stderr, "medskel_pipeline: warning: %s: %s\n", input.c_str(), text);
-  }
-
-  ReportSummary summary;
-  summary.ok = true;
-  summary.vertices = stats.vertices;
-  summary.faces = stats.faces;
-  summary.genus = stats.genus;
-  summary.medial_points = valid;
-  summary.graph_nodes = static_cast<long>(cs.nodes.size());
-  summary.graph_cycles = cs.cycles();
-  summary.seconds = total.seconds();
-
-  std::ostringstream o;
-  o << "{\n  \"tool\": \"medskel_pipeline\",\n  \"version\": " << json(MEDSKEL_VERSION) << ",\n  \"status\": \"ok\",\n";
-  o << "  \"command_line\": [";
-  for (std::size_t i = 0; i < g_command_line.size(); ++i) o << (i ? ", " : "") << json(g_command_line[i]);
-  o << "],\n";
-  Eigen::Vector3d lo = mesh.vertices[0], hi = mesh.vertices[0];
-  for (const auto& v : mesh.vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  o << "  \"input\": {\"path\": " << json(input) << ", \"absolute_path\": " << json(absolutePath(input))
-    << ", \"size_bytes\": " << input_bytes << ", \"sha256\": " << json(input_sha256)
-    << ", \"bounding_box\": {\"min\": " << jsonVector(lo) << ", \"max\": " << jsonVector(hi) << "}"
-    << ", \"file_vertices\": " << cleaning.input_vertices
-    << ", \"file_faces\": " << cleaning.input_faces << ", \"vertices\": " << stats.vertices << ", \"faces\": " << stats.faces
-    << ", \"components\": " << stats.components << ", \"boundary_edges\": " << stats.boundary_edges
-    << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"nonmanifold_vertices\": " << stats.nonmanifold_vertices
-    << ", \"euler_characteristic\": " << stats.euler_characteristic
-    << ", \"genus\": " << stats.genus << "},\n";
-  o << "  \"cleaning\": {\"triangulated_polygons\": " << cleaning.triangulated_polygons << ", \"merged_vertices\": "
-    << cleaning.merged_vertices << ", \"flipped_edges\": " << cleaning.flipped_edges << ", \"collapsed_vertices\": "
-    << cleaning.collapsed_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
-    << ", \"dropped_duplicate_faces\": " << cleaning.dropped_duplicate_faces << ", \"dropped_unused_vertices\": "
-    << cleaning.dropped_unused_vertices << ", \"flipped_faces\": " << cleaning.flipped_faces << "},\n";
-  o << "  \"parameters\": {";
-  std::string section;
-  forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
-    if (s != section) {
-      o << (section.empty() ? "" : "}, ") << json(s) << ": {";
-      section = s;
-    } else {
-      o << ", ";
-    }
-    const bool literal = v == "true" || v == "false";
-    if (!v.empty() && v[0] == '[') {  // a list of words: "[vtp, swc]"
-      o << json(k) << ": [";
-      std::string word;
-      bool first = true;
-      for (char c : v.substr(1)) {
-        if (c == ',' || c == ']') {
-          if (!word.empty()) o << (first ? "" : ", ") << json(word);
-          first = first && word.empty();
-          word.clear();
-        } else if (c != ' ') {
-          word += c;
-        }
-      }
-      o << "]";
-    } else {
-      o << json(k) << ": " << (literal ? v : num(std::stod(v)));
-    }
-  });
-  o << "}},\n  \"config_sha256\": " << json(configSha256(config, exports)) << ",\n";
-  {
-    const auto& m = r.medial_stats;
-    const auto& g = r.geodesic_stats;
-    const auto& a = r.advection_stats;
-    const auto& k = r.graph_stats;
-    const char* stop = a.stop == AdvectionStats::Stop::AllBlocked ? "all blocked"
-                       : a.stop == AdvectionStats::Stop::Converged ? "converged"
-                                                                   : "max iterations";
-    o << "  \"figures\": {\"medial\": {\"points\": " << m.points << ", \"valid\": " << m.valid
-      << ", \"invalid\": " << m.points - m.valid << ", \"mean_iterations\": " << num(m.mean_iterations)
-      << ", \"hit_max_iterations\": " << m.hit_max_iterations << ", \"denoised\": " << m.denoised
-      << ", \"shrunk_against_triangles\": " << m.face_shrunk << "},\n    \"geodesic\": {\"mode\": " << json(r.geodesic_mode)
-      << ", \"anchor_spacing\": " << num(r.anchor_spacing) << ", \"unique_pairs\": " << g.unique_pairs
-      << ", \"marched\": " << g.marched_pairs << ", \"mean_visited_vertices\": " << num(g.mean_visited_vertices)
-      << ", \"unreachable\": " << g.unreachable << ", \"pruning_fallbacks\": " << g.pruning_fallbacks
-      << "},\n    \"advection\": {\"iterations\": " << a.iterations << ", \"blocked\": " << a.blocked
-      << ", \"last_max_move\": " << num(a.last_max_move) << ", \"stop\": " << json(stop)
-      << "},\n    \"graph\": {\"collapsed_edges\": " << k.collapsed_edges << ", \"spurious_cycles_removed\": "
-      << k.spurious_cycles_removed << ", \"branches_pruned\": " << k.branches_pruned << "}},\n";
-  }
-  o << "  \"stages\": [";
-  for (std::size_t i = 0; i < r.timings.size(); ++i) {
-    const auto& t = r.timings[i];
-    o << (i ? ",\n    " : "\n    ") << "{\"name\": " << json(t.stage) << ", \"seconds\": " << num(t.seconds)
-      << ", \"peak_rss_mib\": " << num(t.peak_rss_mib) << ", \"detail\": " << json(t.detail) << "}";
-  }
-  o << "\n  ],\n  \"render_seconds\": " << num(render_seconds) << ",\n";
-  o << "  \"outputs\": {\"medial_points\": " << r.medial->size() << ", \"valid_medial_points\": " << valid
-    << ", \"surface_skeleton_vertices\": " << r.surface_skeleton.mesh.vertices.size() << ", \"surface_skeleton_faces\": "
-    << r.surface_skeleton.mesh.faces.size() << ", \"graph_nodes\": " << cs.nodes.size() << ", \"graph_edges\": "
-    << cs.edges.size() << ", \"graph_components\": " << cs.components() << ", \"graph_cycles\": " << cs.cycles()
-    << ", \"pictures\": [";
-  for (std::size_t i = 0; i < pictures.size(); ++i) o << (i ? ", " : "") << json(pictures[i].substr(out_dir.size() + 1));
-  o << "]},\n";
-  const SkeletonBranches branches = skeletonBranches(cs);
-  double total_length = 0;
-  for (const auto& b : branches.branches) total_length += b.length;
-  o << "  \"branches\": {\"count\": " << branches.branches.size() << ", \"junctions\": " << branches.junctions.size()
-    << ", \"total_length\": " << num(total_length) << ", \"list\": [";
-  for (std::size_t i = 0; i < branches.branches.size(); ++i) {
-    const auto& b = branches.branches[i];
-    o << (i ? ",\n    " : "\n    ") << "{\"from\": " << b.nodes.front() << ", \"to\": " << b.nodes.back()
-      << ", \"nodes\": " << b.nodes.size() << ", \"length\": " << num(b.length) << ", \"mean_radius\": "
-      << num(b.mean_radius) << ", \"closed\": " << (b.closed ? "true" : "false") << "}";
-  }
-  o << "]},\n  \"exports\": {\"files\": [";
-  for (std::size_t i = 0; i < exported.size(); ++i) o << (i ? ", " : "") << json(exported[i]);
-  o << "], \"swc_cut_edges\": [";
-  for (std::size_t i = 0; i < swc_cut_edges.size(); ++i)
-    o << (i ? ", " : "") << "[" << swc_cut_edges[i].first << ", " << swc_cut_edges[i].second << "]";
-  o << "]},\n  \"warnings\": [";
-  for (std::size_t i = 0; i < warnings.size(); ++i) o << (i ? ", " : "") << json(warnings[i]);
-  o << "],\n  \"total_seconds\": " << num(summary.seconds) << "\n}\n";
-  writeFileAtomically(out_dir + "/report.json", [&](std::ostream& out) { out << o.str(); });
-  return summary;
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
-}
-
-std::string readFirstLine(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
-int runBatch(const tools::Arguments& args, const PipelineConfig& base, const std::vector<std::string>& exports) {
-  const std::string source = args.positional(0), root = args.positional(1);
-  std::vector<BatchItem> items = isDirectory(source) ? scanMeshDirectory(source) : loadBatchManifest(source);
-  if (items.empty()) throw Error(source + ": no inputs");
-  // Validate everything before any work: per-item overrides and output folder names.
-  std::vector<PipelineConfig> configs;
-  const std::vector<std::string> folders = batchFolders(items);
-  for (const auto& item : items) {
-    PipelineConfig c = base;
-    for (const auto& o : item.overrides) {
-      try {
-        applyConfigOverride(c, o);
-      } catch (const Error& e) {
-        throw Error(source + ": item " + item.input + ": " + e.what());
-      }
-    }
-    configs.push_back(c);
-  }
-  int shard = 1, shards = 1;
-  if (args.has("shard")) {
-    const std::string s = args.get("shard");
-    if (std::sscanf(s.c_str(), "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 1 || shard > shards)
-      throw tools::UsageError("--shard needs K/N with 1 <= K <= N, got '" + s + "'");
-  }
-  const bool force = args.flag("force"), quiet = args.flag("quiet");
-  tools::makeDirectories(root);
-  int failed = 0, ran = 0, skipped = 0;
-  // summary.csv grows by one appended line per item handled (one write: shards may append to
-  // the same file); a re-run appends again, so the last row of an input is its state.
-  const std::string summary_path = root + "/summary.csv";
-  if (!exists(summary_path))
-    writeFileAtomically(summary_path, [&](std::ostream& out) {
-      out << "input,folder,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds,note\n";
-    });
-  auto appendRow = [&](std::size_t i, const std::string& note) {
-    const std::string dir = root + "/" + folders[i];
-    const ReportSummary s = readReportSummary(dir + "/report.json");
-    std::string status = "pending", error;
-    if (s.ok) status = "ok";
-    else if (exists(dir + "/error.txt")) {
-      status = "failed";
-      error = readFirstLine(dir + "/error.txt");
-    }
-    std::ostringstream row;
-    row << csvField(items[i].input) << "," << csvField(folders[i]) << "," << status << "," << csvField(error) << ",";
-    if (s.ok)
-      row << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << "," << s.graph_nodes << ","
-          << s.graph_cycles << "," << num(s.seconds);
-    else
-      row << ",,,,,,";
-    row << "," << csvField(note) << "\n";
-    const std::string text = row.str();
-    const int fd = ::open(summary_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-    if (fd < 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
-      if (fd >= 0) ::close(fd);
-      throw Error(summary_path + ": cannot append: " + std::strerror(errno));
-    }
-    ::close(fd);
-  };
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (static_cast<int>(i % shards) != shard - 1) continue;
-    const std::string dir = root + "/" + folders[i];
-    // Skip only a complete run of the same input bytes with the same configuration.
-    std::string why;
-    if (!force) {
-      const ReportSummary previous = readReportSummary(dir + "/report.json");
-      if (previous.ok) {
-        std::string current_input;
-        try {
-          current_input = inputSha256(items[i].input);
-        } catch (const Error&) {
-        }
-        if (previous.input_sha256 != current_input) why = "the input changed since its last run";
-        else if (previous.config_sha256 != configSha256(configs[i], exports)) why = "the configuration changed since its last run";
-        else {
-          ++skipped;
-          if (!quiet) std::printf("== %s: complete and unchanged, skipped (--force redoes it)\n", items[i].input.c_str());
-          appendRow(i, "skipped: complete and unchanged");
-          continue;
-        }
-      }
-    }
-    if (!quiet)
-      std::printf("== %s -> %s%s\n", items[i].input.c_str(), dir.c_str(), why.empty() ? "" : (" (" + why + ")").c_str());
-    std::fflush(stdout);
-    ++ran;
-    try {
-      // Nothing of an earlier run survives beside this one's outputs or its error.txt.
-      clearOutputs(dir);
-      runOne(items[i].input, dir, configs[i], exports, quiet);
-    } catch (const std::exception& e) {
-      ++failed;
-      std::fprintf(stderr, "medskel_pipeline: error: %s\n", e.what());
-      try {
-        tools::makeDirectories(dir);
-        clearOutputs(dir);
-        writeFileAtomically(dir + "/error.txt", [&](std::ostream& out) { out << e.what() << "\n"; });
-      } catch (const std::exception&) {
-      }
-    }
-    appendRow(i, why.empty() ? (force ? "redone (--force)" : "") : "redone: " + why);
-  }
-  std::printf("batch: %d run, %d failed, %d skipped as complete and unchanged; summary in %s/summary.csv\n", ran,
-              failed, skipped,
-              root.c_str());
-  return failed ? 1 : 0;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  g_command_line.assign(argv, argv + argc);
   return tools::runTool("medskel_pipeline", [&] {
+    std::vector<tools::OptionSpec> options = tools::configOptions();
+    options.insert(options.end(),
+                   {{"batch", "", "batch mode: INPUT is a manifest or a folder, OUT_DIR the output root", ""},
+                    {"force", "", "batch: redo items whose outputs are complete", ""},
+                    {"shard", "K/N", "batch: run only the K-th of N disjoint slices of the items", ""},
+                    {"no-render", "", "skip the pictures (same as --set run.render=false)", ""},
+                    {"export", "FORMAT", "also write the outputs as vtp, swc, graphml or polyline; repeatable", ""}});
     tools::Arguments args(
         "medskel_pipeline",
         "INPUT OUT_DIR [options]\n       medskel_pipeline --batch MANIFEST_OR_DIR OUT_ROOT [options]",
@@ -557,34 +28,38 @@ int main(int argc, char** argv) {
         "With --batch, every mesh of a manifest (a YAML list of paths or {input, set} maps) or of a\n"
         "folder runs into OUT_ROOT/<file stem>/, past failures, with OUT_ROOT/summary.csv.\n"
         "Parameters: config/default.yaml (compiled in), then --config FILE, then each --set.",
-        {"INPUT", "OUT_DIR"},
-        {{"config", "FILE.yaml", "configuration file (keys as in config/default.yaml)", ""},
-         {"set", "SECTION.KEY=VALUE", "override one parameter; repeatable", ""},
-         {"batch", "", "batch mode: INPUT is a manifest or a folder, OUT_DIR the output root", ""},
-         {"force", "", "batch: redo items whose outputs are complete", ""},
-         {"shard", "K/N", "batch: run only the K-th of N disjoint slices of the items", ""},
-         {"no-render", "", "skip the pictures (same as --set run.render=false)", ""},
-         {"quiet", "", "no progress or stage lines", ""},
-         {"export", "FORMAT", "also write the outputs as vtp, swc, graphml or polyline; repeatable", ""},
-         {"print-config", "", "print the configuration in effect and exit", ""}});
+        {"INPUT", "OUT_DIR"}, options);
     if (!args.parse(argc, argv)) return 0;
-    PipelineConfig config = args.has("config") ? loadConfigFile(args.get("config")) : defaultConfig();
-    for (const auto& o : args.getAll("set")) applyConfigOverride(config, o);
+    PipelineConfig config = tools::toolConfig(args);
     if (args.flag("no-render")) config.render = false;
-    if (args.flag("print-config")) {
-      std::printf("%s", toYaml(config).c_str());
-      return 0;
-    }
-    std::vector<std::string> exports = config.exports;
+    if (tools::printConfigIfAsked(args, config)) return 0;
+    app::RunSettings settings;
+    settings.tool = "medskel_pipeline";
+    settings.version = tools::version();
+    settings.quiet = args.flag("quiet");
+    settings.command_line.assign(argv, argv + argc);
+    settings.exports = config.exports;
     for (const auto& format : args.getAll("export")) {
       const auto& known = exportFormats();
       if (std::find(known.begin(), known.end(), format) == known.end())
         throw tools::UsageError("--export " + format + ": unknown format (known: vtp, swc, graphml, polyline)");
-      if (std::find(exports.begin(), exports.end(), format) == exports.end()) exports.push_back(format);
+      if (std::find(settings.exports.begin(), settings.exports.end(), format) == settings.exports.end())
+        settings.exports.push_back(format);
     }
-    if (args.flag("batch")) return runBatch(args, config, exports);
+    if (args.flag("batch")) {
+      app::BatchSettings batch;
+      batch.force = args.flag("force");
+      if (args.has("shard")) {
+        const std::string s = args.get("shard");
+        char tail = 0;
+        if (std::sscanf(s.c_str(), "%d/%d%c", &batch.shard, &batch.shards, &tail) != 2 || batch.shards < 1 ||
+            batch.shard < 1 || batch.shard > batch.shards)
+          throw tools::UsageError("--shard needs K/N with 1 <= K <= N, got '" + s + "'");
+      }
+      return app::runBatch(args.positional(0), args.positional(1), config, settings, batch);
+    }
     if (args.has("shard") || args.flag("force")) throw tools::UsageError("--shard and --force go with --batch");
-    runOne(args.positional(0), args.positional(1), config, exports, args.flag("quiet"));
+    app::runItem(args.positional(0), args.positional(1), config, settings);
     return 0;
   });
 }

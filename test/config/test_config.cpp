@@ -49,7 +49,7 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
     ++count;
   });
-  EXPECT_EQ(count, 25);  // with run.exports
+  EXPECT_EQ(count, 27);  // with run.exports, medial.warm_start and medial.triangles
 }
 
 TEST(Config, PresetsLoadAndDiffer) {

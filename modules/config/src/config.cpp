@@ -55,6 +55,8 @@ const std::vector<Field>& schema() {
       D("medial", "denoise_preserve_deg", 0, 180, false, [](PipelineConfig& c) -> double& { return c.params.medial.denoise_preserve_deg; }),
       D("medial", "min_radius", 0, kInf, false, [](PipelineConfig& c) -> double& { return c.params.medial.min_radius; }),
       D("medial", "contact_tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.medial.contact_tolerance; }),
+      B("medial", "warm_start", [](PipelineConfig& c) -> bool& { return c.params.medial.warm_start; }),
+      B("medial", "triangles", [](PipelineConfig& c) -> bool& { return c.params.medial.triangles; }),
       B("geodesic", "euclidean_guidance", [](PipelineConfig& c) -> bool& { return c.params.geodesic.euclidean_guidance; }),
       B("geodesic", "pruning", [](PipelineConfig& c) -> bool& { return c.params.geodesic.pruning; }),
       B("geodesic", "shared_sources", [](PipelineConfig& c) -> bool& { return c.params.geodesic.shared_sources; }),

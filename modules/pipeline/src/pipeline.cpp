@@ -69,10 +69,11 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDeg);
     sb.setMinRadius(P.medial.min_radius);
     sb.setContactTolerance(P.medial.contact_tolerance);
+    sb.setWarmStart(P.medial.warm_start);
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     sb.setInputCloud(toPointNormalCloud(local_surface));
-    auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface));
-    sb.setInputPolygons(polygons);
+    if (P.medial.triangles)
+      sb.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface)));
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
     R.medial_stats = sb.getStats();

@@ -22,6 +22,8 @@ struct PipelineParameters {
     double denoise_preserve_deg = 20;
     double min_radius = 0;
     double contact_tolerance = 0.01;
+    bool warm_start = true;           ///< Morton order, each ball from its predecessor's radius
+    bool triangles = true;            ///< shrink against the mesh's triangles too, not only its vertices
   } medial;
   struct Geodesic {
     bool euclidean_guidance = false;  ///< approximate (A* order); off = exact

@@ -1,11 +1,11 @@
-#include "progress.h"
+#include "medskel/app/progress.h"
 
 #include <unistd.h>
 
 #include <cstdio>
 
 namespace medskel {
-namespace tools {
+namespace app {
 
 ProgressReporter::ProgressReporter(bool quiet) : quiet_(quiet), tty_(::isatty(2) != 0) {}
 
@@ -41,5 +41,5 @@ void ProgressReporter::finish() {
   stage_.clear();
 }
 
-}  // namespace tools
+}  // namespace app
 }  // namespace medskel

@@ -5,7 +5,7 @@
 #include <string>
 
 namespace medskel {
-namespace tools {
+namespace app {
 
 class ProgressReporter {
 public:
@@ -22,5 +22,5 @@ private:
   int last_step_ = -1;
 };
 
-}  // namespace tools
+}  // namespace app
 }  // namespace medskel

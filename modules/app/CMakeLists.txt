@@ -1,0 +1,4 @@
+# The application the tools wrap: one run into a folder with report.json, and batches.
+medskel_add_module(app
+  SOURCES src/run.cpp src/progress.cpp
+  DEPENDS medskel::config medskel::render medskel::io medskel::pipeline)
