@@ -4,7 +4,7 @@
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
-#include "medskel/io/ply.h"
+#include "medskel/io/skeleton_io.h"
 
 #include <pcl/search/kdtree.h>
 
@@ -17,11 +17,7 @@ int main(int argc, char** argv) {
   }
   try {
     const medskel::TriangleMesh surface = medskel::loadSurfaceMesh(argv[1]);
-    const medskel::PlyData ply = medskel::PlyData::read(argv[2]);
-    medskel::CurveSkeleton cs;
-    for (std::size_t i = 0; i < ply.num_vertices; ++i)
-      cs.nodes.emplace_back(ply.column("x")->values[i], ply.column("y")->values[i], ply.column("z")->values[i]);
-    cs.edges = ply.edges;
+    const medskel::CurveSkeleton cs = medskel::loadCurveSkeleton(argv[2]);  // radius may be absent (CGAL's)
     const auto medial = medskel::loadMedialPoints(argv[3]);
     auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     for (const auto& p : medial)

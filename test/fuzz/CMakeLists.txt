@@ -16,7 +16,8 @@ set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sani
 add_library(fuzz_readers STATIC
   ${ROOT}/modules/common/src/triangle_mesh.cpp ${ROOT}/modules/common/src/geometry.cpp
   ${ROOT}/modules/common/src/file_input.cpp ${ROOT}/modules/common/src/curve_skeleton.cpp
-  ${ROOT}/modules/io/src/mesh_io.cpp ${ROOT}/modules/io/src/ply.cpp ${ROOT}/modules/io/src/skeleton_export.cpp)
+  ${ROOT}/modules/io/src/mesh_io.cpp ${ROOT}/modules/io/src/ply.cpp ${ROOT}/modules/io/src/skeleton_export.cpp
+  ${ROOT}/modules/io/src/skeleton_io.cpp)
 target_include_directories(fuzz_readers PUBLIC ${ROOT}/modules/common/include ${ROOT}/modules/io/include)
 target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen)
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow

@@ -3,6 +3,7 @@
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/ply.h"
+#include "medskel/io/skeleton_io.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>
@@ -485,4 +486,67 @@ TEST(Cleaning, AnUnrepairableZeroAreaFaceIsReportedAsATopologyChange) {
   bool said = false;
   for (const auto& w : report.warnings) said = said || w.find("flat.off: cleaning changed the topology") != std::string::npos;
   EXPECT_TRUE(said);
+}
+
+// Every output has a loader that gives back what its saver wrote: float32 near the origin,
+// float64 (every digit) far from it; a face or edge outside the vertices is refused.
+TEST(SkeletonIo, EveryOutputReadsBackAsWritten) {
+  for (const double offset : {0.0, 1e7}) {
+    SCOPED_TRACE(offset);
+    TriangleMesh mesh = shapes::torus(1, 0.3, 12, 6);
+    for (auto& v : mesh.vertices) v += Eigen::Vector3d(offset, 0, 0);
+    mesh.normals.assign(mesh.vertices.size(), Eigen::Vector3d(0, 0, 1));
+    const double tol = offset == 0 ? 1e-6 : 0.0;  // float32 near the origin; exact in float64
+    SurfaceSkeletonMesh ms;
+    ms.mesh = mesh;
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      ms.importance.push_back(0.25f * i);
+      ms.radius.push_back(0.5f + i);
+    }
+    const std::string dir = test::tempDir();
+    saveSurfaceSkeleton(dir + "/ms.ply", ms);
+    const SurfaceSkeletonMesh ms2 = loadSurfaceSkeleton(dir + "/ms.ply");
+    ASSERT_EQ(ms2.mesh.vertices.size(), ms.mesh.vertices.size());
+    EXPECT_EQ(ms2.mesh.faces, ms.mesh.faces);
+    EXPECT_EQ(ms2.importance, ms.importance);
+    EXPECT_EQ(ms2.radius, ms.radius);
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+      EXPECT_LE((ms2.mesh.vertices[i] - mesh.vertices[i]).norm(), tol * (1 + mesh.vertices[i].norm()));
+
+    CurveSkeleton cs;
+    cs.nodes = {mesh.vertices[0], mesh.vertices[1], mesh.vertices[2]};
+    cs.radius = {0.125, 0.25, 0.5};
+    cs.edges = {{0, 1}, {1, 2}};
+    saveCurveSkeleton(dir + "/cs.ply", cs);
+    const CurveSkeleton cs2 = loadCurveSkeleton(dir + "/cs.ply");
+    EXPECT_EQ(cs2.edges, cs.edges);
+    EXPECT_EQ(cs2.radius, cs.radius);
+    for (int i = 0; i < 3; ++i) EXPECT_LE((cs2.nodes[i] - cs.nodes[i]).norm(), tol * (1 + cs.nodes[i].norm()));
+
+    std::vector<int> map(mesh.vertices.size());
+    for (std::size_t i = 0; i < map.size(); ++i) map[i] = static_cast<int>(i % 3);
+    saveSurfaceWithMapping(dir + "/surface.ply", mesh, &map);
+    std::vector<int> map2;
+    const TriangleMesh mesh2 = loadSurfaceWithMapping(dir + "/surface.ply", &map2);
+    EXPECT_EQ(map2, map);
+    EXPECT_EQ(mesh2.faces, mesh.faces);
+    ASSERT_EQ(mesh2.normals.size(), mesh.vertices.size());
+    EXPECT_EQ(mesh2.normals[3], Eigen::Vector3d(0, 0, 1));
+  }
+  // A file that lacks what its kind needs, or whose edges point past its nodes.
+  const std::string bad = test::tempDir() + "/bad_cs.ply";
+  { std::ofstream(bad) << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0\n1 0 0\n0 5\n"; }
+  try {
+    loadCurveSkeleton(bad);
+    FAIL() << "accepted an edge to a missing node";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_cs.ply"), std::string::npos) << e.what();
+  }
+  try {
+    loadSurfaceSkeleton(bad);
+    FAIL() << "accepted a surface skeleton without importance";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("importance"), std::string::npos) << e.what();
+  }
 }

@@ -4,7 +4,11 @@
 
 #include <pcl/conversions.h>
 
+#include "medskel/common/surface_skeleton_mesh.h"
+
 namespace medskel {
+
+pcl::PolygonMesh SurfaceSkeletonMesh::toPolygonMesh() const { return medskel::toPolygonMesh(mesh); }
 
 pcl::PointCloud<pcl::PointNormal>::Ptr toPointNormalCloud(const TriangleMesh& mesh) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();

@@ -1,5 +1,7 @@
 #include "medskel/io/skeleton_export.h"
 
+#include "medskel/io/skeleton_io.h"
+
 #include "medskel/common/error.h"
 
 #include <charconv>
@@ -14,25 +16,6 @@ std::string shortestNumber(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-CurveSkeleton loadCurveSkeleton(const std::string& path) {
-  const PlyData ply = PlyData::read(path);
-  const auto *x = ply.column("x"), *y = ply.column("y"), *z = ply.column("z"), *r = ply.column("radius");
-  if (!x || !y || !z) throw Error(path + ": a curve skeleton needs vertex x, y and z");
-  CurveSkeleton s;
-  for (std::size_t i = 0; i < ply.num_vertices; ++i) {
-    s.nodes.emplace_back(x->values[i], y->values[i], z->values[i]);
-    s.radius.push_back(r ? r->values[i] : 0.0);
-  }
-  const int n = static_cast<int>(ply.num_vertices);
-  for (const auto& e : ply.edges) {
-    if (e.first < 0 || e.first >= n || e.second < 0 || e.second >= n)
-      throw Error(path + ": edge (" + std::to_string(e.first) + ", " + std::to_string(e.second) +
-                  ") references a node outside the " + std::to_string(n) + " nodes");
-    s.edges.push_back(e);
-  }
-  return s;
 }
 
 void saveVtp(const std::string& path, const PlyData& data, bool node_ids) {

@@ -2,7 +2,6 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/pcl_conversions.h"
-#include "medskel/io/ply.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
 #include <algorithm>
@@ -158,48 +157,6 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
 }
 
 namespace {
-// Positions in float32, or in float64 where float32 would lose digits (far from the origin);
-// directions (normals) always in float32.
-void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y, const char* z,
-            bool positions = true) {
-  const char* names[3] = {x, y, z};
-  const PlyData::Type type =
-      positions && !localFrameOrigin(v).isZero() ? PlyData::Type::Float64 : PlyData::Type::Float32;
-  for (int d = 0; d < 3; ++d) {
-    std::vector<double> col(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) col[i] = v[i][d];
-    ply.addColumn(names[d], type, std::move(col));
-  }
-}
 }  // namespace
-
-void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms) {
-  PlyData ply;
-  ply.num_vertices = ms.mesh.vertices.size();
-  addXyz(ply, ms.mesh.vertices, "x", "y", "z");
-  ply.addColumn("radius", PlyData::Type::Float32, ms.radius);
-  ply.addColumn("importance", PlyData::Type::Float32, ms.importance);
-  ply.faces = ms.mesh.faces;
-  ply.write(path);
-}
-
-void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs) {
-  PlyData ply;
-  ply.num_vertices = cs.nodes.size();
-  addXyz(ply, cs.nodes, "x", "y", "z");
-  ply.addColumn("radius", PlyData::Type::Float32, cs.radius);
-  ply.edges = cs.edges;
-  ply.write(path);
-}
-
-void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface, const std::vector<int>* map) {
-  PlyData ply;
-  ply.num_vertices = surface.vertices.size();
-  addXyz(ply, surface.vertices, "x", "y", "z");
-  if (surface.normals.size() == surface.vertices.size()) addXyz(ply, surface.normals, "nx", "ny", "nz", false);
-  if (map) ply.addColumn("skeleton_node", PlyData::Type::Int32, *map);
-  ply.faces = surface.faces;
-  ply.write(path);
-}
 
 }  // namespace medskel

@@ -8,8 +8,6 @@
 
 namespace medskel {
 
-pcl::PolygonMesh SurfaceSkeletonMesh::toPolygonMesh() const { return medskel::toPolygonMesh(mesh); }
-
 std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdjacency& adj,
                                           double tau, int iterations) {
   auto& X = ms.mesh.vertices;

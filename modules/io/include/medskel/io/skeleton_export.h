@@ -8,8 +8,6 @@
 
 namespace medskel {
 
-/** The curve skeleton of a curve_skeleton.ply (vertex x y z radius, edge vertex1 vertex2). */
-CurveSkeleton loadCurveSkeleton(const std::string& path);
 
 /** VTK XML PolyData (.vtp, ASCII) of a PLY in memory: its vertices as points, faces as polys,
  *  edges as lines, every other vertex column as point data (nx ny nz as one 3-component

@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/io/skeleton_io.h"  // the savers of the outputs (they were declared here)
 #include "medskel/common/point_types.h"
 #include "medskel/common/triangle_mesh.h"
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
@@ -97,14 +98,5 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
                            PipelineStage last = PipelineStage::CurveSkeleton,
                            const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
                            const std::function<void(const std::string& stage, double fraction)>& progress = {});
-
-/** Writers for the PLY outputs (atomic). */
-/** The savers write positions in single precision, or in double where a shape lies so far from
- *  the world origin that float32 would lose digits (localFrameOrigin() is not zero). */
-void saveSurfaceSkeleton(const std::string& path, const SurfaceSkeletonMesh& ms);
-void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs);
-/** The mesh the pipeline used: x y z nx ny nz, plus skeleton_node when `vertex_to_node` is given. */
-void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface,
-                            const std::vector<int>* vertex_to_node);
 
 }  // namespace medskel

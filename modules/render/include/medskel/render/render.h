@@ -2,7 +2,7 @@
 #include "medskel/common/curve_skeleton.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/triangle_mesh.h"
-#include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
+#include "medskel/common/surface_skeleton_mesh.h"
 
 #include <pcl/point_cloud.h>
 

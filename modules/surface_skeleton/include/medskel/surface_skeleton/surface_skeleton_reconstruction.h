@@ -1,5 +1,6 @@
 #pragma once
 #include "medskel/common/point_types.h"
+#include "medskel/common/surface_skeleton_mesh.h"
 #include "medskel/common/triangle_mesh.h"
 
 #include <pcl/PolygonMesh.h>
@@ -11,17 +12,6 @@
 
 namespace medskel {
 
-/** The surface-skeleton mesh M_S: vertex i is the skeleton point chosen for input vertex i
- *  (Eqn 4), faces are the input's faces, so M_S has the input's connectivity and topology. */
-struct SurfaceSkeletonMesh {
-  TriangleMesh mesh;
-  std::vector<int> source_point;  ///< per vertex: the skeleton point s(v), -1 when filled in
-  std::vector<float> importance;  ///< rho of s(v) (0 for filled-in vertices)
-  std::vector<float> radius;      ///< ball radius of s(v)
-
-  /** As a pcl::PolygonMesh with vertex fields x y z (importance/radius stay in the vectors). */
-  pcl::PolygonMesh toPolygonMesh() const;
-};
 
 /** Constrained Laplacian smoothing of M_S (docs/algorithms.md section 3): `iterations` Jacobi passes
  *  moving every vertex with importance < tau to the mean of its neighbours; vertices at or
