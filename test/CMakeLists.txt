@@ -23,12 +23,6 @@ medskel_add_test(test_io io/test_io.cpp medskel::io)
 target_compile_definitions(test_io PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 medskel_add_test(test_medial medial/test_shrinking_ball.cpp medskel::medial medskel::io)
 
-add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
-         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape>
-         -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis>
-         -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input
-         -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_input.cmake)
 
 add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
          -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
@@ -40,17 +34,6 @@ medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp meds
 medskel_add_test(test_surface_skeleton surface_skeleton/test_surface_skeleton.cpp medskel::pipeline)
 medskel_add_test(test_config config/test_config.cpp medskel::config)
 target_compile_definitions(test_config PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME tools_pipeline COMMAND ${CMAKE_COMMAND}
-         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
-         -DCONVERT=$<TARGET_FILE:medskel_convert>
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_pipeline -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/pipeline.cmake)
-set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
-add_test(NAME tools_stage_options COMMAND ${CMAKE_COMMAND}
-         -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
-         -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis> -DSURFACE_SKELETON=$<TARGET_FILE:medskel_surface_skeleton>
-         -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_stage_options -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/stage_tools.cmake)
-set_tests_properties(tools_stage_options PROPERTIES TIMEOUT 600)
 
 find_package(VTK REQUIRED COMPONENTS IOImage IOXML CommonDataModel)
 medskel_add_test(test_export io/test_export.cpp medskel::io ${VTK_LIBRARIES})
@@ -66,3 +49,29 @@ if(MEDSKEL_SANITIZE)
   list(APPEND render_test_properties ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 gtest_discover_tests(test_render DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${render_test_properties})
+
+# The command-line tools end to end (a build with MEDSKEL_BUILD_TOOLS=OFF has none).
+if(MEDSKEL_BUILD_TOOLS)
+  add_test(NAME tools_bad_input COMMAND ${CMAKE_COMMAND}
+           -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape>
+           -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis>
+           -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_input.cmake)
+  add_test(NAME tools_pipeline COMMAND ${CMAKE_COMMAND}
+           -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
+           -DCONVERT=$<TARGET_FILE:medskel_convert>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_pipeline -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/pipeline.cmake)
+  set_tests_properties(tools_pipeline PROPERTIES TIMEOUT 600)
+  add_test(NAME tools_stage_options COMMAND ${CMAKE_COMMAND}
+           -DMAKE_SHAPE=$<TARGET_FILE:medskel_make_shape> -DPIPELINE=$<TARGET_FILE:medskel_pipeline>
+           -DMEDIAL_AXIS=$<TARGET_FILE:medskel_medial_axis> -DSURFACE_SKELETON=$<TARGET_FILE:medskel_surface_skeleton>
+           -DCURVE_SKELETON=$<TARGET_FILE:medskel_curve_skeleton>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tools_stage_options -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/stage_tools.cmake)
+  set_tests_properties(tools_stage_options PROPERTIES TIMEOUT 600)
+endif()
+
+# The library alone configures: no tools (their tests are left out).
+add_test(NAME configure_without_tools COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
+         -B ${CMAKE_CURRENT_BINARY_DIR}/configure_without_tools -DMEDSKEL_BUILD_TOOLS=OFF -DMEDSKEL_BUILD_TESTS=ON)
+set_tests_properties(configure_without_tools PROPERTIES TIMEOUT 300)

@@ -17,7 +17,6 @@
 #include <vector>
 
 using namespace medskel;
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Geometry, ClosestPointOnTriangleRegions) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);

@@ -180,7 +180,7 @@ TEST(Pipeline, CostlyExactStagesSwitchToAnchorsWithAWarning) {
   const auto medial = runPipeline(torus, exact, PipelineStage::Medial).medial;
   int pairs = 0;
   for (const auto& q : *medial) pairs += q.isValid();
-  const double per_pair = M_PI * 0.36 / (4 * M_PI * M_PI * 0.3 / torus.vertices.size());
+  const double per_pair = kPi * 0.36 / (4 * kPi * kPi * 0.3 / torus.vertices.size());
   const double estimate = estimateExactVisits(torus, *medial);
   EXPECT_GT(estimate, 0.3 * pairs * per_pair);  // mutual pairs count once
   EXPECT_LT(estimate, 1.05 * pairs * per_pair);

@@ -1,4 +1,5 @@
 #include "medskel/common/pcl_conversions.h"
+#include "medskel/common/geometry.h"
 #include "medskel/common/shapes.h"
 #include "medskel/geodesic/fast_marching.h"
 #include "medskel/geodesic/geodesic_importance.h"
@@ -120,12 +121,12 @@ TEST(FastMarching, CylinderMatchesUnrolledDistance) {
   const TriangleMesh cyl = shapes::cylinder(r, h, segments, rings, 4);
   auto fm = std::make_shared<FastMarchingMesh>(cyl);
   FastMarchingQuery q(fm);
-  const double width = 2 * r * std::sin(M_PI / segments);  // one side of the prism
+  const double width = 2 * r * std::sin(kPi / segments);  // one side of the prism
   // Side vertices: rings from the revolve; find them by position.
   auto find = [&](int seg, double z) {
     int best = -1;
     double bd = 1e9;
-    const Eigen::Vector3d target(r * std::cos(2 * M_PI * seg / segments), r * std::sin(2 * M_PI * seg / segments), z);
+    const Eigen::Vector3d target(r * std::cos(2 * kPi * seg / segments), r * std::sin(2 * kPi * seg / segments), z);
     for (std::size_t v = 0; v < cyl.vertices.size(); ++v) {
       const double d = (cyl.vertices[v] - target).norm();
       if (d < bd) { bd = d; best = static_cast<int>(v); }
@@ -194,7 +195,7 @@ TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
     // rho is at least the chord |f1 - f2| and at most half the ellipse's girth in x-z.
     const double chord = (mesh.vertices[p.f1] - mesh.vertices[p.f2]).norm();
     ASSERT_GE(p.importance, chord * 0.999);
-    ASSERT_LE(p.importance, 0.5 * M_PI * (3 * (a + c) - std::sqrt((3 * a + c) * (a + 3 * c))) + 0.05);
+    ASSERT_LE(p.importance, 0.5 * kPi * (3 * (a + c) - std::sqrt((3 * a + c) * (a + 3 * c))) + 0.05);
     // tangents are unit and tangent at their feature points
     ASSERT_NEAR(tangents.t1[i].norm(), 1.0f, 1e-4);
     ASSERT_NEAR(tangents.t1[i].cast<double>().dot(mesh.normals[p.f1]), 0.0, 1e-4);
@@ -215,7 +216,7 @@ TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
     if (p.isValid() && std::hypot(p.x, p.y) < 0.05) {
       centre_rho = std::max(centre_rho, double(p.importance));
     }
-  const double half_girth_yz = 0.5 * M_PI * (3 * (b + c) - std::sqrt((3 * b + c) * (b + 3 * c)));
+  const double half_girth_yz = 0.5 * kPi * (3 * (b + c) - std::sqrt((3 * b + c) * (b + 3 * c)));
   EXPECT_NEAR(centre_rho, half_girth_yz, 0.04 * half_girth_yz);
 }
 
@@ -244,7 +245,7 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
   // tube's 40 segments (5% of pi r) short of the antipode, plus 1% for the polygon.
   for (const auto& p : out1) {
     if (p.isValid()) {
-      ASSERT_NEAR(p.importance, M_PI * 0.3, 0.06 * M_PI * 0.3);
+      ASSERT_NEAR(p.importance, kPi * 0.3, 0.06 * kPi * 0.3);
     }
   }
 }

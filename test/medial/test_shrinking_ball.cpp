@@ -1,4 +1,5 @@
 #include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
 #include "medskel/common/pcl_conversions.h"
 #include "medskel/common/shapes.h"
 #include "medskel/medial/shrinking_ball.h"
@@ -37,7 +38,7 @@ TEST(ShrinkingBallKernel, ExactRadiusOnTinyInputs) {
   EXPECT_DOUBLE_EQ(shrinkingBallRadius(p, n, {0, 2, 0}), 2.5);    // |p-q|^2 = 5, 2 n.(p-q) = 2
   EXPECT_TRUE(std::isinf(shrinkingBallRadius(p, n, {1, 0, 1})));  // on the tangent plane
   EXPECT_TRUE(std::isinf(shrinkingBallRadius(p, n, {0, 0, 2})));  // outside
-  EXPECT_NEAR(separationAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), M_PI / 2, 1e-12);
+  EXPECT_NEAR(separationAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), kPi / 2, 1e-12);
 }
 
 // Ellipsoid a,b,c = 2,1.2,0.6 (docs/algorithms.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <= 1,

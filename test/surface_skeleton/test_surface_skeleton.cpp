@@ -1,4 +1,5 @@
 #include "medskel/common/shapes.h"
+#include "medskel/common/geometry.h"
 #include "medskel/pipeline/pipeline.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 
@@ -13,7 +14,7 @@ TEST(ConstrainedSmoothing, MovesOnlyLowImportanceVertices) {
   // A hexagon fan: centre 0 at height 1, ring in z = 0.
   SurfaceSkeletonMesh ms;
   ms.mesh.vertices.emplace_back(0, 0, 1);
-  for (int k = 0; k < 6; ++k) ms.mesh.vertices.emplace_back(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0);
+  for (int k = 0; k < 6; ++k) ms.mesh.vertices.emplace_back(std::cos(k * kPi / 3), std::sin(k * kPi / 3), 0);
   for (int k = 0; k < 6; ++k) ms.mesh.faces.push_back({0, 1 + k, 1 + (k + 1) % 6});
   ms.importance = {0.1f, 1, 1, 1, 1, 1, 1};
   ms.radius.assign(7, 1.f);

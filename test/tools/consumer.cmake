@@ -6,9 +6,13 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/pre
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "install failed")
 endif()
+# samples/consumer uses medskel::medial and medskel::common only: it must configure and build
+# without yaml-cpp and VTK, the private dependencies of config, render and app.
+set(hide_consumer -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON -DCMAKE_DISABLE_FIND_PACKAGE_VTK=ON)
+set(hide_embed "")
 foreach(sample consumer embed)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE}/samples/${sample} -B ${WORK}/${sample}
-                  -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release
+                  -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release ${hide_${sample}}
                   "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${FLAGS}"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

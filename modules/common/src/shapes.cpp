@@ -1,4 +1,5 @@
 #include "medskel/common/shapes.h"
+#include "medskel/common/geometry.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -9,7 +10,6 @@ namespace medskel {
 namespace shapes {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // Orients every face so that its normal agrees with `outward(centroid)`.
 void orientFaces(TriangleMesh& m,

@@ -425,7 +425,7 @@ bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
     const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
     omega += 2 * std::atan2(num, den);
   }
-  return omega / (4 * M_PI) > 0.5;
+  return omega / (4 * kPi) > 0.5;
 }
 
 void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out) {

@@ -363,7 +363,6 @@ double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<Me
       pairs.emplace_back(std::min(p.f1, p.f2), std::max(p.f1, p.f2));
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  constexpr double kPi = 3.14159265358979323846;
   double visits = 0;
   for (const auto& [a, b] : pairs)
     visits += std::min(static_cast<double>(nv), kPi * (V[a] - V[b]).squaredNorm() / per_vertex);

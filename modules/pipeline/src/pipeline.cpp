@@ -1,4 +1,5 @@
 #include "medskel/pipeline/pipeline.h"
+#include "medskel/common/geometry.h"
 
 #include "medskel/common/error.h"
 #include "medskel/common/pcl_conversions.h"
@@ -12,7 +13,6 @@
 namespace medskel {
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 class Clock {
 public:
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
@@ -64,8 +64,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     ShrinkingBallMedialAxis<pcl::PointNormal> sb;
     sb.setInitialRadius(P.medial.initial_radius);
     sb.setMaxIterations(P.medial.max_iterations);
-    sb.setDenoisePlanarAngle(P.medial.denoise_planar_deg * kDeg);
-    sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDeg);
+    sb.setDenoisePlanarAngle(P.medial.denoise_planar_deg * kDegree);
+    sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDegree);
     sb.setMinRadius(P.medial.min_radius);
     sb.setContactTolerance(P.medial.contact_tolerance);
     sb.setWarmStart(P.medial.warm_start);

@@ -1,4 +1,5 @@
 #include "medskel/render/render.h"
+#include "medskel/common/geometry.h"
 
 #include "medskel/common/error.h"
 #include "medskel/render/x_display.h"
@@ -95,7 +96,7 @@ ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double 
   axis[2] = axis[0].cross(axis[1]).normalized();
   // The longest axis runs across the picture, the second up it, the camera looks along the
   // third; then a turn about the up axis and a tilt show the depth.
-  const double az = azimuth_deg * M_PI / 180.0, el = elevation_deg * M_PI / 180.0;
+  const double az = azimuth_deg * kPi / 180.0, el = elevation_deg * kPi / 180.0;
   const Eigen::Vector3d right0 = axis[0], up0 = axis[1], back0 = axis[2];
   const Eigen::Vector3d right = std::cos(az) * right0 - std::sin(az) * back0;
   const Eigen::Vector3d back1 = std::sin(az) * right0 + std::cos(az) * back0;

@@ -3,6 +3,10 @@
 
 namespace medskel {
 
+/** pi, and one degree in radians: the one definition every module and test uses. */
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegree = kPi / 180.0;
+
 /** Area of triangle (a, b, c). */
 inline double triangleArea(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                            const Eigen::Vector3d& c) {

@@ -1,5 +1,6 @@
 #pragma once
 #include "medskel/common/kd_tree.h"
+#include "medskel/common/geometry.h"
 #include "medskel/common/point_types.h"
 
 #include <pcl/Vertices.h>
@@ -110,8 +111,8 @@ private:
   std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
   double initial_radius_ = 0.0;
   int max_iterations_ = 30;
-  double denoise_planar_angle_ = 32.0 * 3.14159265358979323846 / 180.0;
-  double denoise_preserve_angle_ = 20.0 * 3.14159265358979323846 / 180.0;
+  double denoise_planar_angle_ = 32.0 * kPi / 180.0;
+  double denoise_preserve_angle_ = 20.0 * kPi / 180.0;
   double min_radius_ = 0.0;
   double contact_tolerance_ = 0.01;
   unsigned threads_ = 0;
