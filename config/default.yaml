@@ -24,6 +24,8 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
   epsilon: 1.0e-5             # a fan with area below this x diagonal^2 counts as collapsed
   thinness: 0.1               # ... as does a fan with area below this x the sum of its squared spokes
   singular_only: true         # block a collapsed vertex only where the direction field turns back
+  singular_neighbours: 8      # ... judged among this many nearest original points
+  singular_cosine: 0          # ... two of which point against each other (dot product below this)
   smoothing_weight: 0.1       # weight of the Laplacian pass after each advection iteration
   tolerance: 1.0e-5           # stop when no vertex moved more than this x diagonal
   min_branch_length: 0.03     # prune leaf branches shorter than this x diagonal ...

@@ -1,6 +1,7 @@
 #include "medskel/common/error.h"
 #include "medskel/config/batch.h"
 #include "medskel/config/config.h"
+#include "medskel/pipeline/pipeline.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>
@@ -49,7 +50,34 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
     ++count;
   });
-  EXPECT_EQ(count, 27);  // with run.exports, medial.warm_start and medial.triangles
+  EXPECT_EQ(count, 29);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*
+}
+
+// Each stage class's defaults are the pipeline's and config/default.yaml's: the class
+// parameters overwrite a configuration loaded from the file, which must come out unchanged.
+TEST(Config, StageClassDefaultsAreThePipelinesAndTheFiles) {
+  const PipelineConfig file = loadConfigFile(std::string(MEDSKEL_SOURCE_DIR) + "/config/default.yaml");
+  PipelineConfig c = file;
+  static_cast<ShrinkingBallParameters&>(c.params.medial) = ShrinkingBallMedialAxis<pcl::PointNormal>().getParameters();
+  static_cast<GeodesicImportanceParameters&>(c.params.geodesic) = GeodesicImportance().getParameters();
+  c.params.surface = SurfaceSkeletonReconstruction().getParameters();
+  static_cast<CurveSkeletonAdvectionParameters&>(c.params.curve) = CurveSkeletonAdvection().getParameters();
+  static_cast<CurveSkeletonGraphParameters&>(c.params.curve) = CurveSkeletonGraph().getParameters();
+  EXPECT_EQ(toYaml(c), toYaml(file));
+  // The angles reach the class in radians, as the pipeline sets them.
+  ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+  EXPECT_EQ(sb.getDenoisePlanarAngle(), file.params.medial.denoise_planar_deg * kDegree);
+  // A changed value shows: the comparison above can fail.
+  c.params.curve.node_spacing *= 2;
+  EXPECT_NE(toYaml(c), toYaml(file));
+}
+
+// Every key of the schema comes from a Parameters struct's describe(), range included.
+TEST(Config, RangesComeFromTheParameterStructs) {
+  expectContains(errorOf("curve:\n  singular_neighbours: 1\n"), {"curve.singular_neighbours", "[2, 1000]"});
+  expectContains(errorOf("curve:\n  node_spacing: 0\n"), {"curve.node_spacing", "(0, 1]"});
+  expectContains(errorOf("medial:\n  max_iterations: 0\n"), {"medial.max_iterations", "[1, 10000]"});
+  EXPECT_EQ(errorOf("medial:\n  warm_start: false\ncurve:\n  singular_cosine: -0.5\n"), "");
 }
 
 TEST(Config, PresetsLoadAndDiffer) {

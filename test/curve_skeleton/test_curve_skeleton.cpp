@@ -362,3 +362,26 @@ TEST(CurveSkeleton, SliversDoNotCostTheGraphItsCycles) {
     EXPECT_EQ(r.curve_skeleton.components(), 1);
   }
 }
+
+// The advection's default length scale is the input surface's diagonal, as in the pipeline
+// (it was M_S's diagonal in the class): a class left at its defaults gives the pipeline's mesh.
+TEST(CurveSkeletonAdvection, DefaultScaleIsTheSurfaceDiagonal) {
+  const TriangleMesh shape = shapes::ellipsoid(2, 1.2, 0.6, 3);
+  const PipelineResult r = runPipeline(shape, PipelineParameters());
+  const auto surface = std::make_shared<const TriangleMesh>(shape);
+  auto advect = [&](double scale) {
+    CurveSkeletonAdvection a;
+    a.setSkeletonCloud(r.medial, r.tangents);
+    a.setSurface(surface);
+    if (scale > 0) a.setScale(scale);
+    SurfaceSkeletonMesh m = r.surface_skeleton;
+    a.extract(m);
+    return m.mesh.vertices;
+  };
+  const auto by_default = advect(0);
+  EXPECT_EQ(by_default, r.collapsed.mesh.vertices);
+  EXPECT_EQ(by_default, advect(boundingBoxDiagonal(shape.vertices)));
+  // The scale matters (so the equalities above can fail): at 100 diagonals every fan counts as
+  // collapsed at once and nothing moves.
+  EXPECT_NE(by_default, advect(100 * boundingBoxDiagonal(shape.vertices)));
+}

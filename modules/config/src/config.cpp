@@ -4,6 +4,9 @@
 #include "medskel/common/file_input.h"
 #include "medskel/io/skeleton_export.h"
 
+#include <type_traits>
+#include <utility>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -46,38 +49,38 @@ Field B(const char* s, const char* k, std::function<bool&(PipelineConfig&)> r) {
   return {s, k, Kind::Bool, 0, 1, false, nullptr, nullptr, std::move(r)};
 }
 
-// The one place that maps the parameter structs to and from YAML, with the allowed ranges.
+// Adds the fields of one section from its Parameters struct's describe(): key, member, range.
+template <class Section, class Get>
+void addSection(std::vector<Field>& fields, const char* section, Get get) {
+  Section::describe([&](const char* key, auto member, double lo, double hi, bool open_lo) {
+    using M = std::remove_reference_t<decltype(std::declval<Section&>().*member)>;
+    if constexpr (std::is_same_v<M, double>)
+      fields.push_back(D(section, key, lo, hi, open_lo, [get, member](PipelineConfig& c) -> double& { return get(c).*member; }));
+    else if constexpr (std::is_same_v<M, int>)
+      fields.push_back(I(section, key, lo, hi, [get, member](PipelineConfig& c) -> int& { return get(c).*member; }));
+    else if constexpr (std::is_same_v<M, bool>)
+      fields.push_back(B(section, key, [get, member](PipelineConfig& c) -> bool& { return get(c).*member; }));
+    else
+      static_assert(std::is_same_v<M, double>, "a parameter is a double, an int or a bool");
+  });
+}
+
+// The map of the parameter structs to and from YAML: the stages' describe() (keys, defaults and
+// ranges live with the fields), then the run settings.
 const std::vector<Field>& schema() {
-  static const std::vector<Field> fields = {
-      D("medial", "initial_radius", -kInf, kInf, false, [](PipelineConfig& c) -> double& { return c.params.medial.initial_radius; }),
-      I("medial", "max_iterations", 1, 10000, [](PipelineConfig& c) -> int& { return c.params.medial.max_iterations; }),
-      D("medial", "denoise_planar_deg", 0, 180, false, [](PipelineConfig& c) -> double& { return c.params.medial.denoise_planar_deg; }),
-      D("medial", "denoise_preserve_deg", 0, 180, false, [](PipelineConfig& c) -> double& { return c.params.medial.denoise_preserve_deg; }),
-      D("medial", "min_radius", 0, kInf, false, [](PipelineConfig& c) -> double& { return c.params.medial.min_radius; }),
-      D("medial", "contact_tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.medial.contact_tolerance; }),
-      B("medial", "warm_start", [](PipelineConfig& c) -> bool& { return c.params.medial.warm_start; }),
-      B("medial", "triangles", [](PipelineConfig& c) -> bool& { return c.params.medial.triangles; }),
-      B("geodesic", "euclidean_guidance", [](PipelineConfig& c) -> bool& { return c.params.geodesic.euclidean_guidance; }),
-      B("geodesic", "pruning", [](PipelineConfig& c) -> bool& { return c.params.geodesic.pruning; }),
-      B("geodesic", "shared_sources", [](PipelineConfig& c) -> bool& { return c.params.geodesic.shared_sources; }),
-      D("geodesic", "anchor_spacing", 0, 0.5, false, [](PipelineConfig& c) -> double& { return c.params.geodesic.anchor_spacing; }),
-      D("geodesic", "exact_max_mvisits", 0, kInf, false, [](PipelineConfig& c) -> double& { return c.params.geodesic.exact_max_mvisits; }),
-      I("surface", "smoothing_iterations", 0, 1000, [](PipelineConfig& c) -> int& { return c.params.surface.smoothing_iterations; }),
-      D("surface", "importance_threshold", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.surface.importance_threshold; }),
-      I("curve", "max_iterations", 0, 100000, [](PipelineConfig& c) -> int& { return c.params.curve.max_iterations; }),
-      D("curve", "epsilon", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.epsilon; }),
-      D("curve", "thinness", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.thinness; }),
-      B("curve", "singular_only", [](PipelineConfig& c) -> bool& { return c.params.curve.singular_only; }),
-      D("curve", "smoothing_weight", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.smoothing_weight; }),
-      D("curve", "tolerance", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.tolerance; }),
-      D("curve", "min_branch_length", 0, 1, false, [](PipelineConfig& c) -> double& { return c.params.curve.min_branch_length; }),
-      D("curve", "branch_radius_factor", 0, 100, false, [](PipelineConfig& c) -> double& { return c.params.curve.branch_radius_factor; }),
-      D("curve", "node_spacing", 0, 1, true, [](PipelineConfig& c) -> double& { return c.params.curve.node_spacing; }),
-      I("run", "threads", 0, 1024, [](PipelineConfig& c) -> int& { return c.params.threads; }),
-      B("run", "render", [](PipelineConfig& c) -> bool& { return c.render; }),
-      {"run", "exports", Kind::List, 0, 0, false, nullptr, nullptr, nullptr,
-       [](PipelineConfig& c) -> std::vector<std::string>& { return c.exports; }, &exportFormats()},
-  };
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> f;
+    using PP = PipelineParameters;
+    addSection<PP::Medial>(f, "medial", [](PipelineConfig& c) -> PP::Medial& { return c.params.medial; });
+    addSection<PP::Geodesic>(f, "geodesic", [](PipelineConfig& c) -> PP::Geodesic& { return c.params.geodesic; });
+    addSection<SurfaceSkeletonParameters>(f, "surface", [](PipelineConfig& c) -> SurfaceSkeletonParameters& { return c.params.surface; });
+    addSection<PP::Curve>(f, "curve", [](PipelineConfig& c) -> PP::Curve& { return c.params.curve; });
+    f.push_back(I("run", "threads", 0, 1024, [](PipelineConfig& c) -> int& { return c.params.threads; }));
+    f.push_back(B("run", "render", [](PipelineConfig& c) -> bool& { return c.render; }));
+    f.push_back({"run", "exports", Kind::List, 0, 0, false, nullptr, nullptr, nullptr,
+                 [](PipelineConfig& c) -> std::vector<std::string>& { return c.exports; }, &exportFormats()});
+    return f;
+  }();
   return fields;
 }
 

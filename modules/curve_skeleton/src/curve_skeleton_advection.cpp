@@ -37,7 +37,7 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   if (!cloud_ || !tangents_) throw Error("CurveSkeletonAdvection: no skeleton cloud or tangents");
   if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size())
     throw Error("CurveSkeletonAdvection: tangents do not match the skeleton cloud");
-  if (max_iterations_ < 0) throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
+  if (params_.max_iterations < 0) throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
   auto& X = ms.mesh.vertices;
   const int nv = static_cast<int>(X.size());
   const MeshAdjacency adj = buildAdjacency(ms.mesh);
@@ -62,8 +62,8 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   if (points.empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
   const KdTree3f tree(points[0].data(), points.size(), sizeof(Eigen::Vector3f) / sizeof(float));
 
-  const double scale = scale_ > 0 ? scale_ : boundingBoxDiagonal(X);
-  const double tol = tolerance_ * scale;
+  const double scale = scale_ > 0 ? scale_ : surface_ ? boundingBoxDiagonal(surface_->vertices) : boundingBoxDiagonal(X);
+  const double tol = params_.tolerance * scale;
   std::vector<int> order(nv);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
@@ -82,24 +82,24 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
   // rim) has not collapsed onto the curve skeleton: it must first halve its area.
   for (int v = 0; v < nv; ++v) {
     const double initial = fanArea(v);
-    min_area[v] = std::min(epsilon_ * scale * scale, 0.5 * initial);
+    min_area[v] = std::min(params_.epsilon * scale * scale, 0.5 * initial);
   }
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.
-  std::vector<int> around(std::max(1, singular_neighbours_));
+  std::vector<int> around(std::max(1, params_.singular_neighbours));
   std::vector<float> around_d2(around.size());
   auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
     const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
-    const int found = tree.knn(q, singular_neighbours_, around.data(), around_d2.data());
+    const int found = tree.knn(q, params_.singular_neighbours, around.data(), around_d2.data());
     for (int a = 0; a < found; ++a)
       for (int b = a + 1; b < found; ++b)
-        if (direction[around[a]].dot(direction[around[b]]) < singular_cosine_) return true;
+        if (direction[around[a]].dot(direction[around[b]]) < params_.singular_cosine) return true;
     return false;
   };
   stats_ = AdvectionStats();
   std::vector<Eigen::Vector3d> next(nv);
   std::vector<int> nearest(nv, -1);
-  for (int it = 0; it < max_iterations_; ++it) {
+  for (int it = 0; it < params_.max_iterations; ++it) {
     double max_move = 0;
     // A vertex keeps its position until its own turn in the sweep, so the nearest original
     // point of every free vertex can be looked up up front, in parallel, with the same answer.
@@ -127,8 +127,8 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
       double spokes2 = 0;
       for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
         spokes2 += (X[adj.neighbours[j]] - X[v]).squaredNorm();
-      const bool collapsed = area < min_area[v] || area < thinness_ * spokes2;
-      if (collapsed && (!singular_only_ || fieldIsSingular(X[v]))) {
+      const bool collapsed = area < min_area[v] || area < params_.thinness * spokes2;
+      if (collapsed && (!params_.singular_only || fieldIsSingular(X[v]))) {
         blocked[v] = 1;
         ++stats_.blocked;
       }
@@ -140,11 +140,11 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
       if (blocked[v] || adj.degree(v) == 0) continue;
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
-      next[v] = (1 - smoothing_weight_) * X[v] + smoothing_weight_ * mean / adj.degree(v);
+      next[v] = (1 - params_.smoothing_weight) * X[v] + params_.smoothing_weight * mean / adj.degree(v);
     }
     X.swap(next);
     stats_.iterations = it + 1;
-    if (progress_) progress_(double(it + 1) / max_iterations_);
+    if (progress_) progress_(double(it + 1) / params_.max_iterations);
     stats_.last_max_move = max_move;
     if (stats_.blocked == static_cast<std::size_t>(nv)) {
       stats_.stop = AdvectionStats::Stop::AllBlocked;

@@ -431,18 +431,18 @@ bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
 void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out) {
   if (collapsed.vertices.size() != surface.vertices.size() || collapsed.faces.size() != surface.faces.size())
     throw Error("CurveSkeletonGraph: the collapsed mesh does not have the surface's connectivity");
-  if (!(node_spacing_ > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
+  if (!(params_.node_spacing > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
   stats_ = CurveSkeletonGraphStats();
   const double diag = boundingBoxDiagonal(surface.vertices);
   const SurfaceDistance distance(surface);
   Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
-  stats_.branches_pruned = pruneBranches(g, min_branch_length_ * diag, [&](const Eigen::Vector3d& junction) {
-    return branch_radius_factor_ > 0 ? branch_radius_factor_ * distance(junction) : 0.0;
+  stats_.branches_pruned = pruneBranches(g, params_.min_branch_length * diag, [&](const Eigen::Vector3d& junction) {
+    return params_.branch_radius_factor > 0 ? params_.branch_radius_factor * distance(junction) : 0.0;
   });
   stats_.nodes_before_resampling = g.pos.size();
-  Graph r = resample(g, node_spacing_ * diag);
+  Graph r = resample(g, params_.node_spacing * diag);
   out.nodes = r.pos;
   out.edges = r.edges;
   out.vertex_to_node = r.vertex_node;

@@ -60,13 +60,13 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   const int threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
   std::size_t marches = 0;
 
-  if (anchor_spacing_ > 0) {
+  if (params_.anchor_spacing > 0) {
     // Approximation: the pairs with a near end a in one cell (anchor_spacing x diagonal) share
     // one march from the cell's vertex s nearest to their centroid, to all of their far ends b
     // at once. The march carries, along each characteristic, the direction t in which the
     // geodesic leaves s; then rho(a, b) = T_s(b) - t(b).(a - s), the first variation of the
     // length when its start moves from s to a. b's end is exact.
-    const double cell = anchor_spacing_ * boundingBoxDiagonal(surface_->mesh().vertices);
+    const double cell = params_.anchor_spacing * boundingBoxDiagonal(surface_->mesh().vertices);
     const auto& V = surface_->mesh().vertices;
     const auto& N = surface_->mesh().normals;
     // Cells of both ends of every pair; then a greedy cover of the pairs by cells (the cell
@@ -156,7 +156,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         for (int j : group) targets.push_back(targetOf(j));
         std::size_t visits = 0;
         double bound = std::numeric_limits<double>::infinity();
-        if (pruning_) {
+        if (params_.pruning) {
           bound = query.edgePathBound(source, targets) + margin;
           visits += query.visitedVertices();
         }
@@ -198,7 +198,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0) progress_(double(done) / total);
       }
     }
-  } else if (shared_sources_ && !euclidean_guidance_) {
+  } else if (params_.shared_sources && !params_.euclidean_guidance) {
     // The pairs are sorted by their first (smaller) vertex: each run of pairs with the same first
     // vertex is one group, marched from that vertex, as every pair is marched without sharing.
     // (A greedy cover by either end needs fewer marches, but the FMM is not symmetric on poor
@@ -238,7 +238,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         if (g.pairs.size() == 1) {
           const int j = g.pairs[0], t = other(j);
           GeodesicPath path;
-          if (pruning_) {
+          if (params_.pruning) {
             const double upper = query.edgePathLength(s, t);
             visits += query.visitedVertices();
             path = query.path(s, t, false, upper + margin);
@@ -256,7 +256,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           targets.clear();
           uppers.clear();
           double bound = std::numeric_limits<double>::infinity();
-          if (pruning_) {
+          if (params_.pruning) {
             bound = 0;
             for (int j : g.pairs) {
               uppers.push_back(query.edgePathLength(s, other(j)));
@@ -268,7 +268,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
           query.marchToTargets(s, targets, bound);
           visits += query.visitedVertices();
           bool exact = true;
-          for (std::size_t k = 0; k < g.pairs.size() && pruning_; ++k)
+          for (std::size_t k = 0; k < g.pairs.size() && params_.pruning; ++k)
             exact = exact && query.distance(targets[k]) <= uppers[k];
           if (!exact) {  // cannot happen (FMM <= any edge path); stay exact anyway
             query.marchToTargets(s, targets);
@@ -299,7 +299,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
       for (long j = 0; j < total; ++j) {
         GeodesicPath path;
         std::size_t visits = 0;
-        if (pruning_ && !euclidean_guidance_) {
+        if (params_.pruning && !params_.euclidean_guidance) {
           const double upper = query.edgePathLength(jobs[j].a, jobs[j].b);
           visits += query.visitedVertices();
           path = query.path(jobs[j].a, jobs[j].b, false, upper + margin);
@@ -309,7 +309,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
             fallback[j] = 1;
           }
         } else {
-          path = query.path(jobs[j].a, jobs[j].b, euclidean_guidance_);
+          path = query.path(jobs[j].a, jobs[j].b, params_.euclidean_guidance);
         }
         visits += query.visitedVertices();
         length[j] = path.length;

@@ -62,13 +62,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
   {
     Clock c;
     ShrinkingBallMedialAxis<pcl::PointNormal> sb;
-    sb.setInitialRadius(P.medial.initial_radius);
-    sb.setMaxIterations(P.medial.max_iterations);
-    sb.setDenoisePlanarAngle(P.medial.denoise_planar_deg * kDegree);
-    sb.setDenoisePreserveAngle(P.medial.denoise_preserve_deg * kDegree);
-    sb.setMinRadius(P.medial.min_radius);
-    sb.setContactTolerance(P.medial.contact_tolerance);
-    sb.setWarmStart(P.medial.warm_start);
+    sb.setParameters(P.medial);
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     sb.setInputCloud(toPointNormalCloud(local_surface));
     if (P.medial.triangles)
@@ -85,9 +79,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     GeodesicImportance gi;
     gi.setInputCloud(R.medial);
     gi.setSurface(std::make_shared<FastMarchingMesh>(local_surface));
-    gi.setEuclideanGuidance(P.geodesic.euclidean_guidance);
-    gi.setPruning(P.geodesic.pruning);
-    gi.setSharedSources(P.geodesic.shared_sources);
+    gi.setParameters(P.geodesic);
     const double estimate = P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(local_surface, *R.medial);
     const double spacing = effectiveAnchorSpacing(P, estimate);
     if (spacing != P.geodesic.anchor_spacing) {
@@ -117,8 +109,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     SurfaceSkeletonReconstruction rec;
     rec.setInputCloud(R.medial);
     rec.setSurface(surface_ptr);
-    rec.setSmoothingIterations(P.surface.smoothing_iterations);
-    rec.setImportanceThreshold(P.surface.importance_threshold);
+    rec.setParameters(P.surface);
     rec.reconstruct(R.surface_skeleton);
     done("surface skeleton", c, std::to_string(rec.smoothedVertices()) + " vertices smoothed");
   }
@@ -128,13 +119,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     CurveSkeletonAdvection adv;
     adv.setSkeletonCloud(R.medial, R.tangents);
     adv.setSurface(surface_ptr);
-    adv.setMaxIterations(P.curve.max_iterations);
-    adv.setEpsilon(P.curve.epsilon);
-    adv.setThinness(P.curve.thinness);
-    adv.setBlockOnlyWhereSingular(P.curve.singular_only);
-    adv.setSmoothingWeight(P.curve.smoothing_weight);
-    adv.setConvergenceTolerance(P.curve.tolerance);
-    adv.setScale(boundingBoxDiagonal(local_surface.vertices));
+    adv.setParameters(P.curve);  // scale: the surface's diagonal, the class's default
     if (progress) adv.setProgressCallback([&](double f) { progress("advection", f); });
     R.collapsed = R.surface_skeleton;
     adv.extract(R.collapsed);
@@ -145,9 +130,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
   {
     Clock c;
     CurveSkeletonGraph graph;
-    graph.setMinBranchLength(P.curve.min_branch_length);
-    graph.setBranchRadiusFactor(P.curve.branch_radius_factor);
-    graph.setNodeSpacing(P.curve.node_spacing);
+    graph.setParameters(P.curve);
     graph.extract(R.collapsed.mesh, local_surface, R.curve_skeleton);
     R.graph_stats = graph.getStats();
     done("skeleton graph", c, std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +

@@ -30,8 +30,8 @@ std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdj
 void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
   if (!input_) throw Error("SurfaceSkeletonReconstruction: no skeleton cloud");
   if (!surface_) throw Error("SurfaceSkeletonReconstruction: no surface mesh");
-  if (smoothing_iterations_ < 0) throw Error("SurfaceSkeletonReconstruction: smoothing iterations must be >= 0");
-  if (!(tau_fraction_ >= 0 && tau_fraction_ <= 1))
+  if (params_.smoothing_iterations < 0) throw Error("SurfaceSkeletonReconstruction: smoothing iterations must be >= 0");
+  if (!(params_.importance_threshold >= 0 && params_.importance_threshold <= 1))
     throw Error("SurfaceSkeletonReconstruction: importance threshold must be in [0, 1]");
   if (!initCompute()) throw Error("SurfaceSkeletonReconstruction: invalid input");
   const auto& cloud = *input_;
@@ -82,8 +82,8 @@ void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
     out.radius[v] = p.radius;
     out.importance[v] = best[v] >= 0 ? p.importance : 0.f;
   }
-  smoothed_ = smoothing_iterations_ > 0
-                  ? constrainedLaplacianSmoothing(out, adj, tau_fraction_ * max_rho, smoothing_iterations_)
+  smoothed_ = params_.smoothing_iterations > 0
+                  ? constrainedLaplacianSmoothing(out, adj, params_.importance_threshold * max_rho, params_.smoothing_iterations)
                   : 0;
   deinitCompute();
 }

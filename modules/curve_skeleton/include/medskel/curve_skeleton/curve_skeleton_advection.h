@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/progress.h"
 #include "medskel/geodesic/geodesic_importance.h"
@@ -26,6 +27,31 @@ struct AdvectionStats {
   enum class Stop { AllBlocked, Converged, MaxIterations } stop = Stop::MaxIterations;
 };
 
+/** Parameters of the advection, with their defaults. */
+struct CurveSkeletonAdvectionParameters {
+  int max_iterations = 40;         ///< advection iterations at most, [0, 100000]
+  double epsilon = 1e-5;           ///< a fan below this x scale^2 in area is collapsed, [0, 1]
+  double thinness = 0.1;           ///< ... as is one below this x the sum of its squared spokes, [0, 1]; 0 = off
+  bool singular_only = true;       ///< block a collapsed vertex only where the direction field turns back
+  int singular_neighbours = 8;     ///< ... judged among this many nearest original points, [2, 1000]
+  double singular_cosine = 0.0;    ///< ... two of which point against each other (dot below this), [-1, 1]
+  double smoothing_weight = 0.1;   ///< Laplacian weight after each iteration, [0, 1]
+  double tolerance = 1e-5;         ///< stop when no vertex moved more than this x scale, [0, 1]
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = CurveSkeletonAdvectionParameters;
+    v("max_iterations", &P::max_iterations, 0, 100000, false);
+    v("epsilon", &P::epsilon, 0, 1, false);
+    v("thinness", &P::thinness, 0, 1, false);
+    v("singular_only", &P::singular_only, 0, 1, false);
+    v("singular_neighbours", &P::singular_neighbours, 2, 1000, false);
+    v("singular_cosine", &P::singular_cosine, -1, 1, false);
+    v("smoothing_weight", &P::smoothing_weight, 0, 1, false);
+    v("tolerance", &P::tolerance, 0, 1, false);
+  }
+};
+
 /** Curve skeleton by advecting the surface-skeleton mesh (Eqn 7 of the paper): every vertex
  *  moves by delta = half the mean length of its edges along the direction of its nearest
  *  ORIGINAL skeleton point (FLANN kd-tree over the stage-1 cloud), is projected back onto its
@@ -50,25 +76,29 @@ public:
   /** The input surface the feature points index; optional: where the tangents cancel (short
    *  straight geodesics at the skeleton's rim) the direction falls back to s - (f1 + f2)/2. */
   void setSurface(const std::shared_ptr<const TriangleMesh>& surface) { surface_ = surface; }
-  void setMaxIterations(int n) { max_iterations_ = n; }
-  int getMaxIterations() const { return max_iterations_; }
-  void setEpsilon(double relative_area) { epsilon_ = relative_area; }
-  double getEpsilon() const { return epsilon_; }
-  void setSmoothingWeight(double w) { smoothing_weight_ = w; }
-  double getSmoothingWeight() const { return smoothing_weight_; }
-  void setConvergenceTolerance(double fraction_of_diagonal) { tolerance_ = fraction_of_diagonal; }
+  using Parameters = CurveSkeletonAdvectionParameters;
+  void setParameters(const Parameters& p) { params_ = p; }
+  const Parameters& getParameters() const { return params_; }
+  void setMaxIterations(int n) { params_.max_iterations = n; }
+  int getMaxIterations() const { return params_.max_iterations; }
+  void setEpsilon(double relative_area) { params_.epsilon = relative_area; }
+  double getEpsilon() const { return params_.epsilon; }
+  void setSmoothingWeight(double w) { params_.smoothing_weight = w; }
+  double getSmoothingWeight() const { return params_.smoothing_weight; }
+  void setConvergenceTolerance(double fraction_of_scale) { params_.tolerance = fraction_of_scale; }
   /** Block on area only where the direction field is singular: among the `neighbours` original
    *  points nearest to the vertex, two point against each other (dot < -0.2). Off: the paper's
    *  area rule alone. */
   /** A fan also counts as collapsed when its area is below `ratio` times the sum of its squared
    *  spoke lengths (0.43 for a regular fan, 0 on a line); 0 = off. */
-  void setThinness(double ratio) { thinness_ = ratio; }
-  void setBlockOnlyWhereSingular(bool on, int neighbours = 8, float cosine = 0.0f) {
-    singular_only_ = on;
-    singular_neighbours_ = neighbours;
-    singular_cosine_ = cosine;
+  void setThinness(double ratio) { params_.thinness = ratio; }
+  void setBlockOnlyWhereSingular(bool on, int neighbours = 8, double cosine = 0.0) {
+    params_.singular_only = on;
+    params_.singular_neighbours = neighbours;
+    params_.singular_cosine = cosine;
   }
-  /** Length scale for epsilon and the tolerance; <= 0: the bounding-box diagonal of M_S. */
+  /** Length scale for epsilon and the tolerance; <= 0 [default]: the bounding-box diagonal of
+   *  the surface given to setSurface(), or of M_S without one. */
   void setScale(double s) { scale_ = s; }
 
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
@@ -83,12 +113,8 @@ private:
   std::shared_ptr<const GeodesicTangents> tangents_;
   std::shared_ptr<const TriangleMesh> surface_;
   ProgressCallback progress_;
-  int max_iterations_ = 40;
-  double epsilon_ = 1e-5, smoothing_weight_ = 0.1, tolerance_ = 1e-5, scale_ = 0;
-  bool singular_only_ = true;
-  int singular_neighbours_ = 8;
-  double thinness_ = 0.1;
-  float singular_cosine_ = 0.0f;
+  Parameters params_;
+  double scale_ = 0;
   AdvectionStats stats_;
 };
 

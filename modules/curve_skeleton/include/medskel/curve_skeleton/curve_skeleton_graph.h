@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/parameters.h"
 #include "medskel/common/curve_skeleton.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -18,6 +19,21 @@ struct CurveSkeletonGraphStats {
   std::size_t nodes_before_resampling = 0;
 };
 
+/** Parameters of the graph, with their defaults (lengths x the surface's diagonal). */
+struct CurveSkeletonGraphParameters {
+  double min_branch_length = 0.03;    ///< prune leaf branches shorter than this, [0, 1] ...
+  double branch_radius_factor = 1.0;  ///< ... or shorter than this x their junction's radius, [0, 100]
+  double node_spacing = 0.01;         ///< node spacing along branches, (0, 1]
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = CurveSkeletonGraphParameters;
+    v("min_branch_length", &P::min_branch_length, 0, 1, false);
+    v("branch_radius_factor", &P::branch_radius_factor, 0, 100, false);
+    v("node_spacing", &P::node_spacing, 0, 1, true);
+  }
+};
+
 /** Turns the collapsed mesh of CurveSkeletonAdvection into a graph (beyond the paper):
  *  1. edge collapse, shortest edge first, of every edge that still bounds a face, until no face
  *     is left (mesh contraction's connectivity surgery); merged nodes sit at the centroid of
@@ -34,12 +50,15 @@ class CurveSkeletonGraph {
 public:
   using Ptr = std::shared_ptr<CurveSkeletonGraph>;
 
-  void setMinBranchLength(double fraction) { min_branch_length_ = fraction; }
-  double getMinBranchLength() const { return min_branch_length_; }
-  void setBranchRadiusFactor(double f) { branch_radius_factor_ = f; }
-  double getBranchRadiusFactor() const { return branch_radius_factor_; }
-  void setNodeSpacing(double fraction) { node_spacing_ = fraction; }
-  double getNodeSpacing() const { return node_spacing_; }
+  using Parameters = CurveSkeletonGraphParameters;
+  void setParameters(const Parameters& p) { params_ = p; }
+  const Parameters& getParameters() const { return params_; }
+  void setMinBranchLength(double fraction) { params_.min_branch_length = fraction; }
+  double getMinBranchLength() const { return params_.min_branch_length; }
+  void setBranchRadiusFactor(double f) { params_.branch_radius_factor = f; }
+  double getBranchRadiusFactor() const { return params_.branch_radius_factor; }
+  void setNodeSpacing(double fraction) { params_.node_spacing = fraction; }
+  double getNodeSpacing() const { return params_.node_spacing; }
 
   /** `collapsed`: the advected M_S (same connectivity as `surface`); `surface`: the input mesh
    *  (radii and genus). */
@@ -48,7 +67,7 @@ public:
   const CurveSkeletonGraphStats& getStats() const { return stats_; }
 
 private:
-  double min_branch_length_ = 0.03, branch_radius_factor_ = 1.0, node_spacing_ = 0.01;
+  Parameters params_;
   CurveSkeletonGraphStats stats_;
 };
 

@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/progress.h"
 #include "medskel/common/triangle_mesh.h"
@@ -31,6 +32,23 @@ struct GeodesicImportanceStats {
   std::size_t pruning_fallbacks = 0; ///< pruned marches that missed the target and were redone
 };
 
+/** Parameters of the importance stage, with their defaults. */
+struct GeodesicImportanceParameters {
+  bool euclidean_guidance = false;  ///< A* order: fewer visits, rho up to ~6% longer (approximate)
+  bool pruning = true;              ///< exact speed-up: the edge-path bound prunes the march
+  bool shared_sources = true;       ///< exact speed-up: pairs from one vertex share one march
+  double anchor_spacing = 0;        ///< approximate: one march per cell of this x diagonal, [0, 0.5]; 0 = exact
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = GeodesicImportanceParameters;
+    v("euclidean_guidance", &P::euclidean_guidance, 0, 1, false);
+    v("pruning", &P::pruning, 0, 1, false);
+    v("shared_sources", &P::shared_sources, 0, 1, false);
+    v("anchor_spacing", &P::anchor_spacing, 0, 0.5, false);
+  }
+};
+
 /** Importance rho of every surface-skeleton point (docs/algorithms.md section 2): the geodesic
  *  length on the input mesh between its feature points f1 and f2, by fast marching from one
  *  and tracing back from the other, with the path's end tangents.
@@ -54,24 +72,27 @@ public:
   /** The surface the feature points index (its vertices, with unit normals). */
   void setSurface(const FastMarchingMesh::ConstPtr& surface) { surface_ = surface; }
   FastMarchingMesh::ConstPtr getSurface() const { return surface_; }
-  void setEuclideanGuidance(bool on) { euclidean_guidance_ = on; }
-  bool getEuclideanGuidance() const { return euclidean_guidance_; }
+  using Parameters = GeodesicImportanceParameters;
+  void setParameters(const Parameters& p) { params_ = p; }
+  const Parameters& getParameters() const { return params_; }
+  void setEuclideanGuidance(bool on) { params_.euclidean_guidance = on; }
+  bool getEuclideanGuidance() const { return params_.euclidean_guidance; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
   unsigned getNumberOfThreads() const { return threads_; }
-  void setPruning(bool on) { pruning_ = on; }
+  void setPruning(bool on) { params_.pruning = on; }
   /** Approximation, off by default (0): the pairs whose first vertex lies in one cell of size
    *  `fraction` x diagonal share one march from a vertex s of the cell to all their second
    *  vertices b, which carries each geodesic's direction t at s; rho(a, b) = T_s(b) - t.(a - s)
    *  (the first variation of its length). Error measured in test_geodesic. */
-  void setAnchorSpacing(double fraction) { anchor_spacing_ = fraction; }
-  double getAnchorSpacing() const { return anchor_spacing_; }
-  bool getPruning() const { return pruning_; }
+  void setAnchorSpacing(double fraction) { params_.anchor_spacing = fraction; }
+  double getAnchorSpacing() const { return params_.anchor_spacing; }
+  bool getPruning() const { return params_.pruning; }
   /** Shared sources [on] (exact mode): the pairs that start at the same vertex (each pair
    *  starts at its smaller vertex index) share one march, stopped when the last is accepted and
    *  pruned by the largest of their edge-path bounds; a vertex with one pair marches it alone.
    *  rho is the same, bit for bit, as without sharing. */
-  void setSharedSources(bool on) { shared_sources_ = on; }
-  bool getSharedSources() const { return shared_sources_; }
+  void setSharedSources(bool on) { params_.shared_sources = on; }
+  bool getSharedSources() const { return params_.shared_sources; }
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /** output = input with importance filled (points without a geodesic keep 0 and are marked
@@ -82,10 +103,7 @@ public:
 
 private:
   FastMarchingMesh::ConstPtr surface_;
-  bool euclidean_guidance_ = false;
-  bool pruning_ = true;
-  bool shared_sources_ = true;
-  double anchor_spacing_ = 0;
+  Parameters params_;
   unsigned threads_ = 0;
   ProgressCallback progress_;
   GeodesicImportanceStats stats_;

@@ -1,6 +1,7 @@
 #pragma once
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/geometry.h"
+#include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 
 #include <pcl/Vertices.h>
@@ -54,6 +55,29 @@ struct ShrinkingBallStats {
  *  triangle (a thin part sampled more coarsely than its thickness: the centre would land
  *  outside the shape) keeps shrinking against the closest point of that triangle; triangles
  *  around p itself, and intrusions shallower than the contact tolerance, are ignored. */
+/** Parameters of the shrinking-ball stage, with their defaults (see config/default.yaml). */
+struct ShrinkingBallParameters {
+  double initial_radius = 0;         ///< initial ball radius; <= 0: the bounding-box diagonal
+  int max_iterations = 30;           ///< cap of the shrinking loop per point, [1, 10000]
+  double denoise_planar_deg = 32;    ///< first shrink: reject spokes closer than this, [0, 180]; 0 = off
+  double denoise_preserve_deg = 20;  ///< later shrinks: keep the previous ball below this, [0, 180]; 0 = off
+  double min_radius = 0;             ///< smaller balls are invalid, >= 0
+  double contact_tolerance = 0.01;   ///< f2 = the farthest sample within (1 + this) r, [0, 1]
+  bool warm_start = true;            ///< Morton order, each ball from its predecessor's radius
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = ShrinkingBallParameters;
+    v("initial_radius", &P::initial_radius, -kUnbounded, kUnbounded, false);
+    v("max_iterations", &P::max_iterations, 1, 10000, false);
+    v("denoise_planar_deg", &P::denoise_planar_deg, 0, 180, false);
+    v("denoise_preserve_deg", &P::denoise_preserve_deg, 0, 180, false);
+    v("min_radius", &P::min_radius, 0, kUnbounded, false);
+    v("contact_tolerance", &P::contact_tolerance, 0, 1, false);
+    v("warm_start", &P::warm_start, 0, 1, false);
+  }
+};
+
 template <typename PointNT>
 class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
 public:
@@ -63,7 +87,9 @@ public:
   using PointCloudOut = pcl::PointCloud<MedialPoint>;
   using SearchPtr = typename pcl::search::Search<PointNT>::Ptr;
 
-  ShrinkingBallMedialAxis() = default;
+  using Parameters = ShrinkingBallParameters;
+
+  ShrinkingBallMedialAxis() { setParameters(Parameters()); }
   ~ShrinkingBallMedialAxis() override = default;
 
   /** Optional search method; by default the stage queries a FLANN kd-tree directly (faster). */
@@ -72,22 +98,36 @@ public:
   void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) { polygons_ = polygons; }
   SearchPtr getSearchMethod() const { return search_; }
 
-  void setInitialRadius(double r) { initial_radius_ = r; }
-  double getInitialRadius() const { return initial_radius_; }
-  void setMaxIterations(int n) { max_iterations_ = n; }
-  int getMaxIterations() const { return max_iterations_; }
-  void setDenoisePlanarAngle(double radians) { denoise_planar_angle_ = radians; }
+  /** All parameters at once (the pipeline's way); the setters below change one each. */
+  void setParameters(const Parameters& p) {
+    params_ = p;
+    denoise_planar_angle_ = p.denoise_planar_deg * kDegree;
+    denoise_preserve_angle_ = p.denoise_preserve_deg * kDegree;
+  }
+  const Parameters& getParameters() const { return params_; }
+
+  void setInitialRadius(double r) { params_.initial_radius = r; }
+  double getInitialRadius() const { return params_.initial_radius; }
+  void setMaxIterations(int n) { params_.max_iterations = n; }
+  int getMaxIterations() const { return params_.max_iterations; }
+  void setDenoisePlanarAngle(double radians) {
+    denoise_planar_angle_ = radians;
+    params_.denoise_planar_deg = radians / kDegree;
+  }
   double getDenoisePlanarAngle() const { return denoise_planar_angle_; }
-  void setDenoisePreserveAngle(double radians) { denoise_preserve_angle_ = radians; }
+  void setDenoisePreserveAngle(double radians) {
+    denoise_preserve_angle_ = radians;
+    params_.denoise_preserve_deg = radians / kDegree;
+  }
   double getDenoisePreserveAngle() const { return denoise_preserve_angle_; }
-  void setContactTolerance(double fraction) { contact_tolerance_ = fraction; }
-  double getContactTolerance() const { return contact_tolerance_; }
+  void setContactTolerance(double fraction) { params_.contact_tolerance = fraction; }
+  double getContactTolerance() const { return params_.contact_tolerance; }
   /** Warm start [on]: points are visited in Morton order and each ball starts at 1.5 times the
    *  previous point's radius instead of the initial radius (grown while it is empty). */
-  void setWarmStart(bool on) { warm_start_ = on; }
-  bool getWarmStart() const { return warm_start_; }
-  void setMinRadius(double r) { min_radius_ = r; }
-  double getMinRadius() const { return min_radius_; }
+  void setWarmStart(bool on) { params_.warm_start = on; }
+  bool getWarmStart() const { return params_.warm_start; }
+  void setMinRadius(double r) { params_.min_radius = r; }
+  double getMinRadius() const { return params_.min_radius; }
   void setNumberOfThreads(unsigned n) { threads_ = n; }
   unsigned getNumberOfThreads() const { return threads_; }
 
@@ -109,14 +149,9 @@ private:
   std::shared_ptr<const KdTree3f> tree_;    // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
   std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
-  double initial_radius_ = 0.0;
-  int max_iterations_ = 30;
-  double denoise_planar_angle_ = 32.0 * kPi / 180.0;
-  double denoise_preserve_angle_ = 20.0 * kPi / 180.0;
-  double min_radius_ = 0.0;
-  double contact_tolerance_ = 0.01;
+  Parameters params_;
+  double denoise_planar_angle_ = 0, denoise_preserve_angle_ = 0;  // params_'s angles in radians
   unsigned threads_ = 0;
-  bool warm_start_ = true;
   double effective_initial_radius_ = 0.0;
   double scale_ = 0.0;
   ShrinkingBallStats stats_;

@@ -14,42 +14,38 @@
 
 namespace medskel {
 
-/** Every parameter of every stage, defaults in place (documented at each stage's class). */
+/** Every parameter of every stage: the stages' own Parameters structs (each field, default and
+ *  range defined once, in its stage's header), plus the few the pipeline adds. */
 struct PipelineParameters {
-  struct Medial {
-    double initial_radius = 0;        ///< <= 0: bounding-box diagonal
-    int max_iterations = 30;
-    double denoise_planar_deg = 32;
-    double denoise_preserve_deg = 20;
-    double min_radius = 0;
-    double contact_tolerance = 0.01;
-    bool warm_start = true;           ///< Morton order, each ball from its predecessor's radius
-    bool triangles = true;            ///< shrink against the mesh's triangles too, not only its vertices
+  /// Stage 1, and whether it also shrinks against the mesh's triangles (not only its vertices).
+  struct Medial : ShrinkingBallParameters {
+    bool triangles = true;
+    template <class V>
+    static void describe(V&& v) {
+      ShrinkingBallParameters::describe(v);
+      v("triangles", &Medial::triangles, 0, 1, false);
+    }
   } medial;
-  struct Geodesic {
-    bool euclidean_guidance = false;  ///< approximate (A* order); off = exact
-    bool pruning = true;              ///< exact speed-up (edge-path upper bound, then pruned exact march)
-    bool shared_sources = true;       ///< exact speed-up: pairs starting at one vertex share a march
-    double anchor_spacing = 0;        ///< approximate: march one pair per cell (x diagonal); 0 = off
-    /// When the exact stage's estimated work (estimateExactVisits, in millions of vertex
-    /// visits) exceeds this, anchors at kAutoAnchorSpacing replace it, with a warning;
-    /// 0 = always exact. Ignored when anchor_spacing is set.
+  /// Stage 2, and when the exact stage hands over to anchors: if its estimated work (million
+  /// visits) exceeds exact_max_mvisits, anchors at kAutoAnchorSpacing replace it, with a
+  /// warning; 0 = never.
+  struct Geodesic : GeodesicImportanceParameters {
     double exact_max_mvisits = 100;
+    template <class V>
+    static void describe(V&& v) {
+      GeodesicImportanceParameters::describe(v);
+      v("exact_max_mvisits", &Geodesic::exact_max_mvisits, 0, kUnbounded, false);
+    }
   } geodesic;
-  struct Surface {
-    int smoothing_iterations = 3;
-    double importance_threshold = 0.1;  ///< tau, fraction of the largest rho
-  } surface;
-  struct Curve {
-    int max_iterations = 40;
-    double epsilon = 1e-5;
-    double thinness = 0.1;
-    bool singular_only = true;
-    double smoothing_weight = 0.1;
-    double tolerance = 1e-5;
-    double min_branch_length = 0.03;
-    double branch_radius_factor = 1.0;
-    double node_spacing = 0.01;
+  /// Stage 3.
+  SurfaceSkeletonParameters surface;
+  /// Stage 4: the advection and the graph.
+  struct Curve : CurveSkeletonAdvectionParameters, CurveSkeletonGraphParameters {
+    template <class V>
+    static void describe(V&& v) {
+      CurveSkeletonAdvectionParameters::describe(v);
+      CurveSkeletonGraphParameters::describe(v);
+    }
   } curve;
   int threads = 0;  ///< worker threads, 0 = all cores
 };

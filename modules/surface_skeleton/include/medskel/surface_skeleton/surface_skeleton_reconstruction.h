@@ -1,4 +1,5 @@
 #pragma once
+#include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/surface_skeleton_mesh.h"
 #include "medskel/common/triangle_mesh.h"
@@ -19,6 +20,19 @@ namespace medskel {
 std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdjacency& adjacency,
                                           double tau, int iterations);
 
+/** Parameters of the surface-skeleton mesh stage, with their defaults. */
+struct SurfaceSkeletonParameters {
+  int smoothing_iterations = 3;       ///< constrained Laplacian passes, [0, 1000]; 0 = off
+  double importance_threshold = 0.1;  ///< tau as a fraction of the largest rho, [0, 1]
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = SurfaceSkeletonParameters;
+    v("smoothing_iterations", &P::smoothing_iterations, 0, 1000, false);
+    v("importance_threshold", &P::importance_threshold, 0, 1, false);
+  }
+};
+
 /** Builds M_S from the skeleton cloud (with importance) and the input surface it indexes.
  *  Parameters: smoothing iterations [3] (0 = off; the paper uses 2 to 5) and the importance
  *  threshold tau as a fraction of the largest rho [0.1]. An input vertex that no valid
@@ -30,10 +44,13 @@ public:
   using ConstPtr = std::shared_ptr<const SurfaceSkeletonReconstruction>;
 
   void setSurface(const std::shared_ptr<const TriangleMesh>& surface) { surface_ = surface; }
-  void setSmoothingIterations(int n) { smoothing_iterations_ = n; }
-  int getSmoothingIterations() const { return smoothing_iterations_; }
-  void setImportanceThreshold(double fraction_of_max) { tau_fraction_ = fraction_of_max; }
-  double getImportanceThreshold() const { return tau_fraction_; }
+  using Parameters = SurfaceSkeletonParameters;
+  void setParameters(const Parameters& p) { params_ = p; }
+  const Parameters& getParameters() const { return params_; }
+  void setSmoothingIterations(int n) { params_.smoothing_iterations = n; }
+  int getSmoothingIterations() const { return params_.smoothing_iterations; }
+  void setImportanceThreshold(double fraction_of_max) { params_.importance_threshold = fraction_of_max; }
+  double getImportanceThreshold() const { return params_.importance_threshold; }
 
   void reconstruct(SurfaceSkeletonMesh& output);
   void reconstruct(pcl::PolygonMesh& output);
@@ -43,8 +60,7 @@ public:
 
 private:
   std::shared_ptr<const TriangleMesh> surface_;
-  int smoothing_iterations_ = 3;
-  double tau_fraction_ = 0.1;
+  Parameters params_;
   std::size_t filled_ = 0, smoothed_ = 0;
 };
 

@@ -21,9 +21,9 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   if (!input_ || input_->empty()) throw Error("ShrinkingBallMedialAxis: the input cloud is empty");
   if (!pcl::PCLBase<PointNT>::initCompute())
     throw Error("ShrinkingBallMedialAxis: invalid input cloud or indices");
-  if (max_iterations_ < 1)
+  if (params_.max_iterations < 1)
     throw Error("ShrinkingBallMedialAxis: max iterations must be >= 1, got " +
-                std::to_string(max_iterations_));
+                std::to_string(params_.max_iterations));
   tree_.reset();
   if (search_) search_->setInputCloud(input_);
   else tree_ = std::make_shared<KdTree3f>(&(*input_)[0].x, input_->size(), sizeof(PointNT) / sizeof(float), 16);
@@ -36,7 +36,7 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
     }
   scale_ = (hi - lo).cast<double>().norm();
   if (!(scale_ > 0.0)) throw Error("ShrinkingBallMedialAxis: the input has no extent");
-  effective_initial_radius_ = initial_radius_ > 0.0 ? initial_radius_ : scale_;
+  effective_initial_radius_ = params_.initial_radius > 0.0 ? params_.initial_radius : scale_;
   face_offsets_.clear();
   vertex_faces_.clear();
   if (polygons_) {
@@ -89,7 +89,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   // previous point's radius and the result does not depend on the number of threads.
   std::vector<int> order(n);
   for (int k = 0; k < n; ++k) order[k] = k;
-  if (warm_start_) {
+  if (params_.warm_start) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d x = point((*indices_)[k]);
@@ -166,7 +166,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       int last_found = 0;
       bool query_at_centre = false;
       constexpr double kWarm = 1.5;  // start radius / previous radius
-      bool warm = warm_start_ && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+      bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
       for (bool again = true; again;) {
         again = false;
         const bool started_warm = warm;
@@ -174,7 +174,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         c = p - r * nrm;
         q_idx = -1;
         out = kMaxIter;
-        for (it = 0; it < max_iterations_; ++it) {
+        for (it = 0; it < params_.max_iterations; ++it) {
           const int found = last_found = knnAt(c, k_query, nn, nn_d2);
           query_at_centre = true;
           int cand = -1;
@@ -237,7 +237,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
       // Shrink further against triangles that cross the sample-empty ball.
       if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
-        for (int refine = 0; refine < max_iterations_; ++refine) {
+        for (int refine = 0; refine < params_.max_iterations; ++refine) {
           int found;
           if (refine == 0 && query_at_centre) {
             near = nn;
@@ -256,7 +256,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
               const double d = (x - c).norm();
               if (d < best) { best = d; best_point = x; best_face = vertex_faces_[e]; }
             }
-          if (best_face < 0 || best >= (1.0 - contact_tolerance_) * r - tol) break;
+          if (best_face < 0 || best >= (1.0 - params_.contact_tolerance) * r - tol) break;
           const double r_next = shrinkingBallRadius(p, nrm, best_point);
           if (!(r_next < r) || !(r_next > 0)) break;
           r = r_next;
@@ -269,19 +269,19 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
           face_shrunk[k] = 1;
         }
       }
-      if ((out == kValid || out == kMaxIter) && r < min_radius_) out = kTooSmall;
+      if ((out == kValid || out == kMaxIter) && r < params_.min_radius) out = kTooSmall;
       if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
         result.x = static_cast<float>(c.x());
         result.y = static_cast<float>(c.y());
         result.z = static_cast<float>(c.z());
         result.radius = static_cast<float>(r);
         result.f2 = q_idx;
-        if (contact_tolerance_ > 0.0) {
+        if (params_.contact_tolerance > 0.0) {
           // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either
           // way). A tube's ball touches a whole circle: there the sample nearest to the antipode
           // 2c - p is a contact, and a search around the antipode visits a few samples instead of
           // the circle; elsewhere the contacts are few and a radius search is cheap.
-          const double shell_r = (1.0 + contact_tolerance_) * r + tol;
+          const double shell_r = (1.0 + params_.contact_tolerance) * r + tol;
           double far2 = (point(q_idx) - p).squaredNorm();
           bool done = false;
           if (tree_) {
