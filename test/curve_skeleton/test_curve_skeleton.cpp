@@ -1,3 +1,4 @@
+#include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 #include "medskel/common/shapes.h"
 #include "medskel/io/medial_io.h"
@@ -384,4 +385,125 @@ TEST(CurveSkeletonAdvection, DefaultScaleIsTheSurfaceDiagonal) {
   // The scale matters (so the equalities above can fail): at 100 diagonals every fan counts as
   // collapsed at once and nothing moves.
   EXPECT_NE(by_default, advect(100 * boundingBoxDiagonal(shape.vertices)));
+}
+
+namespace {
+SkeletonGraph graphOf(const std::vector<Eigen::Vector3d>& pos, const std::vector<std::pair<int, int>>& edges) {
+  SkeletonGraph g;
+  g.pos = pos;
+  g.weight.assign(pos.size(), 1.0);
+  g.edges = edges;
+  for (int i = 0; i < static_cast<int>(pos.size()); ++i) g.vertex_node.push_back(i);
+  return g;
+}
+}  // namespace
+
+// Step 1 on one triangle: its shortest edge collapses into one node, which sits on the member
+// nearest the members' centroid (a tie here: the first); the face is gone, so the other edge
+// stays a skeleton edge.
+TEST(GraphSteps, CollapseFacesMergesTheShortestEdgeOfAFace) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 3, 0}};
+  m.faces = {{0, 1, 2}};
+  std::size_t collapsed = 0;
+  const SkeletonGraph g = collapseFaces(m, &collapsed);
+  EXPECT_EQ(collapsed, 1u);
+  ASSERT_EQ(g.pos.size(), 2u);
+  ASSERT_EQ(g.edges.size(), 1u);
+  EXPECT_EQ(g.vertex_node[0], g.vertex_node[1]);
+  EXPECT_NE(g.vertex_node[0], g.vertex_node[2]);
+  EXPECT_EQ(g.pos[g.vertex_node[0]], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(g.pos[g.vertex_node[2]], Eigen::Vector3d(0, 3, 0));
+  EXPECT_EQ(g.weight[g.vertex_node[0]], 2.0);
+  EXPECT_EQ(g.cycles(), 0);
+}
+
+// Step 2 on two squares sharing a chord (2 cycles, lengths 3 and 5): with a target of 1 the
+// shorter one is contracted into one node at its centre.
+TEST(GraphSteps, RemoveSpuriousCyclesContractsTheShortestCycle) {
+  SkeletonGraph g = graphOf({{0, 0, 0}, {0.5, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0.5, 1, 0}, {0, 1, 0}},
+                            {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 0}, {1, 4}});
+  ASSERT_EQ(g.cycles(), 2);
+  EXPECT_EQ(removeSpuriousCycles(g, 1), 1);
+  EXPECT_EQ(g.cycles(), 1);
+  ASSERT_EQ(g.pos.size(), 3u);  // the left square's 4 nodes became 1
+  const int centre = g.vertex_node[0];
+  EXPECT_NEAR((g.pos[centre] - Eigen::Vector3d(0.25, 0.5, 0)).norm(), 0, 1e-15);
+  for (int v : {1, 4, 5}) EXPECT_EQ(g.vertex_node[v], centre);
+  EXPECT_EQ(removeSpuriousCycles(g, 1), 0);  // at the target: nothing to do
+  EXPECT_EQ(removeSpuriousCycles(g, 0), 1);
+  EXPECT_EQ(g.cycles(), 0);
+}
+
+// Step 3 on a star: of three arms (1, 1 and 0.1 long) the short one goes into the centre,
+// which does not move; a bare path is never pruned.
+TEST(GraphSteps, PruneBranchesRemovesShortLeavesOnly) {
+  SkeletonGraph g = graphOf({{0, 0, 0}, {0.5, 0, 0}, {1, 0, 0}, {0, 0.5, 0}, {0, 1, 0}, {0, 0, 0.1}},
+                            {{0, 1}, {1, 2}, {0, 3}, {3, 4}, {0, 5}});
+  int extra_calls = 0;
+  const auto none = [&](const Eigen::Vector3d&) { ++extra_calls; return 0.0; };
+  EXPECT_EQ(pruneBranches(g, 0.2, none), 1);
+  EXPECT_EQ(g.pos.size(), 5u);
+  EXPECT_EQ(g.edges.size(), 4u);
+  EXPECT_EQ(g.vertex_node[5], g.vertex_node[0]);
+  EXPECT_NEAR(g.pos[g.vertex_node[0]].norm(), 0, 1e-15);
+  EXPECT_EQ(extra_calls, 1);  // the long arms, at their one junction
+  // Now a path 2 long: with any threshold nothing goes.
+  EXPECT_EQ(pruneBranches(g, 10, none), 0);
+  EXPECT_EQ(g.pos.size(), 5u);
+  // The threshold at the junction can come from extra(): 1.5 there prunes both long arms of a
+  // fresh star, one per round.
+  SkeletonGraph h = graphOf({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 2}}, {{0, 1}, {0, 2}, {0, 3}});
+  EXPECT_EQ(pruneBranches(h, 0.2, [](const Eigen::Vector3d&) { return 1.5; }), 1);
+  EXPECT_EQ(h.pos.size(), 3u);  // one arm of length 1 went; the rest is a path
+}
+
+// Step 4 on a straight path 2 long: nodes 0.25 apart, the ends kept, every vertex on a node.
+TEST(GraphSteps, ResampleBranchesSpacesNodesEvenly) {
+  const SkeletonGraph g = graphOf({{0, 0, 0}, {0.3, 0, 0}, {2, 0, 0}}, {{0, 1}, {1, 2}});
+  const SkeletonGraph r = resampleBranches(g, 0.25);
+  ASSERT_EQ(r.pos.size(), 9u);
+  EXPECT_EQ(r.edges.size(), 8u);
+  for (const auto& e : r.edges) EXPECT_NEAR((r.pos[e.first] - r.pos[e.second]).norm(), 0.25, 1e-12);
+  EXPECT_EQ(r.pos[r.vertex_node[0]], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(r.pos[r.vertex_node[2]], Eigen::Vector3d(2, 0, 0));
+  EXPECT_NEAR(r.pos[r.vertex_node[1]].x(), 0.25, 1e-12);  // 0.3 lies nearest the node at 0.25
+}
+
+// The projection of the advection on a flat fan: a point above the fan lands on the plane
+// below it, one beyond the rim on the nearest rim edge.
+TEST(GraphSteps, ProjectOntoAFlatFan) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  m.faces = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+  const int fan[4] = {0, 1, 2, 3};
+  EXPECT_NEAR((projectOntoFan({0.2, 0.1, 0.7}, m, fan, fan + 4) - Eigen::Vector3d(0.2, 0.1, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((projectOntoFan({1, 1, 0}, m, fan, fan + 4) - Eigen::Vector3d(0.5, 0.5, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((projectOntoFan({0.3, 0.2, -2}, m, fan, fan + 2) - Eigen::Vector3d(0.3, 0.2, 0)).norm(), 0, 1e-12);
+}
+
+// Advection one iteration at a time gives extract()'s mesh bit for bit; the steps' blocked
+// counts add up to the total, and the last step reports why it stopped.
+TEST(GraphSteps, AdvectionStepByStepIsExtract) {
+  const TriangleMesh shape = shapes::ellipsoid(2, 1.2, 0.6, 3);
+  const PipelineResult r = runPipeline(shape, PipelineParameters());
+  const auto surface = std::make_shared<const TriangleMesh>(shape);
+  CurveSkeletonAdvection a;
+  a.setSkeletonCloud(r.medial, r.tangents);
+  a.setSurface(surface);
+  SurfaceSkeletonMesh m = r.surface_skeleton;
+  EXPECT_THROW(a.step(), Error);
+  a.begin(m);
+  std::size_t blocked = 0;
+  int steps = 0;
+  while (!a.done()) {
+    blocked += a.step();
+    ++steps;
+    EXPECT_EQ(a.getStats().iterations, steps);
+  }
+  EXPECT_EQ(a.step(), 0u);  // done: nothing more
+  EXPECT_EQ(m.mesh.vertices, r.collapsed.mesh.vertices);
+  EXPECT_EQ(blocked, a.getStats().blocked);
+  EXPECT_EQ(a.getStats().iterations, r.advection_stats.iterations);
+  EXPECT_GT(steps, 1);
 }

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <memory>
 #include <numeric>
 
 namespace medskel {
@@ -33,22 +34,51 @@ Eigen::Vector3d projectOntoFan(const Eigen::Vector3d& p, const TriangleMesh& mes
   return best;
 }
 
-void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
+namespace {
+double fanArea(const TriangleMesh& m, const MeshAdjacency& adj, int v) {
+  double area = 0;
+  for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
+    const Face& F = m.faces[adj.vertex_faces[k]];
+    area += triangleArea(m.vertices[F[0]], m.vertices[F[1]], m.vertices[F[2]]);
+  }
+  return area;
+}
+}  // namespace
+
+// The state of one advection between steps.
+struct CurveSkeletonAdvection::Run {
+  SurfaceSkeletonMesh* ms = nullptr;
+  MeshAdjacency adj;
+  std::vector<Eigen::Vector3f> points, direction;  // valid original skeleton points, their directions
+  std::unique_ptr<KdTree3f> tree;
+  double scale = 0, tol = 0;
+  std::vector<int> order;          // vertices by decreasing importance
+  std::vector<char> blocked;
+  std::vector<double> min_area;
+  std::vector<Eigen::Vector3d> next;
+  std::vector<int> nearest, around;
+  std::vector<float> around_d2;
+  bool done = false;
+};
+
+void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   if (!cloud_ || !tangents_) throw Error("CurveSkeletonAdvection: no skeleton cloud or tangents");
   if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size())
     throw Error("CurveSkeletonAdvection: tangents do not match the skeleton cloud");
   if (params_.max_iterations < 0) throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
+  run_ = std::make_shared<Run>();
+  Run& R = *run_;
+  R.ms = &ms;
   auto& X = ms.mesh.vertices;
   const int nv = static_cast<int>(X.size());
-  const MeshAdjacency adj = buildAdjacency(ms.mesh);
+  R.adj = buildAdjacency(ms.mesh);
+  const MeshAdjacency& adj = R.adj;
 
   // Kd-tree over the original (valid) skeleton points, with their directions.
-  std::vector<Eigen::Vector3f> points;
-  std::vector<Eigen::Vector3f> direction;
   for (std::size_t i = 0; i < cloud_->size(); ++i) {
     const MedialPoint& p = (*cloud_)[i];
     if (!p.isValid()) continue;
-    points.emplace_back(p.x, p.y, p.z);
+    R.points.emplace_back(p.x, p.y, p.z);
     Eigen::Vector3f g = advectionDirection(tangents_->t1[i], tangents_->t2[i]);
     if (g.squaredNorm() == 0 && surface_) {
       // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
@@ -57,104 +87,116 @@ void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
       const Eigen::Vector3f in = Eigen::Vector3f(p.x, p.y, p.z) - mid;
       if (in.norm() > 1e-6f * p.radius) g = in.normalized();
     }
-    direction.push_back(g);
+    R.direction.push_back(g);
   }
-  if (points.empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
-  const KdTree3f tree(points[0].data(), points.size(), sizeof(Eigen::Vector3f) / sizeof(float));
+  if (R.points.empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
+  R.tree = std::make_unique<KdTree3f>(R.points[0].data(), R.points.size(), sizeof(Eigen::Vector3f) / sizeof(float));
 
-  const double scale = scale_ > 0 ? scale_ : surface_ ? boundingBoxDiagonal(surface_->vertices) : boundingBoxDiagonal(X);
-  const double tol = params_.tolerance * scale;
-  std::vector<int> order(nv);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
-  std::vector<char> blocked(nv, 0);
-  const int* fan = adj.vertex_faces.data();
-  auto fanArea = [&](int v) {
-    double area = 0;
-    for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
-      const Face& F = ms.mesh.faces[adj.vertex_faces[k]];
-      area += triangleArea(X[F[0]], X[F[1]], X[F[2]]);
-    }
-    return area;
-  };
-  std::vector<double> min_area(nv);
+  R.scale = scale_ > 0 ? scale_ : surface_ ? boundingBoxDiagonal(surface_->vertices) : boundingBoxDiagonal(X);
+  R.tol = params_.tolerance * R.scale;
+  R.order.resize(nv);
+  std::iota(R.order.begin(), R.order.end(), 0);
+  std::stable_sort(R.order.begin(), R.order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
+  R.blocked.assign(nv, 0);
+  R.min_area.resize(nv);
   // A fan that starts below the threshold (M_S is folded and compressed along the skeleton's
   // rim) has not collapsed onto the curve skeleton: it must first halve its area.
   for (int v = 0; v < nv; ++v) {
-    const double initial = fanArea(v);
-    min_area[v] = std::min(params_.epsilon * scale * scale, 0.5 * initial);
+    const double initial = fanArea(ms.mesh, adj, v);
+    R.min_area[v] = std::min(params_.epsilon * R.scale * R.scale, 0.5 * initial);
   }
+  R.around.resize(std::max(1, params_.singular_neighbours));
+  R.around_d2.resize(R.around.size());
+  stats_ = AdvectionStats();
+  R.next.resize(nv);
+  R.nearest.assign(nv, -1);
+  R.done = params_.max_iterations == 0;
+}
+
+bool CurveSkeletonAdvection::done() const { return !run_ || run_->done; }
+
+std::size_t CurveSkeletonAdvection::step() {
+  if (!run_) throw Error("CurveSkeletonAdvection: step() before begin()");
+  Run& R = *run_;
+  if (R.done) return 0;
+  SurfaceSkeletonMesh& ms = *R.ms;
+  auto& X = ms.mesh.vertices;
+  const int nv = static_cast<int>(X.size());
+  const MeshAdjacency& adj = R.adj;
+  const int* fan = adj.vertex_faces.data();
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.
-  std::vector<int> around(std::max(1, params_.singular_neighbours));
-  std::vector<float> around_d2(around.size());
   auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
     const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
-    const int found = tree.knn(q, params_.singular_neighbours, around.data(), around_d2.data());
+    const int found = R.tree->knn(q, params_.singular_neighbours, R.around.data(), R.around_d2.data());
     for (int a = 0; a < found; ++a)
       for (int b = a + 1; b < found; ++b)
-        if (direction[around[a]].dot(direction[around[b]]) < params_.singular_cosine) return true;
+        if (R.direction[R.around[a]].dot(R.direction[R.around[b]]) < params_.singular_cosine) return true;
     return false;
   };
-  stats_ = AdvectionStats();
-  std::vector<Eigen::Vector3d> next(nv);
-  std::vector<int> nearest(nv, -1);
-  for (int it = 0; it < params_.max_iterations; ++it) {
-    double max_move = 0;
-    // A vertex keeps its position until its own turn in the sweep, so the nearest original
-    // point of every free vertex can be looked up up front, in parallel, with the same answer.
+  const std::size_t blocked_before = stats_.blocked;
+  double max_move = 0;
+  // A vertex keeps its position until its own turn in the sweep, so the nearest original
+  // point of every free vertex can be looked up up front, in parallel, with the same answer.
 #pragma omp parallel for schedule(dynamic, 256)
-    for (int v = 0; v < nv; ++v) {
-      nearest[v] = -1;
-      if (blocked[v] || adj.degree(v) == 0) continue;
-      const float q[3] = {static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z())};
-      nearest[v] = tree.nearest(q);
+  for (int v = 0; v < nv; ++v) {
+    R.nearest[v] = -1;
+    if (R.blocked[v] || adj.degree(v) == 0) continue;
+    const float q[3] = {static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z())};
+    R.nearest[v] = R.tree->nearest(q);
+  }
+  for (int v : R.order) {
+    if (R.blocked[v] || adj.degree(v) == 0) continue;
+    double mean_edge = 0;
+    for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+      mean_edge += (X[adj.neighbours[j]] - X[v]).norm();
+    const double delta = 0.5 * mean_edge / adj.degree(v);
+    if (R.nearest[v] < 0) continue;
+    const Eigen::Vector3d g = R.direction[R.nearest[v]].cast<double>();
+    if (g.squaredNorm() > 0) {
+      const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
+      max_move = std::max(max_move, (moved - X[v]).norm());
+      X[v] = moved;
     }
-    for (int v : order) {
-      if (blocked[v] || adj.degree(v) == 0) continue;
-      double mean_edge = 0;
-      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
-        mean_edge += (X[adj.neighbours[j]] - X[v]).norm();
-      const double delta = 0.5 * mean_edge / adj.degree(v);
-      if (nearest[v] < 0) continue;
-      const Eigen::Vector3d g = direction[nearest[v]].cast<double>();
-      if (g.squaredNorm() > 0) {
-        const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
-        max_move = std::max(max_move, (moved - X[v]).norm());
-        X[v] = moved;
-      }
-      const double area = fanArea(v);
-      double spokes2 = 0;
-      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
-        spokes2 += (X[adj.neighbours[j]] - X[v]).squaredNorm();
-      const bool collapsed = area < min_area[v] || area < params_.thinness * spokes2;
-      if (collapsed && (!params_.singular_only || fieldIsSingular(X[v]))) {
-        blocked[v] = 1;
-        ++stats_.blocked;
-      }
-    }
-    // One Laplacian pass over the free vertices (Jacobi: reads X, writes next).
-#pragma omp parallel for schedule(static)
-    for (int v = 0; v < nv; ++v) {
-      next[v] = X[v];
-      if (blocked[v] || adj.degree(v) == 0) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
-      next[v] = (1 - params_.smoothing_weight) * X[v] + params_.smoothing_weight * mean / adj.degree(v);
-    }
-    X.swap(next);
-    stats_.iterations = it + 1;
-    if (progress_) progress_(double(it + 1) / params_.max_iterations);
-    stats_.last_max_move = max_move;
-    if (stats_.blocked == static_cast<std::size_t>(nv)) {
-      stats_.stop = AdvectionStats::Stop::AllBlocked;
-      break;
-    }
-    if (max_move < tol) {
-      stats_.stop = AdvectionStats::Stop::Converged;
-      break;
+    const double area = fanArea(ms.mesh, adj, v);
+    double spokes2 = 0;
+    for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+      spokes2 += (X[adj.neighbours[j]] - X[v]).squaredNorm();
+    const bool collapsed = area < R.min_area[v] || area < params_.thinness * spokes2;
+    if (collapsed && (!params_.singular_only || fieldIsSingular(X[v]))) {
+      R.blocked[v] = 1;
+      ++stats_.blocked;
     }
   }
+  // One Laplacian pass over the free vertices (Jacobi: reads X, writes next).
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < nv; ++v) {
+    R.next[v] = X[v];
+    if (R.blocked[v] || adj.degree(v) == 0) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
+    R.next[v] = (1 - params_.smoothing_weight) * X[v] + params_.smoothing_weight * mean / adj.degree(v);
+  }
+  X.swap(R.next);
+  const int it = stats_.iterations++;
+  if (progress_) progress_(double(it + 1) / params_.max_iterations);
+  stats_.last_max_move = max_move;
+  if (stats_.blocked == static_cast<std::size_t>(nv)) {
+    stats_.stop = AdvectionStats::Stop::AllBlocked;
+    R.done = true;
+  } else if (max_move < R.tol) {
+    stats_.stop = AdvectionStats::Stop::Converged;
+    R.done = true;
+  } else if (stats_.iterations >= params_.max_iterations) {
+    R.done = true;
+  }
+  return stats_.blocked - blocked_before;
+}
+
+void CurveSkeletonAdvection::extract(SurfaceSkeletonMesh& ms) {
+  begin(ms);
+  while (!done()) step();
+  run_.reset();
 }
 
 }  // namespace medskel

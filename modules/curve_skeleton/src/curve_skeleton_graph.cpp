@@ -19,66 +19,60 @@
 
 namespace medskel {
 
-namespace {
-// A plain graph used between the steps: node positions, member weights, adjacency sets.
-struct Graph {
-  std::vector<Eigen::Vector3d> pos;
-  std::vector<double> weight;
-  std::vector<std::pair<int, int>> edges;
-  std::vector<int> vertex_node;  // input vertex -> node
+int SkeletonGraph::components() const {
+  std::vector<int> parent(pos.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  int c = static_cast<int>(pos.size());
+  for (const auto& e : edges) {
+    const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
+    if (a != b) { parent[a] = b; --c; }
+  }
+  return c;
+}
 
-  int components() const {
-    std::vector<int> parent(pos.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    int c = static_cast<int>(pos.size());
-    for (const auto& e : edges) {
-      const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
-      if (a != b) { parent[a] = b; --c; }
-    }
-    return c;
+std::vector<std::vector<int>> SkeletonGraph::adjacency() const {
+  std::vector<std::vector<int>> adj(pos.size());
+  for (const auto& e : edges) {
+    adj[e.first].push_back(e.second);
+    adj[e.second].push_back(e.first);
   }
-  int cycles() const { return static_cast<int>(edges.size()) - static_cast<int>(pos.size()) + components(); }
-  std::vector<std::vector<int>> adjacency() const {
-    std::vector<std::vector<int>> adj(pos.size());
-    for (const auto& e : edges) {
-      adj[e.first].push_back(e.second);
-      adj[e.second].push_back(e.first);
-    }
-    return adj;
-  }
-  // Merges the nodes of `group` (label per node, -1 = keep) and renumbers.
-  void contract(const std::vector<int>& into) {
-    // into[n] = representative node of n (itself if kept).
-    std::vector<int> index(pos.size(), -1);
-    std::vector<Eigen::Vector3d> p;
-    std::vector<double> w;
-    for (std::size_t n = 0; n < pos.size(); ++n)
-      if (into[n] == static_cast<int>(n)) {
-        index[n] = static_cast<int>(p.size());
-        p.push_back(Eigen::Vector3d::Zero());
-        w.push_back(0);
-      }
-    for (std::size_t n = 0; n < pos.size(); ++n) {
-      const int r = index[into[n]];
-      p[r] += weight[n] * pos[n];
-      w[r] += weight[n];
-    }
-    for (std::size_t r = 0; r < p.size(); ++r) p[r] /= std::max(w[r], 1e-300);
-    std::set<std::pair<int, int>> unique;
-    for (const auto& e : edges) {
-      int a = index[into[e.first]], b = index[into[e.second]];
-      if (a == b) continue;
-      if (a > b) std::swap(a, b);
-      unique.emplace(a, b);
-    }
-    for (int& v : vertex_node) v = index[into[v]];
-    pos.swap(p);
-    weight.swap(w);
-    edges.assign(unique.begin(), unique.end());
-  }
-};
+  return adj;
+}
 
-Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
+void SkeletonGraph::contract(const std::vector<int>& into) {
+  // into[n] = representative node of n (itself if kept).
+  std::vector<int> index(pos.size(), -1);
+  std::vector<Eigen::Vector3d> p;
+  std::vector<double> w;
+  for (std::size_t n = 0; n < pos.size(); ++n)
+    if (into[n] == static_cast<int>(n)) {
+      index[n] = static_cast<int>(p.size());
+      p.push_back(Eigen::Vector3d::Zero());
+      w.push_back(0);
+    }
+  for (std::size_t n = 0; n < pos.size(); ++n) {
+    const int r = index[into[n]];
+    p[r] += weight[n] * pos[n];
+    w[r] += weight[n];
+  }
+  for (std::size_t r = 0; r < p.size(); ++r) p[r] /= std::max(w[r], 1e-300);
+  std::set<std::pair<int, int>> unique;
+  for (const auto& e : edges) {
+    int a = index[into[e.first]], b = index[into[e.second]];
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    unique.emplace(a, b);
+  }
+  for (int& v : vertex_node) v = index[into[v]];
+  pos.swap(p);
+  weight.swap(w);
+  edges.assign(unique.begin(), unique.end());
+}
+
+
+SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
+  std::size_t collapsed_here = 0;
+  if (!collapsed) collapsed = &collapsed_here;
   const int nv = static_cast<int>(m.vertices.size());
   std::vector<int> parent(nv);
   std::iota(parent.begin(), parent.end(), 0);
@@ -162,7 +156,7 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     }
     ++*collapsed;
   }
-  Graph g;
+  SkeletonGraph g;
   std::vector<int> index(nv, -1);
   for (int v = 0; v < nv; ++v) {
     const int r = findRoot(parent, v);
@@ -198,7 +192,7 @@ Graph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
 
 // Contracts the shortest fundamental cycle (of a minimum spanning forest) while there are
 // more cycles than `target`.
-int removeSpuriousCycles(Graph& g, int target) {
+int removeSpuriousCycles(SkeletonGraph& g, int target) {
   int removed = 0;
   while (g.cycles() > target) {
     const int n = static_cast<int>(g.pos.size());
@@ -263,7 +257,7 @@ int removeSpuriousCycles(Graph& g, int target) {
 
 // The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
 // surface distance, costly) is evaluated only for branches at least `floor` long.
-int pruneBranches(Graph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra) {
+int pruneBranches(SkeletonGraph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra) {
   // Rounds of: every leaf branch (leaf to its junction, in node order) shorter than the
   // threshold at its junction goes, one per junction per round, until a round prunes nothing.
   // The graph is edited in place between rounds (node ids fixed, one contraction at the end),
@@ -326,10 +320,10 @@ int pruneBranches(Graph& g, double floor, const std::function<double(const Eigen
   return pruned;
 }
 
-Graph resample(const Graph& g, double spacing) {
+SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
   const auto adj = g.adjacency();
   const int n = static_cast<int>(g.pos.size());
-  Graph out;
+  SkeletonGraph out;
   std::vector<int> key_index(n, -1);
   auto isKey = [&](int x) { return adj[x].size() != 2; };
   auto addNode = [&](const Eigen::Vector3d& p) {
@@ -390,7 +384,6 @@ Graph resample(const Graph& g, double spacing) {
   for (std::size_t v = 0; v < g.vertex_node.size(); ++v) out.vertex_node[v] = node_map[g.vertex_node[v]];
   return out;
 }
-}  // namespace
 
 SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
     : surface_(surface), adjacency_(buildAdjacency(surface)) {
@@ -435,14 +428,14 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
   stats_ = CurveSkeletonGraphStats();
   const double diag = boundingBoxDiagonal(surface.vertices);
   const SurfaceDistance distance(surface);
-  Graph g = collapseFaces(collapsed, &stats_.collapsed_edges);
+  SkeletonGraph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
   stats_.branches_pruned = pruneBranches(g, params_.min_branch_length * diag, [&](const Eigen::Vector3d& junction) {
     return params_.branch_radius_factor > 0 ? params_.branch_radius_factor * distance(junction) : 0.0;
   });
   stats_.nodes_before_resampling = g.pos.size();
-  Graph r = resample(g, params_.node_spacing * diag);
+  SkeletonGraph r = resampleBranches(g, params_.node_spacing * diag);
   out.nodes = r.pos;
   out.edges = r.edges;
   out.vertex_to_node = r.vertex_node;

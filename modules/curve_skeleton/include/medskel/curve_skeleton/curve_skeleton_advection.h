@@ -103,8 +103,18 @@ public:
 
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
-  /** Advects `mesh` (M_S) in place into the collapsed curve-skeleton mesh. */
+  /** Advects `mesh` (M_S) in place into the collapsed curve-skeleton mesh: begin(), then step()
+   *  until done(). */
   void extract(SurfaceSkeletonMesh& mesh);
+
+  /** One iteration at a time (the same result as extract()): begin() checks the inputs and
+   *  prepares `mesh`, which must stay alive and untouched between steps; each step() advects
+   *  every free vertex once, blocks the collapsed ones, smooths, and returns how many it blocked;
+   *  done() is true once every vertex is blocked, no vertex moved more than the tolerance, or
+   *  max_iterations steps ran. getStats() is current after every step. */
+  void begin(SurfaceSkeletonMesh& mesh);
+  std::size_t step();
+  bool done() const;
 
   const AdvectionStats& getStats() const { return stats_; }
 
@@ -115,6 +125,8 @@ private:
   ProgressCallback progress_;
   Parameters params_;
   double scale_ = 0;
+  struct Run;
+  std::shared_ptr<Run> run_;  // between begin() and the last step
   AdvectionStats stats_;
 };
 

@@ -6,6 +6,9 @@
 #include <pcl/point_types.h>
 #include "medskel/common/kd_tree.h"
 
+#include <Eigen/Core>
+
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -18,6 +21,46 @@ struct CurveSkeletonGraphStats {
   int branches_pruned = 0;
   std::size_t nodes_before_resampling = 0;
 };
+
+/** The graph between the steps of CurveSkeletonGraph: node positions, node weights (how many
+ *  input vertices each stands for), undirected edges (smaller index first after contract()),
+ *  and the node of every input vertex. */
+struct SkeletonGraph {
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<double> weight;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<int> vertex_node;
+
+  int components() const;
+  /** Independent cycles: E - V + C. */
+  int cycles() const { return static_cast<int>(edges.size()) - static_cast<int>(pos.size()) + components(); }
+  std::vector<std::vector<int>> adjacency() const;
+  /** Merges every node n into node into[n] (into[r] == r for the nodes kept) at the weighted
+   *  mean position, drops the edges inside a merged group and duplicates, renumbers the nodes
+   *  kept in order, and maps vertex_node along. */
+  void contract(const std::vector<int>& into);
+};
+
+/** Step 1: the graph of a collapsed mesh: edges are collapsed shortest first while they still
+ *  bound a face, so every face vanishes; each node sits on its member vertex nearest to the
+ *  members' centroid, weighs its member count, and the remaining edges are the graph's.
+ *  `collapsed_edges` (optional) receives the number of edges merged. */
+SkeletonGraph collapseFaces(const TriangleMesh& collapsed, std::size_t* collapsed_edges = nullptr);
+
+/** Step 2: while `g` has more independent cycles than `target`, contracts the shortest
+ *  fundamental cycle of its minimum spanning forest into one node. Returns how many it
+ *  contracted. */
+int removeSpuriousCycles(SkeletonGraph& g, int target);
+
+/** Step 3: in rounds, every leaf branch (leaf to its junction) shorter than max(floor,
+ *  extra(junction position)) is merged into its junction, one per junction per round, until a
+ *  round prunes nothing; extra is evaluated only for branches at least `floor` long. A
+ *  component that is one path is never pruned away. Returns the branches pruned. */
+int pruneBranches(SkeletonGraph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra);
+
+/** Step 4: the graph resampled with nodes about `spacing` apart along every branch (junctions
+ *  and leaves kept); vertex_node follows each old node to the nearest new node of its branch. */
+SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing);
 
 /** Parameters of the graph, with their defaults (lengths x the surface's diagonal). */
 struct CurveSkeletonGraphParameters {
