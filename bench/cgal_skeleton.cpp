@@ -1,18 +1,17 @@
 // Reference for the benchmark only: CGAL's mean-curvature-flow skeletonisation of the same mesh
 // (Debian libcgal-dev). Not part of medskel's library code path.
-#include "medskel/common/error.h"
-#include "medskel/io/mesh_io.h"
-#include "medskel/io/ply.h"
-
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/extract_mean_curvature_flow_skeleton.h>
-
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
+
+#include "medskel/common/error.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
 
 using Kernel = CGAL::Simple_cartesian<double>;
 using Point = Kernel::Point_3;
@@ -36,7 +35,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     Skeleton skeleton;
     CGAL::extract_mean_curvature_flow_skeleton(mesh, skeleton);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     medskel::PlyData ply;
     ply.num_vertices = boost::num_vertices(skeleton);
     std::vector<double> x, y, z;
@@ -49,12 +49,13 @@ int main(int argc, char** argv) {
     ply.addColumn("y", medskel::PlyData::Type::Float32, y);
     ply.addColumn("z", medskel::PlyData::Type::Float32, z);
     for (auto e : CGAL::make_range(edges(skeleton)))
-      ply.edges.emplace_back(static_cast<int>(source(e, skeleton)), static_cast<int>(target(e, skeleton)));
+      ply.edges.emplace_back(static_cast<int>(source(e, skeleton)),
+                             static_cast<int>(target(e, skeleton)));
     ply.write(argv[2]);
     struct rusage usage;
     ::getrusage(RUSAGE_SELF, &usage);
-    std::printf("{\"seconds\": %.4f, \"peak_rss_mib\": %.1f, \"nodes\": %zu, \"edges\": %zu}\n", seconds,
-                usage.ru_maxrss / 1024.0, ply.num_vertices, ply.edges.size());
+    std::printf("{\"seconds\": %.4f, \"peak_rss_mib\": %.1f, \"nodes\": %zu, \"edges\": %zu}\n",
+                seconds, usage.ru_maxrss / 1024.0, ply.num_vertices, ply.edges.size());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "medskel_bench_cgal: error: %s\n", e.what());
     return 1;

@@ -1,23 +1,25 @@
 // Quality of a curve-skeleton graph (medskel's or CGAL's) against its surface: cycles versus
 // genus, share of nodes inside, centredness (mean distance of nodes to the medial points).
+#include <pcl/search/kdtree.h>
+
+#include <cstdio>
+
 #include "medskel/common/error.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/skeleton_io.h"
 
-#include <pcl/search/kdtree.h>
-
-#include <cstdio>
-
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::fprintf(stderr, "usage: medskel_bench_quality SURFACE_MESH SKELETON.ply MEDIAL_POINTS.ply\n");
+    std::fprintf(stderr,
+                 "usage: medskel_bench_quality SURFACE_MESH SKELETON.ply MEDIAL_POINTS.ply\n");
     return 2;
   }
   try {
     const medskel::TriangleMesh surface = medskel::loadSurfaceMesh(argv[1]);
-    const medskel::CurveSkeleton cs = medskel::loadCurveSkeleton(argv[2]);  // radius may be absent (CGAL's)
+    const medskel::CurveSkeleton cs =
+        medskel::loadCurveSkeleton(argv[2]);  // radius may be absent (CGAL's)
     const auto medial = medskel::loadMedialPoints(argv[3]);
     auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     for (const auto& p : medial)
@@ -35,10 +37,12 @@ int main(int argc, char** argv) {
       centred += std::sqrt(d2[0]);
     }
     const auto stats = medskel::computeStatistics(surface);
-    std::printf("{\"genus\": %d, \"nodes\": %zu, \"edges\": %zu, \"components\": %d, \"cycles\": %d, "
-                "\"inside_share\": %.4f, \"mean_distance_to_medial_rel\": %.5f}\n",
-                stats.genus, cs.nodes.size(), cs.edges.size(), cs.components(), cs.cycles(),
-                cs.nodes.empty() ? 0.0 : double(inside) / cs.nodes.size(), cs.nodes.empty() ? 0.0 : centred / cs.nodes.size() / diag);
+    std::printf(
+        "{\"genus\": %d, \"nodes\": %zu, \"edges\": %zu, \"components\": %d, \"cycles\": %d, "
+        "\"inside_share\": %.4f, \"mean_distance_to_medial_rel\": %.5f}\n",
+        stats.genus, cs.nodes.size(), cs.edges.size(), cs.components(), cs.cycles(),
+        cs.nodes.empty() ? 0.0 : double(inside) / cs.nodes.size(),
+        cs.nodes.empty() ? 0.0 : centred / cs.nodes.size() / diag);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "medskel_bench_quality: error: %s\n", e.what());
     return 1;

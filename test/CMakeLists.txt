@@ -33,6 +33,7 @@ medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic meds
 medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp medskel::pipeline)
 medskel_add_test(test_surface_skeleton surface_skeleton/test_surface_skeleton.cpp medskel::pipeline)
 medskel_add_test(test_config config/test_config.cpp medskel::config)
+medskel_add_test(test_app app/test_report.cpp medskel::app)
 target_compile_definitions(test_config PRIVATE MEDSKEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 find_package(VTK REQUIRED COMPONENTS IOImage IOXML CommonDataModel)

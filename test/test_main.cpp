@@ -1,11 +1,11 @@
-#include "test_support.h"
-
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <string>
+
+#include "test_support.h"
 
 namespace medskel {
 namespace test {

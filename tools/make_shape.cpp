@@ -1,10 +1,11 @@
-// medskel_make_shape: closed meshes of shapes with closed-form skeletons (samples, tests, benchmarks).
+// medskel_make_shape: closed meshes of shapes with closed-form skeletons (samples, tests,
+// benchmarks).
+#include <cstdio>
+
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
 #include "medskel/io/mesh_io.h"
 #include "tool_support.h"
-
-#include <cstdio>
 
 using namespace medskel;
 
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
          {"r", "R", "torus/capsule/cylinder tube radius", "0.3"},
          {"h", "H", "capsule/cylinder half length", "1"},
          {"resolution", "N", "detail level (see above)", "4"},
-         {"uv", "SEGMENTS", "ellipsoid as a revolution grid with this many segments (any size)", ""}});
+         {"uv", "SEGMENTS", "ellipsoid as a revolution grid with this many segments (any size)",
+          ""}});
     if (!args.parse(argc, argv)) return 0;
     const std::string shape = args.positional(0), out = args.positional(1);
     const double a = args.getDouble("a"), b = args.getDouble("b"), c = args.getDouble("c");
@@ -32,18 +34,27 @@ int main(int argc, char** argv) {
     const int n = args.getInt("resolution");
     if (n < 1) throw tools::UsageError("--resolution must be >= 1");
     TriangleMesh mesh;
-    if (shape == "sphere") mesh = shapes::sphere(R, n);
+    if (shape == "sphere")
+      mesh = shapes::sphere(R, n);
     else if (shape == "ellipsoid" && args.has("uv")) {
       const int seg = args.getInt("uv");
       if (seg < 3) throw tools::UsageError("--uv must be >= 3");
       mesh = shapes::ellipsoidUV(a, b, c, seg, seg / 2);
-    } else if (shape == "ellipsoid") mesh = shapes::ellipsoid(a, b, c, n);
-    else if (shape == "torus") mesh = shapes::torus(R, r, 4 * n * 4, n * 4);
-    else if (shape == "capsule") mesh = shapes::capsule(r, h, 8 * n, 2 * n, 4 * n);
-    else if (shape == "cylinder") mesh = shapes::cylinder(r, h, 8 * n, 4 * n, n);
-    else if (shape == "box") mesh = shapes::box(a, b, c, 1.0 / n);
-    else if (shape == "double_torus") mesh = shapes::doubleTorus(R, r, 1.0 / n);
-    else throw tools::UsageError("unknown shape '" + shape + "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus)");
+    } else if (shape == "ellipsoid")
+      mesh = shapes::ellipsoid(a, b, c, n);
+    else if (shape == "torus")
+      mesh = shapes::torus(R, r, 4 * n * 4, n * 4);
+    else if (shape == "capsule")
+      mesh = shapes::capsule(r, h, 8 * n, 2 * n, 4 * n);
+    else if (shape == "cylinder")
+      mesh = shapes::cylinder(r, h, 8 * n, 4 * n, n);
+    else if (shape == "box")
+      mesh = shapes::box(a, b, c, 1.0 / n);
+    else if (shape == "double_torus")
+      mesh = shapes::doubleTorus(R, r, 1.0 / n);
+    else
+      throw tools::UsageError("unknown shape '" + shape +
+                              "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus)");
     saveMesh(out, mesh);
     const MeshStatistics s = computeStatistics(mesh);
     std::printf("%s: %s\n", out.c_str(), s.toString().c_str());

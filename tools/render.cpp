@@ -1,20 +1,23 @@
 // medskel_render: the pictures of a medskel_pipeline / medskel_curve_skeleton output folder.
+#include "medskel/render/render.h"
+
 #include "medskel/io/medial_io.h"
 #include "medskel/io/skeleton_io.h"
-#include "medskel/render/render.h"
 #include "tool_support.h"
 
 using namespace medskel;
 
 int main(int argc, char** argv) {
   return tools::runTool("medskel_render", [&] {
-    tools::Arguments args("medskel_render", "OUT_DIR [options]",
-                          "Renders surface_skeleton.png, medial_points.png and curve_skeleton.png from the PLY\n"
-                          "files of a medskel_pipeline output folder (through X: without DISPLAY a private Xvfb is started).",
-                          {"OUT_DIR"},
-                          {{"width", "PIXELS", "image width", "1200"},
-                           {"height", "PIXELS", "image height", "900"},
-                           {"quiet", "", "no stage line", ""}});
+    tools::Arguments args(
+        "medskel_render", "OUT_DIR [options]",
+        "Renders surface_skeleton.png, medial_points.png and curve_skeleton.png from the PLY\n"
+        "files of a medskel_pipeline output folder (through X: without DISPLAY a private Xvfb is "
+        "started).",
+        {"OUT_DIR"},
+        {{"width", "PIXELS", "image width", "1200"},
+         {"height", "PIXELS", "image height", "900"},
+         {"quiet", "", "no stage line", ""}});
     if (!args.parse(argc, argv)) return 0;
     const std::string dir = args.positional(0);
     RenderOptions opt;
@@ -29,7 +32,8 @@ int main(int argc, char** argv) {
     tools::StageTimer t;
     const auto files = renderPictures(dir, surface, ms, medial, cs, opt);
     if (!args.flag("quiet"))
-      tools::reportStage("render", t.seconds(), std::to_string(files.size()) + " picture(s) in " + dir);
+      tools::reportStage("render", t.seconds(),
+                         std::to_string(files.size()) + " picture(s) in " + dir);
     return 0;
   });
 }

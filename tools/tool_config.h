@@ -1,11 +1,11 @@
 #pragma once
 // The options every computing tool shares (--config, --set, --print-config, --quiet,
 // --threads) and the configuration they build, so a parameter means the same in every tool.
-#include "medskel/config/config.h"
-#include "tool_support.h"
-
 #include <string>
 #include <vector>
+
+#include "medskel/config/config.h"
+#include "tool_support.h"
 
 namespace medskel {
 namespace tools {

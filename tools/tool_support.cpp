@@ -1,6 +1,6 @@
 #include "tool_support.h"
 
-#include "medskel/common/error.h"
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cmath>
@@ -9,15 +9,19 @@
 #include <cstring>
 #include <iostream>
 #include <new>
-#include <sys/stat.h>
+
+#include "medskel/common/error.h"
 
 namespace medskel {
 namespace tools {
 
 Arguments::Arguments(std::string tool, std::string synopsis, std::string description,
                      std::vector<std::string> positional_names, std::vector<OptionSpec> options)
-    : tool_(std::move(tool)), synopsis_(std::move(synopsis)), description_(std::move(description)),
-      positional_names_(std::move(positional_names)), options_(std::move(options)) {}
+    : tool_(std::move(tool)),
+      synopsis_(std::move(synopsis)),
+      description_(std::move(description)),
+      positional_names_(std::move(positional_names)),
+      options_(std::move(options)) {}
 
 const OptionSpec* Arguments::find(const std::string& name) const {
   for (const auto& o : options_)
@@ -62,7 +66,8 @@ bool Arguments::parse(int argc, char** argv) {
     }
   }
   // --print-config answers without the inputs; everything else needs them.
-  if (positional_.size() != positional_names_.size() && !(positional_.empty() && has("print-config"))) {
+  if (positional_.size() != positional_names_.size() &&
+      !(positional_.empty() && has("print-config"))) {
     std::string expected;
     for (const auto& p : positional_names_) expected += " " + p;
     throw UsageError("expected" + expected + " (got " + std::to_string(positional_.size()) +
@@ -98,7 +103,8 @@ int Arguments::getInt(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const long d = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw UsageError("option '--" + name + "' needs an integer, got '" + v + "'");
+  if (v.empty() || *end != '\0')
+    throw UsageError("option '--" + name + "' needs an integer, got '" + v + "'");
   return static_cast<int>(d);
 }
 

@@ -12,14 +12,14 @@ namespace medskel {
 namespace tools {
 
 struct OptionSpec {
-  std::string name;     ///< without the leading "--"
-  std::string meta;     ///< value placeholder, empty for a flag
+  std::string name;  ///< without the leading "--"
+  std::string meta;  ///< value placeholder, empty for a flag
   std::string help;
   std::string default_value;
 };
 
 class Arguments {
-public:
+ public:
   Arguments(std::string tool, std::string synopsis, std::string description,
             std::vector<std::string> positional_names, std::vector<OptionSpec> options);
 
@@ -39,7 +39,7 @@ public:
   int getInt(const std::string& name) const;
   void printHelp() const;
 
-private:
+ private:
   const OptionSpec* find(const std::string& name) const;
   std::string tool_, synopsis_, description_;
   std::vector<std::string> positional_names_;
@@ -59,13 +59,13 @@ int runTool(const std::string& tool, const std::function<int()>& body);
 
 /** Wall-clock timer for the per-stage lines the tools print. */
 class StageTimer {
-public:
+ public:
   StageTimer() : start_(std::chrono::steady_clock::now()) {}
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
 
-private:
+ private:
   std::chrono::steady_clock::time_point start_;
 };
 

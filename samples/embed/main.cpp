@@ -17,7 +17,8 @@ int main() {
   const pcl::PolygonMesh polygons = medskel::toPolygonMesh(generated);
 
   // The medskel view of the same data: positions, faces and the cloud's normals.
-  auto surface = std::make_shared<medskel::TriangleMesh>(medskel::fromPolygonMesh(polygons, "perception mesh"));
+  auto surface = std::make_shared<medskel::TriangleMesh>(
+      medskel::fromPolygonMesh(polygons, "perception mesh"));
   surface->normals.clear();
   for (const auto& p : *cloud) surface->normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
 
@@ -56,9 +57,11 @@ int main() {
   graph.extract(collapsed.mesh, *surface, skeleton);
 
   double worst = 0;
-  for (const auto& n : skeleton.nodes) worst = std::max(worst, std::abs(std::hypot(n.x(), n.y()) - 1.0));
-  std::printf("embed: %zu medial points, M_S with %zu triangles, graph %zu nodes, %d cycle(s), "
-              "worst distance to the core circle %.4f\n",
-              ranked->size(), ms_pcl.polygons.size(), skeleton.nodes.size(), skeleton.cycles(), worst);
+  for (const auto& n : skeleton.nodes)
+    worst = std::max(worst, std::abs(std::hypot(n.x(), n.y()) - 1.0));
+  std::printf(
+      "embed: %zu medial points, M_S with %zu triangles, graph %zu nodes, %d cycle(s), "
+      "worst distance to the core circle %.4f\n",
+      ranked->size(), ms_pcl.polygons.size(), skeleton.nodes.size(), skeleton.cycles(), worst);
   return skeleton.cycles() == 1 && worst < 0.05 ? 0 : 1;
 }

@@ -1,12 +1,3 @@
-#include "medskel/common/curve_skeleton.h"
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-#include "medskel/common/kd_tree.h"
-#include "medskel/common/quaternary_heap.h"
-#include "medskel/common/sha256.h"
-#include "medskel/common/shapes.h"
-#include "medskel/common/triangle_mesh.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,12 +7,22 @@
 #include <random>
 #include <vector>
 
+#include "medskel/common/curve_skeleton.h"
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/kd_tree.h"
+#include "medskel/common/quaternary_heap.h"
+#include "medskel/common/sha256.h"
+#include "medskel/common/shapes.h"
+#include "medskel/common/triangle_mesh.h"
+
 using namespace medskel;
 
 TEST(Geometry, ClosestPointOnTriangleRegions) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   // Interior: straight down onto the plane.
-  EXPECT_TRUE(closestPointOnTriangle({0.25, 0.25, 3}, a, b, c).isApprox(Eigen::Vector3d(0.25, 0.25, 0)));
+  EXPECT_TRUE(
+      closestPointOnTriangle({0.25, 0.25, 3}, a, b, c).isApprox(Eigen::Vector3d(0.25, 0.25, 0)));
   // Vertex regions.
   EXPECT_TRUE(closestPointOnTriangle({-1, -1, 0}, a, b, c).isApprox(a));
   EXPECT_TRUE(closestPointOnTriangle({2, -0.5, 1}, a, b, c).isApprox(b));
@@ -73,8 +74,10 @@ TEST(Shapes, TopologyAndVolumeMatchClosedForms) {
   const double a = 2, b = 1.2, c = 0.6;
   std::vector<ShapeCase> cases;
   cases.push_back({"sphere", shapes::sphere(1.0, 4), 0, 4.0 / 3 * kPi, 0.005});
-  cases.push_back({"ellipsoid", shapes::ellipsoid(a, b, c, 4), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
-  cases.push_back({"ellipsoidUV", shapes::ellipsoidUV(a, b, c, 96, 48), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
+  cases.push_back(
+      {"ellipsoid", shapes::ellipsoid(a, b, c, 4), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
+  cases.push_back(
+      {"ellipsoidUV", shapes::ellipsoidUV(a, b, c, 96, 48), 0, 4.0 / 3 * kPi * a * b * c, 0.005});
   cases.push_back({"torus", shapes::torus(1.0, 0.3, 96, 32), 1, 2 * kPi * kPi * 1.0 * 0.09, 0.01});
   cases.push_back({"capsule", shapes::capsule(0.3, 1.0, 48, 12, 24), 0,
                    kPi * 0.09 * 2.0 + 4.0 / 3 * kPi * 0.027, 0.01});
@@ -108,7 +111,8 @@ TEST(Shapes, SphereNormalsPointOutward) {
 }
 
 TEST(Shapes, IcosphereVertexCount) {
-  for (int k = 0; k <= 4; ++k) EXPECT_EQ(shapes::sphere(1, k).vertices.size(), 10u * (1u << (2 * k)) + 2u);
+  for (int k = 0; k <= 4; ++k)
+    EXPECT_EQ(shapes::sphere(1, k).vertices.size(), 10u * (1u << (2 * k)) + 2u);
 }
 
 // The kd-tree's queries against brute force on random points, some of them non-finite.
@@ -128,7 +132,8 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
   EXPECT_EQ(tree.size(), static_cast<std::size_t>(n - 2));
   const auto d2 = [&](int i, const float* q) {
     const float* x = &xyz[4 * i];
-    return (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) + (x[2] - q[2]) * (x[2] - q[2]);
+    return (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) +
+           (x[2] - q[2]) * (x[2] - q[2]);
   };
   const auto finite = [&](int i) { return std::isfinite(d2(i, &xyz[0])); };
   for (int t = 0; t < 200; ++t) {
@@ -140,7 +145,7 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
     float best;
     EXPECT_EQ(tree.nearest(q, &best), all[0].second);
     EXPECT_EQ(tree.nearest(q, nullptr, all[0].second), all[1].second);  // skip
-    EXPECT_EQ(tree.nearest(q, nullptr, -1, 0.5f * all[0].first), -1);  // bound
+    EXPECT_EQ(tree.nearest(q, nullptr, -1, 0.5f * all[0].first), -1);   // bound
     int idx[8];
     float dd[8];
     ASSERT_EQ(tree.knn(q, 8, idx, dd), 8);
@@ -164,7 +169,10 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
     float far_d = 0.f;
     for (int i = 0; i < n; ++i) {
       if (!finite(i) || d2(i, c) > ball_r2) continue;
-      if (d2(i, q) > far_d) { far_d = d2(i, q); far_want = i; }
+      if (d2(i, q) > far_d) {
+        far_d = d2(i, q);
+        far_want = i;
+      }
     }
     float far2 = 0.f;
     EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), far_want);
@@ -206,7 +214,8 @@ TEST(QuaternaryHeap, PopsInTheOrderOfAPriorityQueue) {
 }
 
 namespace {
-CurveSkeleton graphOf(const std::vector<Eigen::Vector3d>& nodes, const std::vector<std::pair<int, int>>& edges) {
+CurveSkeleton graphOf(const std::vector<Eigen::Vector3d>& nodes,
+                      const std::vector<std::pair<int, int>>& edges) {
   CurveSkeleton s;
   s.nodes = nodes;
   s.radius.assign(nodes.size(), 0.5);
@@ -218,8 +227,9 @@ CurveSkeleton graphOf(const std::vector<Eigen::Vector3d>& nodes, const std::vect
 // Branches: paths between junctions and leaves, each edge in exactly one; closed loops whole.
 TEST(SkeletonBranches, StarSquareWithChordAndLoop) {
   // A star: centre 0, arms of 2, 1 and 3 unit edges.
-  const CurveSkeleton star = graphOf({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 2}, {0, 0, 3}},
-                                     {{0, 1}, {1, 2}, {0, 3}, {0, 4}, {4, 5}, {5, 6}});
+  const CurveSkeleton star =
+      graphOf({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 2}, {0, 0, 3}},
+              {{0, 1}, {1, 2}, {0, 3}, {0, 4}, {4, 5}, {5, 6}});
   const SkeletonBranches b = skeletonBranches(star);
   ASSERT_EQ(b.branches.size(), 3u);
   EXPECT_EQ(b.junctions, std::vector<int>{0});
@@ -233,7 +243,8 @@ TEST(SkeletonBranches, StarSquareWithChordAndLoop) {
   std::sort(lengths.begin(), lengths.end());
   EXPECT_EQ(lengths, (std::vector<double>{1, 2, 3}));
   // A unit square with a chord (0, 2): two junctions, three branches of lengths 2, 2, sqrt 2.
-  const CurveSkeleton square = graphOf({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}});
+  const CurveSkeleton square = graphOf({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                       {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}});
   const SkeletonBranches q = skeletonBranches(square);
   EXPECT_EQ(q.junctions, (std::vector<int>{0, 2}));
   ASSERT_EQ(q.branches.size(), 3u);
@@ -250,7 +261,8 @@ TEST(SkeletonBranches, StarSquareWithChordAndLoop) {
     EXPECT_LT(at - f.order.begin(), static_cast<long>(k));  // parents first
   }
   // A loop of degree-2 nodes is one closed branch; an isolated node is listed.
-  const CurveSkeleton loop = graphOf({{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {5, 5, 5}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
+  const CurveSkeleton loop = graphOf({{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {5, 5, 5}},
+                                     {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
   const SkeletonBranches l = skeletonBranches(loop);
   ASSERT_EQ(l.branches.size(), 1u);
   EXPECT_TRUE(l.branches[0].closed);
@@ -267,7 +279,8 @@ TEST(Sha256, KnownVectors) {
   EXPECT_EQ(sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  EXPECT_EQ(sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_EQ(sha256Hex(std::string(1000000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
   EXPECT_NE(sha256Hex(std::string(55, 'x')), sha256Hex(std::string(56, 'x')));
   EXPECT_NE(sha256Hex(std::string(63, 'x')), sha256Hex(std::string(64, 'x')));
 }

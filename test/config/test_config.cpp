@@ -1,16 +1,15 @@
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <fstream>
+
 #include "medskel/common/error.h"
 #include "medskel/config/batch.h"
 #include "medskel/config/config.h"
 #include "medskel/pipeline/pipeline.h"
 #include "test_support.h"
-
-#include <gtest/gtest.h>
-
-#include <dirent.h>
-#include <sys/stat.h>
-
-#include <cstdio>
-#include <fstream>
 
 using namespace medskel;
 
@@ -32,7 +31,8 @@ std::string errorOf(const std::string& text) {
 }
 void expectContains(const std::string& msg, std::initializer_list<const char*> parts) {
   EXPECT_FALSE(msg.empty());
-  for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+  for (const char* p : parts)
+    EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
 }
 }  // namespace
 
@@ -46,22 +46,27 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
   std::ifstream in(file);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   int count = 0;
-  forEachParameter(PipelineConfig(), [&](const std::string&, const std::string& key, const std::string&) {
-    EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
-    ++count;
-  });
+  forEachParameter(PipelineConfig(),
+                   [&](const std::string&, const std::string& key, const std::string&) {
+                     EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
+                     ++count;
+                   });
   EXPECT_EQ(count, 29);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*
 }
 
 // Each stage class's defaults are the pipeline's and config/default.yaml's: the class
 // parameters overwrite a configuration loaded from the file, which must come out unchanged.
 TEST(Config, StageClassDefaultsAreThePipelinesAndTheFiles) {
-  const PipelineConfig file = loadConfigFile(std::string(MEDSKEL_SOURCE_DIR) + "/config/default.yaml");
+  const PipelineConfig file =
+      loadConfigFile(std::string(MEDSKEL_SOURCE_DIR) + "/config/default.yaml");
   PipelineConfig c = file;
-  static_cast<ShrinkingBallParameters&>(c.params.medial) = ShrinkingBallMedialAxis<pcl::PointNormal>().getParameters();
-  static_cast<GeodesicImportanceParameters&>(c.params.geodesic) = GeodesicImportance().getParameters();
+  static_cast<ShrinkingBallParameters&>(c.params.medial) =
+      ShrinkingBallMedialAxis<pcl::PointNormal>().getParameters();
+  static_cast<GeodesicImportanceParameters&>(c.params.geodesic) =
+      GeodesicImportance().getParameters();
   c.params.surface = SurfaceSkeletonReconstruction().getParameters();
-  static_cast<CurveSkeletonAdvectionParameters&>(c.params.curve) = CurveSkeletonAdvection().getParameters();
+  static_cast<CurveSkeletonAdvectionParameters&>(c.params.curve) =
+      CurveSkeletonAdvection().getParameters();
   static_cast<CurveSkeletonGraphParameters&>(c.params.curve) = CurveSkeletonGraph().getParameters();
   EXPECT_EQ(toYaml(c), toYaml(file));
   // The angles reach the class in radians, as the pipeline sets them.
@@ -74,15 +79,18 @@ TEST(Config, StageClassDefaultsAreThePipelinesAndTheFiles) {
 
 // Every key of the schema comes from a Parameters struct's describe(), range included.
 TEST(Config, RangesComeFromTheParameterStructs) {
-  expectContains(errorOf("curve:\n  singular_neighbours: 1\n"), {"curve.singular_neighbours", "[2, 1000]"});
+  expectContains(errorOf("curve:\n  singular_neighbours: 1\n"),
+                 {"curve.singular_neighbours", "[2, 1000]"});
   expectContains(errorOf("curve:\n  node_spacing: 0\n"), {"curve.node_spacing", "(0, 1]"});
-  expectContains(errorOf("medial:\n  max_iterations: 0\n"), {"medial.max_iterations", "[1, 10000]"});
+  expectContains(errorOf("medial:\n  max_iterations: 0\n"),
+                 {"medial.max_iterations", "[1, 10000]"});
   EXPECT_EQ(errorOf("medial:\n  warm_start: false\ncurve:\n  singular_cosine: -0.5\n"), "");
 }
 
 TEST(Config, PresetsLoadAndDiffer) {
   const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/config/";
-  const PipelineConfig fast = loadConfigFile(dir + "fast.yaml"), precise = loadConfigFile(dir + "precise.yaml");
+  const PipelineConfig fast = loadConfigFile(dir + "fast.yaml"),
+                       precise = loadConfigFile(dir + "precise.yaml");
   EXPECT_NE(toYaml(fast), toYaml(defaultConfig()));
   EXPECT_NE(toYaml(precise), toYaml(defaultConfig()));
   EXPECT_GT(precise.params.curve.max_iterations, fast.params.curve.max_iterations);
@@ -90,7 +98,10 @@ TEST(Config, PresetsLoadAndDiffer) {
 
 TEST(Config, ValuesAreApplied) {
   PipelineConfig c;
-  applyConfigYaml(c, "medial:\n  max_iterations: 12\ncurve:\n  node_spacing: 0.02\n  singular_only: false\nrun:\n  render: no\n", "x");
+  applyConfigYaml(c,
+                  "medial:\n  max_iterations: 12\ncurve:\n  node_spacing: 0.02\n  singular_only: "
+                  "false\nrun:\n  render: no\n",
+                  "x");
   EXPECT_EQ(c.params.medial.max_iterations, 12);
   EXPECT_DOUBLE_EQ(c.params.curve.node_spacing, 0.02);
   EXPECT_FALSE(c.params.curve.singular_only);
@@ -101,19 +112,26 @@ TEST(Config, ValuesAreApplied) {
 
 TEST(Config, UnknownKeysNameKeyFileLineAndAllowedKeys) {
   expectContains(errorOf("medial:\n  max_iterations: 3\n  max_iteration: 4\n"),
-                 {"my.yaml:3", "unknown key 'medial.max_iteration'", "allowed in 'medial'", "max_iterations",
-                  "contact_tolerance"});
-  expectContains(errorOf("curves:\n  epsilon: 1\n"), {"my.yaml:1", "unknown section 'curves'", "allowed", "curve"});
+                 {"my.yaml:3", "unknown key 'medial.max_iteration'", "allowed in 'medial'",
+                  "max_iterations", "contact_tolerance"});
+  expectContains(errorOf("curves:\n  epsilon: 1\n"),
+                 {"my.yaml:1", "unknown section 'curves'", "allowed", "curve"});
 }
 
 TEST(Config, WrongTypesAndRangesNameKeyValueAndAllowed) {
-  expectContains(errorOf("medial:\n  max_iterations: many\n"), {"my.yaml:2", "medial.max_iterations", "'many'", "integer"});
-  expectContains(errorOf("medial:\n  max_iterations: 2.5\n"), {"medial.max_iterations", "'2.5'", "integer"});
-  expectContains(errorOf("curve:\n  node_spacing: 0\n"), {"curve.node_spacing = 0", "out of range", "(0, 1]"});
-  expectContains(errorOf("surface:\n  importance_threshold: 1.5\n"), {"surface.importance_threshold = 1.5", "[0, 1]"});
-  expectContains(errorOf("geodesic:\n  euclidean_guidance: maybe\n"), {"geodesic.euclidean_guidance", "'maybe'", "boolean"});
+  expectContains(errorOf("medial:\n  max_iterations: many\n"),
+                 {"my.yaml:2", "medial.max_iterations", "'many'", "integer"});
+  expectContains(errorOf("medial:\n  max_iterations: 2.5\n"),
+                 {"medial.max_iterations", "'2.5'", "integer"});
+  expectContains(errorOf("curve:\n  node_spacing: 0\n"),
+                 {"curve.node_spacing = 0", "out of range", "(0, 1]"});
+  expectContains(errorOf("surface:\n  importance_threshold: 1.5\n"),
+                 {"surface.importance_threshold = 1.5", "[0, 1]"});
+  expectContains(errorOf("geodesic:\n  euclidean_guidance: maybe\n"),
+                 {"geodesic.euclidean_guidance", "'maybe'", "boolean"});
   expectContains(errorOf("medial: [1, 2\n"), {"my.yaml", "YAML syntax error"});
-  expectContains(errorOf("medial:\n  max_iterations: [1, 2]\n"), {"medial.max_iterations", "single value"});
+  expectContains(errorOf("medial:\n  max_iterations: [1, 2]\n"),
+                 {"medial.max_iterations", "single value"});
   PipelineConfig c;
   try {
     applyConfigOverride(c, "curve.nodes=3");
@@ -126,8 +144,8 @@ TEST(Config, WrongTypesAndRangesNameKeyValueAndAllowed) {
 }
 
 TEST(Batch, ManifestEntriesAndErrors) {
-  const std::string path = writeFile("manifest.yaml",
-                                     "- a.off\n- input: /abs/b.obj\n  set:\n    curve.node_spacing: 0.02\n");
+  const std::string path = writeFile(
+      "manifest.yaml", "- a.off\n- input: /abs/b.obj\n  set:\n    curve.node_spacing: 0.02\n");
   const auto items = loadBatchManifest(path);
   ASSERT_EQ(items.size(), 2u);
   EXPECT_EQ(items[0].input, test::tempDir() + "/a.off");
@@ -146,7 +164,8 @@ TEST(Batch, ManifestEntriesAndErrors) {
 
 // Hostile configurations (issue 15): each was accepted, ran with the defaults or took gigabytes.
 TEST(ConfigHostile, RepeatedKeysAndSectionsAreRefused) {
-  expectContains(errorOf("curve:\n  epsilon: 0.1\n  epsilon: 0.2\n"), {"my.yaml:3", "'curve.epsilon' appears twice"});
+  expectContains(errorOf("curve:\n  epsilon: 0.1\n  epsilon: 0.2\n"),
+                 {"my.yaml:3", "'curve.epsilon' appears twice"});
   expectContains(errorOf("curve:\n  epsilon: 0.1\nrun:\n  threads: 1\ncurve:\n  thinness: 0.5\n"),
                  {"my.yaml:5", "section 'curve' appears twice"});
   // A non-scalar key was a yaml-cpp "bad conversion" without the file's name.
@@ -162,14 +181,17 @@ TEST(ConfigHostile, InfinityAndNaNAreNotNumbers) {
     EXPECT_THROW(applyConfigOverride(c, std::string("geodesic.exact_max_mvisits=") + v), Error);
     EXPECT_THROW(applyConfigOverride(c, std::string("medial.initial_radius=") + v), Error);
   }
-  expectContains(errorOf("geodesic:\n  exact_max_mvisits: .inf\n"), {"my.yaml:2", "not a finite number"});
+  expectContains(errorOf("geodesic:\n  exact_max_mvisits: .inf\n"),
+                 {"my.yaml:2", "not a finite number"});
 }
 
 TEST(ConfigHostile, OnlyRegularFilesOfBoundedSizeAreRead) {
   auto expectLoadError = [](const std::string& path, const char* problem, bool manifest) {
     try {
-      if (manifest) loadBatchManifest(path);
-      else loadConfigFile(path);
+      if (manifest)
+        loadBatchManifest(path);
+      else
+        loadConfigFile(path);
       ADD_FAILURE() << "no error for " << path;
     } catch (const Error& e) {
       expectContains(e.what(), {path.c_str(), problem});
@@ -241,7 +263,8 @@ TEST(Config, ExportsAreAListOfKnownFormats) {
   EXPECT_NE(toYaml(c).find("  exports: [graphml, polyline]\n"), std::string::npos);
   applyConfigYaml(c, "run:\n  exports: []\n", "my.yaml");
   EXPECT_TRUE(c.exports.empty());
-  expectContains(errorOf("run:\n  exports: [swc, obj]\n"), {"my.yaml:2", "run.exports: 'obj' is not one of vtp, swc, graphml, polyline"});
+  expectContains(errorOf("run:\n  exports: [swc, obj]\n"),
+                 {"my.yaml:2", "run.exports: 'obj' is not one of vtp, swc, graphml, polyline"});
   PipelineConfig d;
   EXPECT_THROW(applyConfigOverride(d, "run.exports=stl"), Error);
 }

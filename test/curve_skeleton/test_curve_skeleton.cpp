@@ -1,18 +1,18 @@
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-#include "medskel/common/shapes.h"
-#include "medskel/io/medial_io.h"
-#include "medskel/io/mesh_io.h"
-#include "medskel/io/ply.h"
-#include "test_support.h"
-#include "medskel/pipeline/pipeline.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/shapes.h"
+#include "medskel/io/medial_io.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
+#include "medskel/pipeline/pipeline.h"
+#include "test_support.h"
 
 using namespace medskel;
 
@@ -95,7 +95,10 @@ TEST(CurveSkeleton, AdvectionStaysOnTheSurfaceSkeleton) {
   for (const auto& p : after.vertices) {
     double best = 1e9;
     for (const Face& f : before.faces)
-      best = std::min(best, (closestPointOnTriangle(p, before.vertices[f[0]], before.vertices[f[1]], before.vertices[f[2]]) - p).norm());
+      best = std::min(best, (closestPointOnTriangle(p, before.vertices[f[0]], before.vertices[f[1]],
+                                                    before.vertices[f[2]]) -
+                             p)
+                                .norm());
     worst = std::max(worst, best);
   }
   EXPECT_LT(worst, 0.01 * diag);
@@ -109,7 +112,8 @@ TEST(CurveSkeleton, RealMeshesHaveTheirGenusInCycles) {
     const char* file;
     int genus;
   };
-  for (const Case& c : {Case{"hand.off", 0}, Case{"elk.off", 1}, Case{"knot.off", 1}, Case{"elephant.off", 3}}) {
+  for (const Case& c :
+       {Case{"hand.off", 0}, Case{"elk.off", 1}, Case{"knot.off", 1}, Case{"elephant.off", 3}}) {
     const std::string path = test::sharedMesh(c.file);
     if (path.empty()) GTEST_SKIP() << "shared meshes not found";
     SCOPED_TRACE(c.file);
@@ -187,7 +191,7 @@ TEST(Pipeline, CostlyExactStagesSwitchToAnchorsWithAWarning) {
   EXPECT_LT(estimate, 1.05 * pairs * per_pair);
 
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 4);  // 2,562 vertices
-  p.geodesic.exact_max_mvisits = 1e-3;  // 1,000 visits: exceeded
+  p.geodesic.exact_max_mvisits = 1e-3;                          // 1,000 visits: exceeded
   const auto approx = runPipeline(mesh, p, PipelineStage::Importance);
   ASSERT_EQ(approx.warnings.size(), 1u);
   EXPECT_NE(approx.warnings[0].find("anchors"), std::string::npos) << approx.warnings[0];
@@ -240,14 +244,16 @@ TEST(Determinism, EveryModeIsIdenticalForAnyThreadCountAndRun) {
       {"anchors 0.02", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.02; }},
       {"anchors 0.05", [](PipelineParameters& p) { p.geodesic.anchor_spacing = 0.05; }},
       {"euclidean guidance", [](PipelineParameters& p) { p.geodesic.euclidean_guidance = true; }},
-      {"one march per pair, unpruned", [](PipelineParameters& p) {
+      {"one march per pair, unpruned",
+       [](PipelineParameters& p) {
          p.geodesic.shared_sources = false;
          p.geodesic.pruning = false;
        }},
   };
   std::vector<std::pair<std::string, TriangleMesh>> meshes;
   meshes.emplace_back("double torus", shapes::doubleTorus(1.0, 0.35, 0.1));
-  if (!test::sharedMesh("elk.off").empty()) meshes.emplace_back("elk", loadSurfaceMesh(test::sharedMesh("elk.off")));
+  if (!test::sharedMesh("elk.off").empty())
+    meshes.emplace_back("elk", loadSurfaceMesh(test::sharedMesh("elk.off")));
   for (const auto& [mesh_name, mesh] : meshes)
     for (const Mode& mode : modes) {
       SCOPED_TRACE(mesh_name + ", " + mode.name);
@@ -258,7 +264,8 @@ TEST(Determinism, EveryModeIsIdenticalForAnyThreadCountAndRun) {
         p.threads = threads;
         prints.push_back(fingerprint(runPipeline(mesh, p)));
       }
-      for (std::size_t i = 1; i < prints.size(); ++i) EXPECT_EQ(prints[i], prints[0]) << "run " << i;
+      for (std::size_t i = 1; i < prints.size(); ++i)
+        EXPECT_EQ(prints[i], prints[0]) << "run " << i;
     }
 }
 
@@ -269,7 +276,8 @@ double directedGraphDistance(const CurveSkeleton& a, const CurveSkeleton& b) {
   for (const auto& p : a.nodes) {
     double best = std::numeric_limits<double>::infinity();
     for (const auto& e : b.edges)
-      best = std::min(best, (p - closestPointOnSegment(p, b.nodes[e.first], b.nodes[e.second])).norm());
+      best = std::min(best,
+                      (p - closestPointOnSegment(p, b.nodes[e.first], b.nodes[e.second])).norm());
     for (const auto& q : b.nodes) best = std::min(best, (p - q).norm());
     worst = std::max(worst, best);
   }
@@ -317,15 +325,16 @@ TEST(LocalFrame, FarAwayShapesGiveTheTranslatedSkeleton) {
   // A unit sphere at x = 1e7: every ball as at home, centred on (1e7, 0, 0).
   const TriangleMesh sphere = shapes::sphere(1.0, 3);
   const PipelineResult s0 = runPipeline(sphere, PipelineParameters(), PipelineStage::Medial);
-  const PipelineResult s = runPipeline(translated(sphere, Eigen::Vector3d(1e7, 0, 0)), PipelineParameters(),
-                                       PipelineStage::Medial);
+  const PipelineResult s = runPipeline(translated(sphere, Eigen::Vector3d(1e7, 0, 0)),
+                                       PipelineParameters(), PipelineStage::Medial);
   int valid = 0;
   for (std::size_t i = 0; i < s.medial->size(); ++i) {
     const MedialPoint& p = (*s.medial)[i];
     if (!p.isValid()) continue;
     ++valid;
     EXPECT_NEAR(p.radius, (*s0.medial)[i].radius, 1e-5);
-    EXPECT_LT((p.getVector3fMap().cast<double>() + s.origin - Eigen::Vector3d(1e7, 0, 0)).norm(), 0.05);
+    EXPECT_LT((p.getVector3fMap().cast<double>() + s.origin - Eigen::Vector3d(1e7, 0, 0)).norm(),
+              0.05);
   }
   EXPECT_GT(valid, 600);
   // Saved positions are world positions in double precision.
@@ -388,7 +397,8 @@ TEST(CurveSkeletonAdvection, DefaultScaleIsTheSurfaceDiagonal) {
 }
 
 namespace {
-SkeletonGraph graphOf(const std::vector<Eigen::Vector3d>& pos, const std::vector<std::pair<int, int>>& edges) {
+SkeletonGraph graphOf(const std::vector<Eigen::Vector3d>& pos,
+                      const std::vector<std::pair<int, int>>& edges) {
   SkeletonGraph g;
   g.pos = pos;
   g.weight.assign(pos.size(), 1.0);
@@ -438,10 +448,14 @@ TEST(GraphSteps, RemoveSpuriousCyclesContractsTheShortestCycle) {
 // Step 3 on a star: of three arms (1, 1 and 0.1 long) the short one goes into the centre,
 // which does not move; a bare path is never pruned.
 TEST(GraphSteps, PruneBranchesRemovesShortLeavesOnly) {
-  SkeletonGraph g = graphOf({{0, 0, 0}, {0.5, 0, 0}, {1, 0, 0}, {0, 0.5, 0}, {0, 1, 0}, {0, 0, 0.1}},
-                            {{0, 1}, {1, 2}, {0, 3}, {3, 4}, {0, 5}});
+  SkeletonGraph g =
+      graphOf({{0, 0, 0}, {0.5, 0, 0}, {1, 0, 0}, {0, 0.5, 0}, {0, 1, 0}, {0, 0, 0.1}},
+              {{0, 1}, {1, 2}, {0, 3}, {3, 4}, {0, 5}});
   int extra_calls = 0;
-  const auto none = [&](const Eigen::Vector3d&) { ++extra_calls; return 0.0; };
+  const auto none = [&](const Eigen::Vector3d&) {
+    ++extra_calls;
+    return 0.0;
+  };
   EXPECT_EQ(pruneBranches(g, 0.2, none), 1);
   EXPECT_EQ(g.pos.size(), 5u);
   EXPECT_EQ(g.edges.size(), 4u);
@@ -477,9 +491,14 @@ TEST(GraphSteps, ProjectOntoAFlatFan) {
   m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
   m.faces = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
   const int fan[4] = {0, 1, 2, 3};
-  EXPECT_NEAR((projectOntoFan({0.2, 0.1, 0.7}, m, fan, fan + 4) - Eigen::Vector3d(0.2, 0.1, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((projectOntoFan({1, 1, 0}, m, fan, fan + 4) - Eigen::Vector3d(0.5, 0.5, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((projectOntoFan({0.3, 0.2, -2}, m, fan, fan + 2) - Eigen::Vector3d(0.3, 0.2, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(
+      (projectOntoFan({0.2, 0.1, 0.7}, m, fan, fan + 4) - Eigen::Vector3d(0.2, 0.1, 0)).norm(), 0,
+      1e-12);
+  EXPECT_NEAR((projectOntoFan({1, 1, 0}, m, fan, fan + 4) - Eigen::Vector3d(0.5, 0.5, 0)).norm(), 0,
+              1e-12);
+  EXPECT_NEAR(
+      (projectOntoFan({0.3, 0.2, -2}, m, fan, fan + 2) - Eigen::Vector3d(0.3, 0.2, 0)).norm(), 0,
+      1e-12);
 }
 
 // Advection one iteration at a time gives extract()'s mesh bit for bit; the steps' blocked

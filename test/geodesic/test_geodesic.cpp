@@ -1,17 +1,16 @@
-#include "medskel/common/pcl_conversions.h"
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
 #include "medskel/common/geometry.h"
+#include "medskel/common/pcl_conversions.h"
 #include "medskel/common/shapes.h"
 #include "medskel/geodesic/fast_marching.h"
 #include "medskel/geodesic/geodesic_importance.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
-
-#include <gtest/gtest.h>
-
-#include <cstdio>
-
-#include <Eigen/Geometry>
-#include <cmath>
-#include <random>
 
 using namespace medskel;
 
@@ -36,7 +35,8 @@ namespace {
 TriangleMesh shearedGrid(int n, double shear) {
   TriangleMesh m;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(double(i) / n + shear * double(j) / n, double(j) / n, 0);
+    for (int i = 0; i <= n; ++i)
+      m.vertices.emplace_back(double(i) / n + shear * double(j) / n, double(j) / n, 0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
@@ -51,7 +51,8 @@ double maxPlanarError(const FastMarchingMesh::ConstPtr& fm, int source) {
   q.march(source, -1);
   double worst = 0;
   const auto& V = fm->mesh().vertices;
-  for (std::size_t v = 0; v < V.size(); ++v) worst = std::max(worst, std::abs(q.distance(v) - (V[v] - V[source]).norm()));
+  for (std::size_t v = 0; v < V.size(); ++v)
+    worst = std::max(worst, std::abs(q.distance(v) - (V[v] - V[source]).norm()));
   return worst;
 }
 }  // namespace
@@ -95,10 +96,12 @@ TEST(FastMarching, SphereGeodesicsMatchGreatCircles) {
       EXPECT_TRUE(path.traced);
       // Polyline length agrees with the marched length.
       double len = 0;
-      for (std::size_t i = 1; i < path.polyline.size(); ++i) len += (path.polyline[i] - path.polyline[i - 1]).norm();
+      for (std::size_t i = 1; i < path.polyline.size(); ++i)
+        len += (path.polyline[i] - path.polyline[i - 1]).norm();
       EXPECT_NEAR(len, exact, 0.03 * exact + 0.02);
       // End tangents are tangent to the sphere and point along the great circle.
-      const Eigen::Vector3d ts = (w - u.dot(w) * u).normalized(), tt = (u - u.dot(w) * w).normalized();
+      const Eigen::Vector3d ts = (w - u.dot(w) * u).normalized(),
+                            tt = (u - u.dot(w) * w).normalized();
       EXPECT_NEAR(path.source_tangent.dot(sphere.normals[a]), 0.0, 1e-9);
       EXPECT_NEAR(path.target_tangent.dot(sphere.normals[b]), 0.0, 1e-9);
       if (exact > 0.3) {
@@ -126,16 +129,21 @@ TEST(FastMarching, CylinderMatchesUnrolledDistance) {
   auto find = [&](int seg, double z) {
     int best = -1;
     double bd = 1e9;
-    const Eigen::Vector3d target(r * std::cos(2 * kPi * seg / segments), r * std::sin(2 * kPi * seg / segments), z);
+    const Eigen::Vector3d target(r * std::cos(2 * kPi * seg / segments),
+                                 r * std::sin(2 * kPi * seg / segments), z);
     for (std::size_t v = 0; v < cyl.vertices.size(); ++v) {
       const double d = (cyl.vertices[v] - target).norm();
-      if (d < bd) { bd = d; best = static_cast<int>(v); }
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(v);
+      }
     }
     return best;
   };
   double worst = 0;
-  for (auto [s1, z1, s2, z2] : {std::make_tuple(0, -0.5, 20, 0.5), std::make_tuple(5, 0.0, 35, 0.2),
-                                std::make_tuple(10, -0.8, 12, 0.8), std::make_tuple(0, 0.0, 40, 0.0)}) {
+  for (auto [s1, z1, s2, z2] :
+       {std::make_tuple(0, -0.5, 20, 0.5), std::make_tuple(5, 0.0, 35, 0.2),
+        std::make_tuple(10, -0.8, 12, 0.8), std::make_tuple(0, 0.0, 40, 0.0)}) {
     const int a = find(s1, z1), b = find(s2, z2);
     const Eigen::Vector3d pa = cyl.vertices[a], pb = cyl.vertices[b];
     const double unrolled = std::hypot((s2 - s1) * width, pb.z() - pa.z());
@@ -195,7 +203,8 @@ TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
     // rho is at least the chord |f1 - f2| and at most half the ellipse's girth in x-z.
     const double chord = (mesh.vertices[p.f1] - mesh.vertices[p.f2]).norm();
     ASSERT_GE(p.importance, chord * 0.999);
-    ASSERT_LE(p.importance, 0.5 * kPi * (3 * (a + c) - std::sqrt((3 * a + c) * (a + 3 * c))) + 0.05);
+    ASSERT_LE(p.importance,
+              0.5 * kPi * (3 * (a + c) - std::sqrt((3 * a + c) * (a + 3 * c))) + 0.05);
     // tangents are unit and tangent at their feature points
     ASSERT_NEAR(tangents.t1[i].norm(), 1.0f, 1e-4);
     ASSERT_NEAR(tangents.t1[i].cast<double>().dot(mesh.normals[p.f1]), 0.0, 1e-4);
@@ -251,8 +260,10 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
 }
 
 namespace {
-pcl::PointCloud<MedialPoint> importance(const TriangleMesh& mesh, const pcl::PointCloud<MedialPoint>::Ptr& medial,
-                                        bool pruning, double anchors, GeodesicImportanceStats* stats = nullptr,
+pcl::PointCloud<MedialPoint> importance(const TriangleMesh& mesh,
+                                        const pcl::PointCloud<MedialPoint>::Ptr& medial,
+                                        bool pruning, double anchors,
+                                        GeodesicImportanceStats* stats = nullptr,
                                         bool shared = true) {
   GeodesicImportance gi;
   gi.setInputCloud(medial);
@@ -278,13 +289,15 @@ pcl::PointCloud<MedialPoint>::Ptr medialOf(const TriangleMesh& mesh) {
 // Pruning by the edge-path upper bound is an exact speed-up: rho is the same, bit for bit. So is a
 // multi-target march with anchor cells too small to hold two sources.
 TEST(GeodesicImportance, PruningDoesNotChangeRho) {
-  for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 96, 32),
-                                   shapes::doubleTorus(1.0, 0.35, 0.1)}) {
+  for (const TriangleMesh& mesh :
+       {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 96, 32),
+        shapes::doubleTorus(1.0, 0.35, 0.1)}) {
     const auto medial = medialOf(mesh);
     GeodesicImportanceStats pruned_stats, plain_stats;
     const auto plain = importance(mesh, medial, false, 0, &plain_stats);
     const auto pruned = importance(mesh, medial, true, 0, &pruned_stats);
-    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i].importance, pruned[i].importance) << i;
+    for (std::size_t i = 0; i < plain.size(); ++i)
+      ASSERT_EQ(plain[i].importance, pruned[i].importance) << i;
     EXPECT_EQ(pruned_stats.pruning_fallbacks, 0u);
     // Without shared sources (every pair from its smaller vertex), pruned or not, and as anchors.
     const auto one_by_one = importance(mesh, medial, false, 0, nullptr, false);
@@ -294,15 +307,18 @@ TEST(GeodesicImportance, PruningDoesNotChangeRho) {
       ASSERT_EQ(one_by_one[i].importance, plain[i].importance) << i;
     }
     // Anchors: pruning their multi-target marches changes nothing either.
-    const auto anchors = importance(mesh, medial, false, 0.02), anchors_pruned = importance(mesh, medial, true, 0.02);
-    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(anchors[i].importance, anchors_pruned[i].importance) << i;
+    const auto anchors = importance(mesh, medial, false, 0.02),
+               anchors_pruned = importance(mesh, medial, true, 0.02);
+    for (std::size_t i = 0; i < plain.size(); ++i)
+      ASSERT_EQ(anchors[i].importance, anchors_pruned[i].importance) << i;
   }
 }
 
 // Shared sources: one march serves every pair that starts at its vertex. rho is the same, bit
 // for bit, and there are fewer marches.
 TEST(GeodesicImportance, SharedSourcesKeepRhoWithFewerMarches) {
-  for (const TriangleMesh& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::doubleTorus(1.0, 0.35, 0.1)}) {
+  for (const TriangleMesh& mesh :
+       {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::doubleTorus(1.0, 0.35, 0.1)}) {
     const auto medial = medialOf(mesh);
     GeodesicImportanceStats shared_stats, alone_stats;
     const auto shared = importance(mesh, medial, true, 0, &shared_stats, true);
@@ -310,7 +326,8 @@ TEST(GeodesicImportance, SharedSourcesKeepRhoWithFewerMarches) {
     EXPECT_LT(shared_stats.marched_pairs, alone_stats.marched_pairs);
     EXPECT_EQ(shared_stats.pruning_fallbacks, 0u);
     EXPECT_EQ(shared_stats.valid, alone_stats.valid);
-    for (std::size_t i = 0; i < alone.size(); ++i) ASSERT_EQ(shared[i].importance, alone[i].importance) << i;
+    for (std::size_t i = 0; i < alone.size(); ++i)
+      ASSERT_EQ(shared[i].importance, alone[i].importance) << i;
   }
 }
 
@@ -320,7 +337,8 @@ TEST(GeodesicImportance, SharedSourcesKeepRhoWithFewerMarches) {
 TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 5);
   const auto medial = medialOf(mesh);
-  const auto exact = importance(mesh, medial, true, 0, nullptr, false);  // each pair from its first vertex
+  const auto exact =
+      importance(mesh, medial, true, 0, nullptr, false);  // each pair from its first vertex
   GeodesicImportanceStats stats;
   const auto approx = importance(mesh, medial, true, 0.01, &stats);
   EXPECT_LT(stats.marched_pairs, stats.unique_pairs);
@@ -331,8 +349,8 @@ TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
     worst = std::max(worst, e);
     mean += e / exact.size();
   }
-  std::printf("anchors 0.01: %zu of %zu pairs marched, max %.4f mean %.6f of the largest rho\n", stats.marched_pairs,
-              stats.unique_pairs, worst, mean);
+  std::printf("anchors 0.01: %zu of %zu pairs marched, max %.4f mean %.6f of the largest rho\n",
+              stats.marched_pairs, stats.unique_pairs, worst, mean);
   EXPECT_LT(worst, 0.01);
   EXPECT_LT(mean, 5e-4);
 }

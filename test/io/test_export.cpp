@@ -1,11 +1,7 @@
 // Every export format, read back with the format's own reader (VTK's for .vtp) or with a parser
 // that follows the format's specification line by line (SWC, CGAL polylines, GraphML).
-#include "medskel/common/curve_skeleton.h"
-#include "medskel/common/error.h"
-#include "medskel/io/skeleton_export.h"
-#include "test_support.h"
-
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
 #include <vtkPointData.h>
@@ -13,12 +9,15 @@
 #include <vtkSmartPointer.h>
 #include <vtkXMLPolyDataReader.h>
 
-#include <sys/stat.h>
-
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "medskel/common/curve_skeleton.h"
+#include "medskel/common/error.h"
+#include "medskel/io/skeleton_export.h"
+#include "test_support.h"
 
 using namespace medskel;
 
@@ -178,7 +177,8 @@ TEST(Export, GraphMlHasEveryNodeAndEdge) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto count = [&](const std::string& what) {
     int c = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++c;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+      ++c;
     return c;
   };
   EXPECT_EQ(count("<node id="), 6);
@@ -196,7 +196,8 @@ TEST(Export, MissingOutputsAndUnknownFormatsAreNamed) {
     exportOutputs(dir, "swc");
     ADD_FAILURE();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(dir + "/curve_skeleton.ply"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir + "/curve_skeleton.ply"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(exportOutputs(dir, "obj"), Error);
 }

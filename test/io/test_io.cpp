@@ -1,3 +1,12 @@
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
 #include "medskel/io/medial_io.h"
@@ -5,15 +14,6 @@
 #include "medskel/io/ply.h"
 #include "medskel/io/skeleton_io.h"
 #include "test_support.h"
-
-#include <gtest/gtest.h>
-#include <sys/stat.h>
-#include <dirent.h>
-#include <unistd.h>
-
-#include <cmath>
-#include <cstring>
-#include <fstream>
 
 using namespace medskel;
 
@@ -47,13 +47,16 @@ TEST(MeshIO, BadInputsGiveOneLineErrors) {
   expectLoadError(writeText("mesh.xyz", "1 2 3\n"), "unknown mesh file extension");
   expectLoadError(writeText("empty.off", "OFF\n0 0 0\n"), "empty");
   expectLoadError(writeText("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"), "no faces");
-  expectLoadError(writeText("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"), "non-finite");
+  expectLoadError(writeText("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
+                  "non-finite");
   expectLoadError(writeText("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"), "non-finite");
-  expectLoadError(writeText("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), "references vertex");
+  expectLoadError(writeText("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"),
+                  "references vertex");
   expectLoadError(writeText("garbage.off", "OFF\n3 1 0\n0 zero 0\n"), "malformed");
   expectLoadError(writeText("truncated.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n"), "ends inside");
   expectLoadError(writeText("notply.ply", "hello\n"), "not a PLY");
-  expectLoadError(writeText("zeroarea.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n"), "no face with non-zero area");
+  expectLoadError(writeText("zeroarea.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n"),
+                  "no face with non-zero area");
   expectLoadError(test::tempDir(), "directory");
 }
 
@@ -87,7 +90,8 @@ TEST(MeshIO, BinaryStlIsMergedIntoAClosedMesh) {
     for (const Face& f : sphere.faces) {
       float rec[12] = {0};
       for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) rec[3 + 3 * k + d] = static_cast<float>(sphere.vertices[f[k]][d]);
+        for (int d = 0; d < 3; ++d)
+          rec[3 + 3 * k + d] = static_cast<float>(sphere.vertices[f[k]][d]);
       out.write(reinterpret_cast<const char*>(rec), 48);
       const std::uint16_t attr = 0;
       out.write(reinterpret_cast<const char*>(&attr), 2);
@@ -96,7 +100,8 @@ TEST(MeshIO, BinaryStlIsMergedIntoAClosedMesh) {
   MeshCleaningReport report;
   const TriangleMesh m = loadSurfaceMesh(path, &report);
   EXPECT_EQ(m.vertices.size(), sphere.vertices.size());
-  EXPECT_EQ(report.merged_vertices, static_cast<long>(3 * sphere.faces.size() - sphere.vertices.size()));
+  EXPECT_EQ(report.merged_vertices,
+            static_cast<long>(3 * sphere.faces.size() - sphere.vertices.size()));
   EXPECT_EQ(computeStatistics(m).genus, 0);
   EXPECT_EQ(computeStatistics(m).boundary_edges, 0);
 }
@@ -116,23 +121,25 @@ TEST(MeshIO, InwardAndInconsistentOrientationIsRepairedWithWarnings) {
   // Every third face flipped.
   TriangleMesh mixed = sphere;
   long flipped = 0;
-  for (std::size_t f = 0; f < mixed.faces.size(); f += 3, ++flipped) std::swap(mixed.faces[f][1], mixed.faces[f][2]);
+  for (std::size_t f = 0; f < mixed.faces.size(); f += 3, ++flipped)
+    std::swap(mixed.faces[f][1], mixed.faces[f][2]);
   MeshCleaningReport r2;
   cleanMesh(mixed, r2, "mixed");
   EXPECT_NEAR(signedVolume(mixed), volume, 1e-9);
   EXPECT_EQ(r2.flipped_faces, flipped);
   for (std::size_t f = 0; f < mixed.faces.size(); ++f) EXPECT_EQ(mixed.faces[f], sphere.faces[f]);
   // Normals outward after cleaning.
-  for (std::size_t i = 0; i < mixed.vertices.size(); ++i) EXPECT_GT(mixed.normals[i].dot(mixed.vertices[i]), 0.99);
+  for (std::size_t i = 0; i < mixed.vertices.size(); ++i)
+    EXPECT_GT(mixed.normals[i].dot(mixed.vertices[i]), 0.99);
 }
 
 TEST(MeshIO, DegenerateDuplicateAndUnusedAreDropped) {
   TriangleMesh m = shapes::sphere(1.0, 1);
   const std::size_t nv = m.vertices.size(), nf = m.faces.size();
-  m.vertices.push_back({5, 5, 5});              // unused
-  m.vertices.push_back(m.vertices[0]);          // exact duplicate of vertex 0, used below
-  m.faces.push_back({0, 1, 1});                 // repeated vertex
-  m.faces.push_back(m.faces[0]);                // duplicate face
+  m.vertices.push_back({5, 5, 5});                      // unused
+  m.vertices.push_back(m.vertices[0]);                  // exact duplicate of vertex 0, used below
+  m.faces.push_back({0, 1, 1});                         // repeated vertex
+  m.faces.push_back(m.faces[0]);                        // duplicate face
   m.faces.push_back({static_cast<int>(nv + 1), 0, 1});  // becomes degenerate after the merge
   MeshCleaningReport r;
   cleanMesh(m, r, "test");
@@ -176,7 +183,8 @@ TEST(MedialIO, PlyRoundTripKeepsEveryFieldAndInvalidMarkers) {
 }
 
 TEST(PlyIO, AsciiAndBigEndianAreRead) {
-  const std::string ascii = writeText("tri_ascii.ply",
+  const std::string ascii = writeText(
+      "tri_ascii.ply",
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
       "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
@@ -186,7 +194,8 @@ TEST(PlyIO, AsciiAndBigEndianAreRead) {
   ASSERT_EQ(a.faces.size(), 1u);
   EXPECT_EQ(a.faces[0], (Face{0, 1, 2}));
   // Big endian: one vertex (float 2.0 in x), no faces.
-  std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\nend_header\n";
+  std::string be =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\nend_header\n";
   const unsigned char two[4] = {0x40, 0x00, 0x00, 0x00};
   be.append(reinterpret_cast<const char*>(two), 4);
   const PlyData b = PlyData::read(writeText("be.ply", be));
@@ -195,10 +204,11 @@ TEST(PlyIO, AsciiAndBigEndianAreRead) {
 
 TEST(AtomicWrite, FailureLeavesNoFileBehind) {
   const std::string path = test::tempDir() + "/atomic.ply";
-  EXPECT_THROW(writeFileAtomically(path, [](std::ostream& out) {
-                 out << "partial";
-                 throw Error("interrupted");
-               }),
+  EXPECT_THROW(writeFileAtomically(path,
+                                   [](std::ostream& out) {
+                                     out << "partial";
+                                     throw Error("interrupted");
+                                   }),
                Error);
   EXPECT_FALSE(exists(path));
   EXPECT_FALSE(exists(path + ".tmp" + std::to_string(::getpid())));
@@ -212,11 +222,12 @@ TEST(RealMeshes, LoadWithDocumentedTopology) {
     long v, f;
     int genus;
   };
-  const Expect table[] = {{"hand.off", 1197, 2390, 0},        {"elk.off", 1645, 3290, 1},
-                          {"knot.off", 2080, 4160, 1},        {"elephant.off", 2775, 5558, 3},
-                          {"cow.off", 2904, 5804, 0},         {"dino.off", 3916, 7828, 0},
-                          {"bob_tri.obj", 5344, 10688, 1},    {"fertility.obj", 17827, 35666, 4},
-                          {"armadillo.off", 26002, 52000, 0}, {"refined_elephant.off", 44460, 88928, 3}};
+  const Expect table[] = {
+      {"hand.off", 1197, 2390, 0},        {"elk.off", 1645, 3290, 1},
+      {"knot.off", 2080, 4160, 1},        {"elephant.off", 2775, 5558, 3},
+      {"cow.off", 2904, 5804, 0},         {"dino.off", 3916, 7828, 0},
+      {"bob_tri.obj", 5344, 10688, 1},    {"fertility.obj", 17827, 35666, 4},
+      {"armadillo.off", 26002, 52000, 0}, {"refined_elephant.off", 44460, 88928, 3}};
   int loaded = 0;
   for (const auto& e : table) {
     const std::string path = test::sharedMesh(e.file);
@@ -249,112 +260,158 @@ std::string bytes(std::initializer_list<T> values) {
   return out;
 }
 const char* kTriangleAscii =
-    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float "
+    "z\n"
     "element face 1\nproperty list uchar int vertex_indices\n";
 }  // namespace
 
 TEST(HostileInput, PlyRepeatedElementIsRefused) {
   // Two vertex elements once overflowed the heap (ASan: heap-buffer-overflow in PlyData::read).
-  expectLoadError(writeText("twice.ply",
-                            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                            "property float z\nelement vertex 4\nproperty float x\nproperty float y\n"
-                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                            "end_header\n0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n"),
-                  "declared twice");
-  expectLoadError(writeText("prop_twice.ply",
-                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float x\n"
-                            "end_header\n0 0\n1 1\n2 2\n"),
-                  "declared twice");
+  expectLoadError(
+      writeText("twice.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                "property float z\nelement vertex 4\nproperty float x\nproperty float y\n"
+                "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                "end_header\n0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n"),
+      "declared twice");
+  expectLoadError(
+      writeText("prop_twice.ply",
+                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float x\n"
+                "end_header\n0 0\n1 1\n2 2\n"),
+      "declared twice");
 }
 
 TEST(HostileInput, PlyNegativeAndHugeCountsEndAtOnce) {
   // "element junk -1" was read as 2^64 - 1 and looped for ever; so did a binary "vertex -42".
-  expectLoadError(writeText("junk.ply", std::string(kTriangleAscii) + "element junk -1\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
-                  "COUNT >= 0");
+  expectLoadError(
+      writeText("junk.ply", std::string(kTriangleAscii) +
+                                "element junk -1\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+      "COUNT >= 0");
   expectLoadError(writeText("neg.ply", binaryPly("element vertex -42\n", "")), "COUNT >= 0");
-  expectLoadError(writeText("wrap.ply", binaryPly("element vertex 18446744073709551615\n", "")), "COUNT >= 0");
+  expectLoadError(writeText("wrap.ply", binaryPly("element vertex 18446744073709551615\n", "")),
+                  "COUNT >= 0");
   // A count-only element of any size carries no data: read at once, nothing allocated.
   const PlyData ok = PlyData::read(writeText(
-      "countonly.ply", std::string(kTriangleAscii) + "element junk 9223372036854775807\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+      "countonly.ply",
+      std::string(kTriangleAscii) +
+          "element junk 9223372036854775807\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
   EXPECT_EQ(ok.num_vertices, 3u);
   EXPECT_EQ(ok.faces.size(), 1u);
   // 100,000,000 vertices declared in a 177-byte file: refused before any memory is taken.
-  expectLoadError(writeText("huge.ply", binaryPly("element vertex 100000000\nproperty float x\nproperty float y\n"
-                                                  "property float z\nelement face 1\nproperty list uchar int vertex_indices\n",
-                                                  bytes<float>({0, 0, 0}))),
-                  "declares more data");
-  expectLoadError(writeText("huge4e9.ply", binaryPly("element vertex 4000000000\nproperty float x\nproperty float y\n"
-                                                     "property float z\n", "")),
-                  "declares more data");
+  expectLoadError(
+      writeText(
+          "huge.ply",
+          binaryPly("element vertex 100000000\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n",
+                    bytes<float>({0, 0, 0}))),
+      "declares more data");
+  expectLoadError(
+      writeText("huge4e9.ply",
+                binaryPly("element vertex 4000000000\nproperty float x\nproperty float y\n"
+                          "property float z\n",
+                          "")),
+      "declares more data");
   // A binary face count larger than the data.
   std::string body = bytes<float>({0, 0, 0, 1, 0, 0, 0, 1, 0});
   body += std::string(1, '\3') + bytes<int>({0, 1, 2});
-  expectLoadError(writeText("facecount.ply", binaryPly("element vertex 3\nproperty float x\nproperty float y\n"
-                                                       "property float z\nelement face 2\nproperty list uchar int vertex_indices\n",
-                                                       body)),
-                  "file ends inside the data");
+  expectLoadError(
+      writeText(
+          "facecount.ply",
+          binaryPly("element vertex 3\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face 2\nproperty list uchar int vertex_indices\n",
+                    body)),
+      "file ends inside the data");
 }
 
 TEST(HostileInput, PlyMagicIndicesAndTrailingDataAreChecked) {
-  const std::string good = std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string good =
+      std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   EXPECT_EQ(PlyData::read(writeText("good.ply", good)).faces.size(), 1u);
   expectLoadError(writeText("plyx.ply", "plyx" + good.substr(3)), "not a PLY");
-  expectLoadError(writeText("frac.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1.9 2\n"),
+  expectLoadError(writeText("frac.ply", std::string(kTriangleAscii) +
+                                            "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1.9 2\n"),
                   "not a whole number");
-  expectLoadError(writeText("bigidx.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967297\n"),
-                  "not a whole number");
-  expectLoadError(writeText("listlen.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n"),
+  expectLoadError(
+      writeText("bigidx.ply", std::string(kTriangleAscii) +
+                                  "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967297\n"),
+      "not a whole number");
+  expectLoadError(writeText("listlen.ply", std::string(kTriangleAscii) +
+                                               "end_header\n0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n"),
                   "list length");
   expectLoadError(writeText("trailing.ply", good + "garbage\n"), "after the last element");
-  expectLoadError(writeText("unknownline.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\nend_header\n"),
-                  "unknown PLY header line");
+  expectLoadError(
+      writeText("unknownline.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\nend_header\n"),
+      "unknown PLY header line");
   // The line of the problem is named.
-  expectLoadError(writeText("badnum.ply", std::string(kTriangleAscii) + "end_header\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"),
+  expectLoadError(writeText("badnum.ply", std::string(kTriangleAscii) +
+                                              "end_header\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"),
                   "line 11: malformed number 'x'");
 }
 
 TEST(HostileInput, ObjByteOrderMarkTabsAndIndices) {
-  const std::string tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const std::string tet =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
   // A BOM once dropped the first vertex and shifted every index.
   const TriangleMesh bom = readMeshFile(writeText("bom.obj", "\xEF\xBB\xBF" + tet));
   ASSERT_EQ(bom.vertices.size(), 4u);
   EXPECT_EQ(bom.vertices[0], Eigen::Vector3d(0, 0, 0));
   EXPECT_EQ(bom.faces[0], (Face{0, 2, 1}));
   // Tabs after the keyword, leading blanks, CRLF: valid OBJ.
-  const TriangleMesh tabs = readMeshFile(writeText(
-      "tabs.obj", "v\t0 0 0\r\n  v 1 0 0\r\n\tv 0\t1 0\r\nv 0 0 1\r\nf\t1 3 2\r\n  f 1 2 4\r\nf 1 4 3\r\nf 2/1 3/2/1 4//1\r\n"));
+  const TriangleMesh tabs =
+      readMeshFile(writeText("tabs.obj",
+                             "v\t0 0 0\r\n  v 1 0 0\r\n\tv 0\t1 0\r\nv 0 0 1\r\nf\t1 3 2\r\n  f 1 "
+                             "2 4\r\nf 1 4 3\r\nf 2/1 3/2/1 4//1\r\n"));
   ASSERT_EQ(tabs.vertices.size(), 4u);
   EXPECT_EQ(tabs.faces.size(), 4u);
   EXPECT_EQ(tabs.faces[3], (Face{1, 2, 3}));
   // 2^32 + 1 once wrapped to 1; fractions were truncated.
-  expectLoadError(writeText("wrap.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 4294967297 2 3\n"), "line 4: vertex index");
-  expectLoadError(writeText("frac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1.9 3 2\n"), "not a non-zero whole number");
-  expectLoadError(writeText("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "not a non-zero whole number");
+  expectLoadError(writeText("wrap.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 4294967297 2 3\n"),
+                  "line 4: vertex index");
+  expectLoadError(writeText("frac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1.9 3 2\n"),
+                  "not a non-zero whole number");
+  expectLoadError(writeText("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
+                  "not a non-zero whole number");
 }
 
 TEST(HostileInput, OffCountsAreWholeNumbersTheFileCanHold) {
-  expectLoadError(writeText("frac.off", "OFF\n3.7 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "OFF vertex count '3.7'");
-  expectLoadError(writeText("fsize.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1000000000 0 1 2\n"), "OFF face size");
+  expectLoadError(writeText("frac.off", "OFF\n3.7 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                  "OFF vertex count '3.7'");
+  expectLoadError(writeText("fsize.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1000000000 0 1 2\n"),
+                  "OFF face size");
   expectLoadError(writeText("nv.off", "OFF\n4000000000 1 0\n0 0 0\n"), "OFF vertex count");
-  expectLoadError(writeText("idx.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n"), "vertex index '1.5'");
-  expectLoadError(writeText("tail.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"), "after the last face");
+  expectLoadError(writeText("idx.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n"),
+                  "vertex index '1.5'");
+  expectLoadError(writeText("tail.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"),
+                  "after the last face");
   // Colours after a face's indices stay allowed.
-  EXPECT_EQ(readMeshFile(writeText("colour.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n")).faces.size(), 1u);
+  EXPECT_EQ(
+      readMeshFile(writeText("colour.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n"))
+          .faces.size(),
+      1u);
 }
 
 TEST(HostileInput, AsciiStlMustBeComplete) {
-  const std::string facet = " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\n";
-  EXPECT_EQ(readMeshFile(writeText("ok.stl", "solid t\n" + facet + "endsolid t\n")).faces.size(), 1u);
-  expectLoadError(writeText("cut.stl", "solid t\n" + facet + facet.substr(0, 60)), "file ends inside a facet");
-  expectLoadError(writeText("noend.stl", "solid t\n" + facet + facet.substr(0, facet.size() - 10)), "file ends inside a facet");
+  const std::string facet =
+      " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  "
+      "endloop\n endfacet\n";
+  EXPECT_EQ(readMeshFile(writeText("ok.stl", "solid t\n" + facet + "endsolid t\n")).faces.size(),
+            1u);
+  expectLoadError(writeText("cut.stl", "solid t\n" + facet + facet.substr(0, 60)),
+                  "file ends inside a facet");
+  expectLoadError(writeText("noend.stl", "solid t\n" + facet + facet.substr(0, facet.size() - 10)),
+                  "file ends inside a facet");
   expectLoadError(writeText("nosolidend.stl", "solid t\n" + facet), "before 'endsolid'");
-  expectLoadError(writeText("word.stl", "solid t\n facet normal 0 0 1\n outer loop\n vertx 0 0 0\n"), "unexpected word");
+  expectLoadError(
+      writeText("word.stl", "solid t\n facet normal 0 0 1\n outer loop\n vertx 0 0 0\n"),
+      "unexpected word");
 }
 
 TEST(HostileInput, CoordinatesBeyondSinglePrecisionAreRefused) {
   // 1e39 is finite in double and became inf in the float32 outputs with status ok.
-  expectLoadError(writeText("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"), "beyond single precision");
-  expectLoadError(writeText("bigger.obj", "v 0 0 0\nv 1e308 0 0\nv 0 1 0\nf 1 2 3\n"), "beyond single precision");
+  expectLoadError(writeText("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"),
+                  "beyond single precision");
+  expectLoadError(writeText("bigger.obj", "v 0 0 0\nv 1e308 0 0\nv 0 1 0\nf 1 2 3\n"),
+                  "beyond single precision");
 }
 
 TEST(HostileInput, WhatIsNotARegularFileIsRefused) {
@@ -411,7 +468,8 @@ TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
       if (name[0] == '.') continue;
       SCOPED_TRACE(name);
       std::ifstream in(dir + "/" + name, std::ios::binary);
-      const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string data((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
       const bool seed = name.compare(0, 5, "crash") != 0;
       try {
         TriangleMesh m = parseMeshData(data, format, name);
@@ -453,7 +511,9 @@ TEST(Cleaning, ZeroAreaFacesAreRemovedWithoutOpeningTheSurface) {
     EXPECT_EQ(raw.genus, c.genus);
     long zero = 0;
     for (const Face& f : m.faces)
-      zero += (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).squaredNorm() == 0;
+      zero += (m.vertices[f[1]] - m.vertices[f[0]])
+                  .cross(m.vertices[f[2]] - m.vertices[f[0]])
+                  .squaredNorm() == 0;
     EXPECT_GE(zero, inserted);  // the generator makes what it promises
     MeshCleaningReport report;
     cleanMesh(m, report, c.name);
@@ -465,8 +525,12 @@ TEST(Cleaning, ZeroAreaFacesAreRemovedWithoutOpeningTheSurface) {
     EXPECT_EQ(report.dropped_degenerate_faces, 0);
     EXPECT_EQ(report.flipped_edges + report.collapsed_vertices, inserted);
     for (const Face& f : m.faces)
-      ASSERT_GT((m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).squaredNorm(), 0.0);
-    for (const auto& w : report.warnings) EXPECT_EQ(w.find("changed the topology"), std::string::npos) << w;
+      ASSERT_GT((m.vertices[f[1]] - m.vertices[f[0]])
+                    .cross(m.vertices[f[2]] - m.vertices[f[0]])
+                    .squaredNorm(),
+                0.0);
+    for (const auto& w : report.warnings)
+      EXPECT_EQ(w.find("changed the topology"), std::string::npos) << w;
   }
 }
 
@@ -484,7 +548,8 @@ TEST(Cleaning, AnUnrepairableZeroAreaFaceIsReportedAsATopologyChange) {
   EXPECT_EQ(report.dropped_degenerate_faces, 1);
   EXPECT_EQ(computeStatistics(m).boundary_edges, 3);
   bool said = false;
-  for (const auto& w : report.warnings) said = said || w.find("flat.off: cleaning changed the topology") != std::string::npos;
+  for (const auto& w : report.warnings)
+    said = said || w.find("flat.off: cleaning changed the topology") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -511,7 +576,8 @@ TEST(SkeletonIo, EveryOutputReadsBackAsWritten) {
     EXPECT_EQ(ms2.importance, ms.importance);
     EXPECT_EQ(ms2.radius, ms.radius);
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
-      EXPECT_LE((ms2.mesh.vertices[i] - mesh.vertices[i]).norm(), tol * (1 + mesh.vertices[i].norm()));
+      EXPECT_LE((ms2.mesh.vertices[i] - mesh.vertices[i]).norm(),
+                tol * (1 + mesh.vertices[i].norm()));
 
     CurveSkeleton cs;
     cs.nodes = {mesh.vertices[0], mesh.vertices[1], mesh.vertices[2]};
@@ -521,7 +587,8 @@ TEST(SkeletonIo, EveryOutputReadsBackAsWritten) {
     const CurveSkeleton cs2 = loadCurveSkeleton(dir + "/cs.ply");
     EXPECT_EQ(cs2.edges, cs.edges);
     EXPECT_EQ(cs2.radius, cs.radius);
-    for (int i = 0; i < 3; ++i) EXPECT_LE((cs2.nodes[i] - cs.nodes[i]).norm(), tol * (1 + cs.nodes[i].norm()));
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LE((cs2.nodes[i] - cs.nodes[i]).norm(), tol * (1 + cs.nodes[i].norm()));
 
     std::vector<int> map(mesh.vertices.size());
     for (std::size_t i = 0; i < map.size(); ++i) map[i] = static_cast<int>(i % 3);
@@ -535,8 +602,12 @@ TEST(SkeletonIo, EveryOutputReadsBackAsWritten) {
   }
   // A file that lacks what its kind needs, or whose edges point past its nodes.
   const std::string bad = test::tempDir() + "/bad_cs.ply";
-  { std::ofstream(bad) << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                          "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0\n1 0 0\n0 5\n"; }
+  {
+    std::ofstream(bad) << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty "
+                          "float y\nproperty float z\n"
+                          "element edge 1\nproperty int vertex1\nproperty int "
+                          "vertex2\nend_header\n0 0 0\n1 0 0\n0 5\n";
+  }
   try {
     loadCurveSkeleton(bad);
     FAIL() << "accepted an edge to a missing node";

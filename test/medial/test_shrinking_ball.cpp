@@ -1,19 +1,18 @@
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-#include "medskel/common/pcl_conversions.h"
-#include "medskel/common/shapes.h"
-#include "medskel/medial/shrinking_ball.h"
-#include "medskel/medial/shrinking_ball_medial_axis.h"
-#include "medskel/io/mesh_io.h"
-#include "test_support.h"
-
-#include <pcl/search/kdtree.h>
-
 #include <gtest/gtest.h>
+#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/pcl_conversions.h"
+#include "medskel/common/shapes.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/medial/shrinking_ball.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
+#include "test_support.h"
 
 using namespace medskel;
 
@@ -27,7 +26,9 @@ pcl::PointCloud<MedialPoint> medialAxis(const TriangleMesh& mesh, unsigned threa
   return out;
 }
 double fractionValid(const pcl::PointCloud<MedialPoint>& c) {
-  return static_cast<double>(std::count_if(c.begin(), c.end(), [](const MedialPoint& p) { return p.isValid(); })) / c.size();
+  return static_cast<double>(
+             std::count_if(c.begin(), c.end(), [](const MedialPoint& p) { return p.isValid(); })) /
+         c.size();
 }
 }  // namespace
 
@@ -41,8 +42,8 @@ TEST(ShrinkingBallKernel, ExactRadiusOnTinyInputs) {
   EXPECT_NEAR(separationAngle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), kPi / 2, 1e-12);
 }
 
-// Ellipsoid a,b,c = 2,1.2,0.6 (docs/algorithms.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <= 1,
-// radius c*sqrt(1 - x^2/(a^2-c^2) - y^2/(b^2-c^2)). Tolerances are multiples of the mean edge
+// Ellipsoid a,b,c = 2,1.2,0.6 (docs/algorithms.md): skeleton in z = 0 inside x^2/A^2 + y^2/B^2 <=
+// 1, radius c*sqrt(1 - x^2/(a^2-c^2) - y^2/(b^2-c^2)). Tolerances are multiples of the mean edge
 // length h, so they tighten with resolution: |z| <= 0.1 h, region excess <= 0.15 h / B,
 // radius error <= 0.05 h, for every valid point; at least 99.5% of the points valid.
 TEST(ShrinkingBallMedialAxis, EllipsoidMatchesClosedForm) {
@@ -66,7 +67,8 @@ TEST(ShrinkingBallMedialAxis, EllipsoidMatchesClosedForm) {
       max_z = std::max(max_z, std::abs(double(p.z)));
       max_region = std::max(max_region, p.x * p.x / (A * A) + p.y * p.y / (B * B));
       const double inside = 1 - p.x * p.x / (a * a - c * c) - p.y * p.y / (b * b - c * c);
-      max_radius_err = std::max(max_radius_err, std::abs(p.radius - c * std::sqrt(std::max(0.0, inside))));
+      max_radius_err =
+          std::max(max_radius_err, std::abs(p.radius - c * std::sqrt(std::max(0.0, inside))));
     }
     EXPECT_LE(max_z, 0.1 * h);
     EXPECT_LE(std::sqrt(max_region), 1.0 + 0.15 * h / B);

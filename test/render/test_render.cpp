@@ -1,10 +1,4 @@
-#include "medskel/common/shapes.h"
-#include "medskel/pipeline/pipeline.h"
-#include "medskel/render/render.h"
-#include "test_support.h"
-
 #include <gtest/gtest.h>
-
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGReader.h>
@@ -13,16 +7,27 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "medskel/common/shapes.h"
+#include "medskel/pipeline/pipeline.h"
+#include "medskel/render/render.h"
+#include "test_support.h"
+
 using namespace medskel;
 
 TEST(ImportanceColour, BlueToRed) {
   double c[3];
   importanceColour(0.0, c);
-  EXPECT_EQ(c[0], 0.0); EXPECT_EQ(c[1], 0.0); EXPECT_EQ(c[2], 1.0);
+  EXPECT_EQ(c[0], 0.0);
+  EXPECT_EQ(c[1], 0.0);
+  EXPECT_EQ(c[2], 1.0);
   importanceColour(1.0, c);
-  EXPECT_EQ(c[0], 1.0); EXPECT_EQ(c[1], 0.0); EXPECT_EQ(c[2], 0.0);
+  EXPECT_EQ(c[0], 1.0);
+  EXPECT_EQ(c[1], 0.0);
+  EXPECT_EQ(c[2], 0.0);
   importanceColour(0.5, c);
-  EXPECT_EQ(c[0], 0.0); EXPECT_EQ(c[1], 1.0); EXPECT_EQ(c[2], 0.0);
+  EXPECT_EQ(c[0], 0.0);
+  EXPECT_EQ(c[1], 1.0);
+  EXPECT_EQ(c[2], 0.0);
 }
 
 TEST(PercentileRange, InterpolatesOrderStatisticsAndSkipsNonFinite) {
@@ -30,7 +35,7 @@ TEST(PercentileRange, InterpolatesOrderStatisticsAndSkipsNonFinite) {
   for (int i = 1; i <= 100; ++i) v.push_back(i);
   v.push_back(std::nan(""));
   const ColourRange r = percentileRange(v, 2, 98);
-  EXPECT_NEAR(r.low, 2.98, 1e-12);   // 1 + 0.02 x 99
+  EXPECT_NEAR(r.low, 2.98, 1e-12);  // 1 + 0.02 x 99
   EXPECT_NEAR(r.high, 98.02, 1e-12);
   const ColourRange c = percentileRange({5, 5, 5}, 2, 98);
   EXPECT_EQ(c.low, 5);
@@ -40,7 +45,8 @@ TEST(PercentileRange, InterpolatesOrderStatisticsAndSkipsNonFinite) {
 // The longest axis runs across, the second up; the extents are the shape's.
 TEST(PrincipalViewFrame, LongestAxisAcrossSecondUp) {
   std::vector<Eigen::Vector3d> p;
-  for (const auto& v : shapes::ellipsoid(0.5, 0.2, 3, 3).vertices) p.push_back(v + Eigen::Vector3d(7, 8, 9));
+  for (const auto& v : shapes::ellipsoid(0.5, 0.2, 3, 3).vertices)
+    p.push_back(v + Eigen::Vector3d(7, 8, 9));
   const ViewFrame f = principalViewFrame(p, 0, 0);
   EXPECT_NEAR(std::abs(f.right.z()), 1, 1e-9);
   EXPECT_NEAR(std::abs(f.up.x()), 1, 1e-9);
@@ -66,7 +72,8 @@ TEST(CurveLikeEdges, CircleYesSheetNo) {
     const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 3);
     const auto r = runPipeline(mesh, PipelineParameters(), PipelineStage::SurfaceSkeleton);
     const auto edges = curveLikeEdges(r.surface_skeleton.mesh, 0.05);
-    EXPECT_LT(edges.size(), r.surface_skeleton.mesh.faces.size() / 20);  // the rim: measured 40 of 1280
+    EXPECT_LT(edges.size(),
+              r.surface_skeleton.mesh.faces.size() / 20);  // the rim: measured 40 of 1280
   }
 }
 
@@ -74,7 +81,8 @@ namespace {
 struct PixelStats {
   int width = 0, height = 0;
   long non_background = 0, blue = 0, red = 0, green = 0, saturated = 0;
-  int x0 = 1 << 30, x1 = -1, y0 = 1 << 30, y1 = -1;  ///< bounding box of the content, legend excluded
+  int x0 = 1 << 30, x1 = -1, y0 = 1 << 30,
+      y1 = -1;  ///< bounding box of the content, legend excluded
 };
 PixelStats readPng(const std::string& path) {
   vtkNew<vtkPNGReader> reader;
@@ -118,7 +126,8 @@ TEST(Render, PicturesAreDrawnWithTheColourMap) {
   RenderOptions opt;
   opt.width = 640;
   opt.height = 480;
-  const auto files = renderPictures(test::tempDir(), mesh, r.surface_skeleton, *r.medial, r.curve_skeleton, opt);
+  const auto files =
+      renderPictures(test::tempDir(), mesh, r.surface_skeleton, *r.medial, r.curve_skeleton, opt);
   ASSERT_EQ(files.size(), 3u);
   for (const auto& f : files) {
     SCOPED_TRACE(f);
@@ -147,7 +156,8 @@ void expectFramed(const std::string& path, int width, int height) {
   EXPECT_GT(s.x0, 0) << "cut off at the left";
   EXPECT_GT(s.y0, 0) << "cut off at the bottom";
   EXPECT_LT(s.y1, height - 1) << "cut off at the top";
-  const double span_x = (s.x1 - s.x0 + 1.0) / ((1.0 - kLegendWidth) * width), span_y = (s.y1 - s.y0 + 1.0) / height;
+  const double span_x = (s.x1 - s.x0 + 1.0) / ((1.0 - kLegendWidth) * width),
+               span_y = (s.y1 - s.y0 + 1.0) / height;
   EXPECT_GT(std::max(span_x, span_y), 0.6) << "the shape does not fill the frame";
 }
 }  // namespace
@@ -162,10 +172,12 @@ TEST(Render, LongShapeIsFramedWhole) {
   opt.height = 480;
   const std::string dir = test::tempDir() + "/long";
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
-  const auto files = renderPictures(dir, mesh, r.surface_skeleton, *r.medial, r.curve_skeleton, opt);
+  const auto files =
+      renderPictures(dir, mesh, r.surface_skeleton, *r.medial, r.curve_skeleton, opt);
   ASSERT_EQ(files.size(), 3u);
   for (const auto& f : files) expectFramed(f, 640, 480);
-  EXPECT_GT(readPng(dir + "/curve_skeleton.png").saturated, 640 * 480 / 200) << "the skeleton hardly shows";
+  EXPECT_GT(readPng(dir + "/curve_skeleton.png").saturated, 640 * 480 / 200)
+      << "the skeleton hardly shows";
 }
 
 // A torus's surface skeleton (its core circle) shows as a coloured ring, not a hairline: the

@@ -1,12 +1,12 @@
-#include "medskel/common/shapes.h"
-#include "medskel/common/geometry.h"
-#include "medskel/pipeline/pipeline.h"
-#include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "medskel/common/geometry.h"
+#include "medskel/common/shapes.h"
+#include "medskel/pipeline/pipeline.h"
+#include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 
 using namespace medskel;
 
@@ -14,7 +14,8 @@ TEST(ConstrainedSmoothing, MovesOnlyLowImportanceVertices) {
   // A hexagon fan: centre 0 at height 1, ring in z = 0.
   SurfaceSkeletonMesh ms;
   ms.mesh.vertices.emplace_back(0, 0, 1);
-  for (int k = 0; k < 6; ++k) ms.mesh.vertices.emplace_back(std::cos(k * kPi / 3), std::sin(k * kPi / 3), 0);
+  for (int k = 0; k < 6; ++k)
+    ms.mesh.vertices.emplace_back(std::cos(k * kPi / 3), std::sin(k * kPi / 3), 0);
   for (int k = 0; k < 6; ++k) ms.mesh.faces.push_back({0, 1 + k, 1 + (k + 1) % 6});
   ms.importance = {0.1f, 1, 1, 1, 1, 1, 1};
   ms.radius.assign(7, 1.f);
@@ -39,7 +40,8 @@ TEST(SurfaceSkeletonReconstruction, EllipsoidMeshLiesInTheMedialRegion) {
   const TriangleMesh& ms = r.surface_skeleton.mesh;
   EXPECT_EQ(ms.faces.size(), mesh.faces.size());
   EXPECT_EQ(ms.vertices.size(), mesh.vertices.size());
-  EXPECT_EQ(computeStatistics(ms).euler_characteristic, computeStatistics(mesh).euler_characteristic);
+  EXPECT_EQ(computeStatistics(ms).euler_characteristic,
+            computeStatistics(mesh).euler_characteristic);
   for (const auto& p : ms.vertices) {
     ASSERT_LE(std::abs(p.z()), 0.1 * h);
     ASSERT_LE(std::sqrt(p.x() * p.x() / (A * A) + p.y() * p.y() / (B * B)), 1.0 + 0.15 * h / B);
@@ -63,7 +65,8 @@ TEST(SurfaceSkeletonReconstruction, SmoothingReducesNoise) {
   const double h = meanEdgeLength(mesh);
   std::mt19937 rng(11);
   std::normal_distribution<double> noise(0.0, 0.2 * h);
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) mesh.vertices[i] += noise(rng) * mesh.normals[i];
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    mesh.vertices[i] += noise(rng) * mesh.normals[i];
   computeVertexNormals(mesh);
   auto meanAbsZ = [&](int iterations) {
     PipelineParameters p;

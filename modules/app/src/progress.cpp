@@ -25,13 +25,15 @@ void ProgressReporter::update(const std::string& stage, double fraction) {
     if (step == last_step_) return;
     last_step_ = step;
     const int width = 30, filled = static_cast<int>(fraction * width);
-    std::fprintf(stderr, "\r  %-20s [%s%s] %3d%%  ETA %5.1f s", stage.c_str(), std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(), step, eta);
+    std::fprintf(stderr, "\r  %-20s [%s%s] %3d%%  ETA %5.1f s", stage.c_str(),
+                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(), step,
+                 eta);
   } else {
     const int step = static_cast<int>(fraction * 10);
     if (step == last_step_) return;
     last_step_ = step;
-    std::fprintf(stderr, "  %s: %d%% (%.1f s, ETA %.1f s)\n", stage.c_str(), step * 10, elapsed, eta);
+    std::fprintf(stderr, "  %s: %d%% (%.1f s, ETA %.1f s)\n", stage.c_str(), step * 10, elapsed,
+                 eta);
   }
   std::fflush(stderr);
 }

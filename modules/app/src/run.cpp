@@ -1,19 +1,8 @@
 #include "medskel/app/run.h"
 
-#include "medskel/app/progress.h"
-#include "medskel/common/error.h"
-#include "medskel/common/file_input.h"
-#include "medskel/common/sha256.h"
-#include "medskel/io/medial_io.h"
-#include "medskel/io/mesh_io.h"
-#include "medskel/io/ply.h"
-#include "medskel/io/skeleton_export.h"
-#include "medskel/render/render.h"
-
-#include <sys/stat.h>
-
 #include <dirent.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,24 +20,37 @@
 #include <set>
 #include <sstream>
 
+#include "medskel/app/progress.h"
+#include "medskel/app/report.h"
+#include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
+#include "medskel/common/sha256.h"
+#include "medskel/io/medial_io.h"
+#include "medskel/io/mesh_io.h"
+#include "medskel/io/ply.h"
+#include "medskel/io/skeleton_export.h"
+#include "medskel/render/render.h"
+
 namespace medskel {
 namespace app {
 
 namespace {
 
 class Timer {
-public:
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+ public:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
 
-private:
+ private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 void printStage(const std::string& stage, double seconds, const std::string& detail) {
-  std::printf("  %-22s %8.3f s%s%s\n", (stage + ":").c_str(), seconds, detail.empty() ? "" : "  ", detail.c_str());
+  std::printf("  %-22s %8.3f s%s%s\n", (stage + ":").c_str(), seconds, detail.empty() ? "" : "  ",
+              detail.c_str());
   std::fflush(stdout);
 }
-
 
 bool exists(const std::string& path) {
   struct stat st;
@@ -59,52 +61,12 @@ bool isDirectory(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 std::string stemOf(const std::string& path) {
-  std::string name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  std::string name =
+      path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
   const auto dot = name.find_last_of('.');
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
 
-// A JSON string of `s`: control characters escaped, and bytes that are not valid UTF-8 (a file
-// name is any byte string) replaced by U+FFFD, so report.json always parses.
-std::string json(const std::string& s) {
-  std::ostringstream o;
-  o << '"';
-  const std::size_t n = s.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c < 0x80) {
-      if (c == '"' || c == '\\') o << '\\' << c;
-      else if (c == '\n') o << "\\n";
-      else if (c < 0x20 || c == 0x7f) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
-      else o << c;
-      ++i;
-      continue;
-    }
-    // Length of a well-formed UTF-8 sequence starting here, or 0.
-    int len = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
-    if (len && i + len <= n) {
-      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
-      bool ok = (c1 & 0xC0) == 0x80;
-      if (c == 0xE0) ok = ok && c1 >= 0xA0;  // overlong
-      if (c == 0xED) ok = ok && c1 < 0xA0;   // surrogates
-      if (c == 0xF0) ok = ok && c1 >= 0x90;  // overlong
-      if (c == 0xF4) ok = ok && c1 < 0x90;   // beyond U+10FFFF
-      for (int k = 2; k < len; ++k) ok = ok && (static_cast<unsigned char>(s[i + k]) & 0xC0) == 0x80;
-      if (!ok) len = 0;
-    } else {
-      len = 0;
-    }
-    if (len) {
-      o.write(s.data() + i, len);
-      i += len;
-    } else {
-      o << "\\ufffd";
-      ++i;
-    }
-  }
-  o << '"';
-  return o.str();
-}
 // A JSON number, the shortest text that reads back exactly; JSON has no infinity or NaN, so
 // those are written as null.
 std::string num(double v) { return std::isfinite(v) ? shortestNumber(v) : "null"; }
@@ -117,9 +79,9 @@ std::string absolutePath(const std::string& path) {
   return out;
 }
 
-std::string jsonVector(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
-
-std::string inputSha256(const std::string& input) { return sha256Hex(readRegularFile(input, "mesh file")); }
+std::string inputSha256(const std::string& input) {
+  return sha256Hex(readRegularFile(input, "mesh file"));
+}
 
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -141,10 +103,11 @@ std::string readFirstLine(const std::string& path) {
 // temporary files of a killed run) before it writes, so a folder never mixes two runs.
 const std::vector<std::string>& outputFiles() {
   static const std::vector<std::string> files = [] {
-    std::vector<std::string> f = {"report.json",        "error.txt",           "surface.ply",
-                                  "medial_points.ply",  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
-                                  "curve_skeleton.ply", "surface_skeleton.png", "medial_points.png",
-                                  "curve_skeleton.png"};
+    std::vector<std::string> f = {"report.json",          "error.txt",
+                                  "surface.ply",          "medial_points.ply",
+                                  "surface_skeleton.ply", "curve_skeleton_mesh.ply",
+                                  "curve_skeleton.ply",   "surface_skeleton.png",
+                                  "medial_points.png",    "curve_skeleton.png"};
     for (const auto& format : exportFormats())
       for (const auto& name : exportFiles(format)) f.push_back(name);
     return f;
@@ -182,7 +145,8 @@ void clearOutputs(const std::string& dir) {
 std::string folderNameOf(const std::string& input) {
   std::string name;
   for (unsigned char c : stemOf(input))
-    name += std::isalnum(c) || c == '.' || c == '_' || c == '+' || c == '-' ? static_cast<char>(c) : '_';
+    name += std::isalnum(c) || c == '.' || c == '_' || c == '+' || c == '-' ? static_cast<char>(c)
+                                                                            : '_';
   if (name.empty() || name[0] == '.') name = "_" + name;
   return name;
 }
@@ -222,15 +186,17 @@ void makeDirectories(const std::string& dir) {
   if (!isDirectory(dir)) throw Error(dir + ": not a directory");
 }
 
-ReportSummary runItem(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
-                      const RunSettings& settings) {
+ReportSummary runItem(const std::string& input, const std::string& out_dir,
+                      const PipelineConfig& config, const RunSettings& settings) {
   const bool quiet = settings.quiet;
   const PipelineStage last = settings.last_stage;
-  const bool curve = last == PipelineStage::CurveSkeleton, single_file = !settings.medial_points_path.empty();
+  const bool curve = last == PipelineStage::CurveSkeleton,
+             single_file = !settings.medial_points_path.empty();
   const std::vector<std::string> exports = curve ? settings.exports : std::vector<std::string>();
   const char* tool = settings.tool.c_str();
   const std::string report_path = single_file ? settings.report_path : out_dir + "/report.json";
-  if (single_file && report_path.empty()) throw Error("runItem: a single-file run needs a report path");
+  if (single_file && report_path.empty())
+    throw Error("runItem: a single-file run needs a report path");
   Timer total;
   ProgressReporter progress(quiet);
   auto say = [&](const std::string& stage, double s, const std::string& detail) {
@@ -250,7 +216,8 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
   const MeshStatistics stats = computeStatistics(mesh);
   say("load", t_load.seconds(), cleaning.toString());
   std::vector<std::string> warnings = cleaning.warnings;
-  for (const auto& w : warnings) std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
+  for (const auto& w : warnings)
+    std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
   PipelineResult r;
   try {
     r = runPipeline(
@@ -297,7 +264,8 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
       saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
       saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
       saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
-      written.insert(written.end(), {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
+      written.insert(written.end(),
+                     {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
     }
     say("save", t_save.seconds(), out_dir);
   }
@@ -311,8 +279,9 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
       if (format == "swc") swc_cut_edges = e.swc_cut_edges;
     }
     if (!swc_cut_edges.empty())
-      warnings.push_back("curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges.size()) +
-                         " edge(s) closing the graph's cycles are left out (listed in report.json)");
+      warnings.push_back(
+          "curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges.size()) +
+          " edge(s) closing the graph's cycles are left out (listed in report.json)");
     say("export", t_export.seconds(), std::to_string(exported.size()) + " file(s)");
   }
 
@@ -321,13 +290,14 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
   if (config.render && curve) {
     Timer t_render;
     try {
-      pcl::PointCloud<MedialPoint> medial_world;  // world positions: pictures need no more than float
+      pcl::PointCloud<MedialPoint>
+          medial_world;  // world positions: pictures need no more than float
       if (!r.origin.isZero()) {
         medial_world = *r.medial;
         for (auto& p : medial_world) p.getVector3fMap() += r.origin.cast<float>();
       }
-      pictures = renderPictures(out_dir, mesh, r.surface_skeleton, r.origin.isZero() ? *r.medial : medial_world,
-                                r.curve_skeleton);
+      pictures = renderPictures(out_dir, mesh, r.surface_skeleton,
+                                r.origin.isZero() ? *r.medial : medial_world, r.curve_skeleton);
     } catch (const Error& e) {
       warnings.push_back(std::string("no pictures: ") + e.what());
       std::fprintf(stderr, "%s: warning: no pictures: %s\n", tool, e.what());
@@ -337,8 +307,8 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
   }
   const CurveSkeleton& cs = r.curve_skeleton;
   if (curve && stats.genus >= 0 && cs.cycles() != stats.genus)
-    warnings.push_back("the curve skeleton has " + std::to_string(cs.cycles()) + " cycle(s) but the surface has genus " +
-                       std::to_string(stats.genus));
+    warnings.push_back("the curve skeleton has " + std::to_string(cs.cycles()) +
+                       " cycle(s) but the surface has genus " + std::to_string(stats.genus));
   long valid = 0;
   for (const auto& p : *r.medial) valid += p.isValid() ? 1 : 0;
   // Most vertices of a closed, outward-oriented mesh give a ball; many that do not point at
@@ -346,7 +316,8 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
   const long points = static_cast<long>(r.medial->size());
   if (points > 0 && valid < 0.95 * points) {
     char text[200];
-    std::snprintf(text, sizeof text, "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
+    std::snprintf(text, sizeof text,
+                  "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
                   points - valid, points, 100.0 * (points - valid) / points);
     warnings.push_back(text);
     std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), text);
@@ -362,134 +333,119 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir, cons
   summary.graph_cycles = cs.cycles();
   summary.seconds = total.seconds();
 
-  std::ostringstream o;
-  static const char* const stage_names[] = {"", "medial", "importance", "surface_skeleton", "curve_skeleton"};
-  o << "{\n  \"tool\": " << json(settings.tool) << ",\n  \"version\": " << json(settings.version)
-    << ",\n  \"status\": \"ok\",\n  \"last_stage\": " << json(stage_names[static_cast<int>(last)]) << ",\n";
-  o << "  \"command_line\": [";
-  for (std::size_t i = 0; i < settings.command_line.size(); ++i) o << (i ? ", " : "") << json(settings.command_line[i]);
-  o << "],\n";
+  static const char* const stage_names[] = {"", "medial", "importance", "surface_skeleton",
+                                            "curve_skeleton"};
+  RunReport rep;
+  rep.tool = settings.tool;
+  rep.version = settings.version;
+  rep.last_stage = stage_names[static_cast<int>(last)];
+  rep.command_line = settings.command_line;
   Eigen::Vector3d lo = mesh.vertices[0], hi = mesh.vertices[0];
   for (const auto& v : mesh.vertices) {
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
-  o << "  \"input\": {\"path\": " << json(input) << ", \"absolute_path\": " << json(absolutePath(input))
-    << ", \"size_bytes\": " << input_bytes << ", \"sha256\": " << json(input_sha256)
-    << ", \"bounding_box\": {\"min\": " << jsonVector(lo) << ", \"max\": " << jsonVector(hi) << "}"
-    << ", \"file_vertices\": " << cleaning.input_vertices
-    << ", \"file_faces\": " << cleaning.input_faces << ", \"vertices\": " << stats.vertices << ", \"faces\": " << stats.faces
-    << ", \"components\": " << stats.components << ", \"boundary_edges\": " << stats.boundary_edges
-    << ", \"nonmanifold_edges\": " << stats.nonmanifold_edges << ", \"nonmanifold_vertices\": " << stats.nonmanifold_vertices
-    << ", \"euler_characteristic\": " << stats.euler_characteristic
-    << ", \"genus\": " << stats.genus << "},\n";
-  o << "  \"cleaning\": {\"triangulated_polygons\": " << cleaning.triangulated_polygons << ", \"merged_vertices\": "
-    << cleaning.merged_vertices << ", \"flipped_edges\": " << cleaning.flipped_edges << ", \"collapsed_vertices\": "
-    << cleaning.collapsed_vertices << ", \"dropped_degenerate_faces\": " << cleaning.dropped_degenerate_faces
-    << ", \"dropped_duplicate_faces\": " << cleaning.dropped_duplicate_faces << ", \"dropped_unused_vertices\": "
-    << cleaning.dropped_unused_vertices << ", \"flipped_faces\": " << cleaning.flipped_faces << "},\n";
-  o << "  \"parameters\": {";
-  std::string section;
+  RunReport::Input& ri = rep.input;
+  ri.path = input;
+  ri.absolute_path = absolutePath(input);
+  ri.size_bytes = static_cast<long>(input_bytes);
+  ri.sha256 = input_sha256;
+  ri.bbox_min = lo;
+  ri.bbox_max = hi;
+  ri.file_vertices = static_cast<long>(cleaning.input_vertices);
+  ri.file_faces = static_cast<long>(cleaning.input_faces);
+  ri.vertices = stats.vertices;
+  ri.faces = stats.faces;
+  ri.components = stats.components;
+  ri.boundary_edges = stats.boundary_edges;
+  ri.nonmanifold_edges = stats.nonmanifold_edges;
+  ri.nonmanifold_vertices = stats.nonmanifold_vertices;
+  ri.euler_characteristic = stats.euler_characteristic;
+  ri.genus = stats.genus;
+  RunReport::Cleaning& rc = rep.cleaning;
+  rc.triangulated_polygons = static_cast<long>(cleaning.triangulated_polygons);
+  rc.merged_vertices = static_cast<long>(cleaning.merged_vertices);
+  rc.flipped_edges = static_cast<long>(cleaning.flipped_edges);
+  rc.collapsed_vertices = static_cast<long>(cleaning.collapsed_vertices);
+  rc.dropped_degenerate_faces = static_cast<long>(cleaning.dropped_degenerate_faces);
+  rc.dropped_duplicate_faces = static_cast<long>(cleaning.dropped_duplicate_faces);
+  rc.dropped_unused_vertices = static_cast<long>(cleaning.dropped_unused_vertices);
+  rc.flipped_faces = static_cast<long>(cleaning.flipped_faces);
   forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
-    if (s != section) {
-      o << (section.empty() ? "" : "}, ") << json(s) << ": {";
-      section = s;
-    } else {
-      o << ", ";
-    }
-    const bool literal = v == "true" || v == "false";
-    if (!v.empty() && v[0] == '[') {  // a list of words: "[vtp, swc]"
-      o << json(k) << ": [";
-      std::string word;
-      bool first = true;
-      for (char c : v.substr(1)) {
-        if (c == ',' || c == ']') {
-          if (!word.empty()) o << (first ? "" : ", ") << json(word);
-          first = first && word.empty();
-          word.clear();
-        } else if (c != ' ') {
-          word += c;
-        }
-      }
-      o << "]";
-    } else {
-      o << json(k) << ": " << (literal ? v : num(std::stod(v)));
-    }
+    rep.parameters.push_back({s, k, v});
   });
-  o << "}},\n  \"config_sha256\": " << json(configSha256(config, exports)) << ",\n";
+  rep.config_sha256 = configSha256(config, exports);
   {
     const auto& m = r.medial_stats;
     const auto& g = r.geodesic_stats;
     const auto& a = r.advection_stats;
     const auto& k = r.graph_stats;
-    const char* stop = a.stop == AdvectionStats::Stop::AllBlocked ? "all blocked"
-                       : a.stop == AdvectionStats::Stop::Converged ? "converged"
-                                                                   : "max iterations";
-    o << "  \"figures\": {\"medial\": {\"points\": " << m.points << ", \"valid\": " << m.valid
-      << ", \"invalid\": " << m.points - m.valid << ", \"mean_iterations\": " << num(m.mean_iterations)
-      << ", \"hit_max_iterations\": " << m.hit_max_iterations << ", \"denoised\": " << m.denoised
-      << ", \"shrunk_against_triangles\": " << m.face_shrunk << "}";
-    if (last >= PipelineStage::Importance)
-      o << ",\n    \"geodesic\": {\"mode\": " << json(r.geodesic_mode) << ", \"anchor_spacing\": " << num(r.anchor_spacing)
-        << ", \"unique_pairs\": " << g.unique_pairs << ", \"marched\": " << g.marched_pairs
-        << ", \"mean_visited_vertices\": " << num(g.mean_visited_vertices) << ", \"unreachable\": " << g.unreachable
-        << ", \"pruning_fallbacks\": " << g.pruning_fallbacks << "}";
-    if (curve)
-      o << ",\n    \"advection\": {\"iterations\": " << a.iterations << ", \"blocked\": " << a.blocked
-        << ", \"last_max_move\": " << num(a.last_max_move) << ", \"stop\": " << json(stop)
-        << "},\n    \"graph\": {\"collapsed_edges\": " << k.collapsed_edges << ", \"spurious_cycles_removed\": "
-        << k.spurious_cycles_removed << ", \"branches_pruned\": " << k.branches_pruned << "}";
-    o << "},\n";
+    RunReport::Figures& f = rep.figures;
+    f.points = static_cast<long>(m.points);
+    f.valid = static_cast<long>(m.valid);
+    f.mean_iterations = m.mean_iterations;
+    f.hit_max_iterations = static_cast<long>(m.hit_max_iterations);
+    f.denoised = static_cast<long>(m.denoised);
+    f.shrunk_against_triangles = static_cast<long>(m.face_shrunk);
+    f.has_geodesic = last >= PipelineStage::Importance;
+    f.geodesic_mode = r.geodesic_mode;
+    f.anchor_spacing = r.anchor_spacing;
+    f.unique_pairs = static_cast<long>(g.unique_pairs);
+    f.marched = static_cast<long>(g.marched_pairs);
+    f.mean_visited_vertices = g.mean_visited_vertices;
+    f.unreachable = static_cast<long>(g.unreachable);
+    f.pruning_fallbacks = static_cast<long>(g.pruning_fallbacks);
+    f.has_curve = curve;
+    f.advection_iterations = a.iterations;
+    f.blocked = static_cast<long>(a.blocked);
+    f.last_max_move = a.last_max_move;
+    f.stop = a.stop == AdvectionStats::Stop::AllBlocked  ? "all blocked"
+             : a.stop == AdvectionStats::Stop::Converged ? "converged"
+                                                         : "max iterations";
+    f.collapsed_edges = static_cast<long>(k.collapsed_edges);
+    f.spurious_cycles_removed = k.spurious_cycles_removed;
+    f.branches_pruned = k.branches_pruned;
   }
-  o << "  \"stages\": [";
-  for (std::size_t i = 0; i < r.timings.size(); ++i) {
-    const auto& t = r.timings[i];
-    o << (i ? ",\n    " : "\n    ") << "{\"name\": " << json(t.stage) << ", \"seconds\": " << num(t.seconds)
-      << ", \"peak_rss_mib\": " << num(t.peak_rss_mib) << ", \"detail\": " << json(t.detail) << "}";
-  }
-  o << "\n  ],\n  \"render_seconds\": " << num(render_seconds) << ",\n";
-  o << "  \"outputs\": {\"files\": [";
-  for (std::size_t i = 0; i < written.size(); ++i) o << (i ? ", " : "") << json(written[i]);
-  o << "], \"medial_points\": " << r.medial->size() << ", \"valid_medial_points\": " << valid;
-  if (last >= PipelineStage::SurfaceSkeleton)
-    o << ", \"surface_skeleton_vertices\": " << r.surface_skeleton.mesh.vertices.size()
-      << ", \"surface_skeleton_faces\": " << r.surface_skeleton.mesh.faces.size();
-  if (curve)
-    o << ", \"graph_nodes\": " << cs.nodes.size() << ", \"graph_edges\": " << cs.edges.size()
-      << ", \"graph_components\": " << cs.components() << ", \"graph_cycles\": " << cs.cycles();
-  o << ", \"pictures\": [";
-  for (std::size_t i = 0; i < pictures.size(); ++i) o << (i ? ", " : "") << json(pictures[i].substr(out_dir.size() + 1));
-  o << "]},\n";
+  for (const auto& t : r.timings)
+    rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});
+  rep.render_seconds = render_seconds;
+  RunReport::Outputs& ro = rep.outputs;
+  ro.files = written;
+  for (const auto& p : pictures) ro.pictures.push_back(p.substr(out_dir.size() + 1));
+  ro.medial_points = static_cast<long>(r.medial->size());
+  ro.valid_medial_points = valid;
+  ro.has_surface_skeleton = last >= PipelineStage::SurfaceSkeleton;
+  ro.surface_skeleton_vertices = static_cast<long>(r.surface_skeleton.mesh.vertices.size());
+  ro.surface_skeleton_faces = static_cast<long>(r.surface_skeleton.mesh.faces.size());
+  ro.has_graph = curve;
+  ro.graph_nodes = static_cast<long>(cs.nodes.size());
+  ro.graph_edges = static_cast<long>(cs.edges.size());
+  ro.graph_components = cs.components();
+  ro.graph_cycles = cs.cycles();
+  rep.has_branches = curve;
   if (curve) {
-  const SkeletonBranches branches = skeletonBranches(cs);
-  double total_length = 0;
-  for (const auto& b : branches.branches) total_length += b.length;
-  o << "  \"branches\": {\"count\": " << branches.branches.size() << ", \"junctions\": " << branches.junctions.size()
-    << ", \"total_length\": " << num(total_length) << ", \"list\": [";
-  for (std::size_t i = 0; i < branches.branches.size(); ++i) {
-    const auto& b = branches.branches[i];
-    o << (i ? ",\n    " : "\n    ") << "{\"from\": " << b.nodes.front() << ", \"to\": " << b.nodes.back()
-      << ", \"nodes\": " << b.nodes.size() << ", \"length\": " << num(b.length) << ", \"mean_radius\": "
-      << num(b.mean_radius) << ", \"closed\": " << (b.closed ? "true" : "false") << "}";
+    const SkeletonBranches branches = skeletonBranches(cs);
+    rep.junctions = static_cast<long>(branches.junctions.size());
+    for (const auto& b : branches.branches) {
+      rep.total_length += b.length;
+      rep.branches.push_back({b.nodes.front(), b.nodes.back(), static_cast<long>(b.nodes.size()),
+                              b.length, b.mean_radius, b.closed});
+    }
+    rep.exported = exported;
+    rep.swc_cut_edges = swc_cut_edges;
   }
-  o << "]},\n  \"exports\": {\"files\": [";
-  for (std::size_t i = 0; i < exported.size(); ++i) o << (i ? ", " : "") << json(exported[i]);
-  o << "], \"swc_cut_edges\": [";
-  for (std::size_t i = 0; i < swc_cut_edges.size(); ++i)
-    o << (i ? ", " : "") << "[" << swc_cut_edges[i].first << ", " << swc_cut_edges[i].second << "]";
-  o << "]},\n";
-  }
-  o << "  \"warnings\": [";
-  for (std::size_t i = 0; i < warnings.size(); ++i) o << (i ? ", " : "") << json(warnings[i]);
-  o << "],\n  \"total_seconds\": " << num(summary.seconds) << "\n}\n";
-  writeFileAtomically(report_path, [&](std::ostream& out) { out << o.str(); });
+  rep.warnings = warnings;
+  rep.total_seconds = summary.seconds;
+  const std::string text = rep.toJson();
+  writeFileAtomically(report_path, [&](std::ostream& out) { out << text; });
   return summary;
 }
 
 int runBatch(const std::string& source, const std::string& root, const PipelineConfig& base,
              const RunSettings& settings, const BatchSettings& batch) {
   const std::vector<std::string>& exports = settings.exports;
-  std::vector<BatchItem> items = isDirectory(source) ? scanMeshDirectory(source) : loadBatchManifest(source);
+  std::vector<BatchItem> items =
+      isDirectory(source) ? scanMeshDirectory(source) : loadBatchManifest(source);
   if (items.empty()) throw Error(source + ": no inputs");
   // Validate everything before any work: per-item overrides and output folder names.
   std::vector<PipelineConfig> configs;
@@ -507,7 +463,8 @@ int runBatch(const std::string& source, const std::string& root, const PipelineC
   }
   const int shard = batch.shard, shards = batch.shards;
   if (shards < 1 || shard < 1 || shard > shards)
-    throw Error("runBatch: shard " + std::to_string(shard) + " of " + std::to_string(shards) + " does not exist");
+    throw Error("runBatch: shard " + std::to_string(shard) + " of " + std::to_string(shards) +
+                " does not exist");
   const bool force = batch.force, quiet = settings.quiet;
   makeDirectories(root);
   int failed = 0, ran = 0, skipped = 0;
@@ -516,22 +473,25 @@ int runBatch(const std::string& source, const std::string& root, const PipelineC
   const std::string summary_path = root + "/summary.csv";
   if (!exists(summary_path))
     writeFileAtomically(summary_path, [&](std::ostream& out) {
-      out << "input,folder,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_cycles,seconds,note\n";
+      out << "input,folder,status,error,vertices,faces,genus,medial_points,graph_nodes,graph_"
+             "cycles,seconds,note\n";
     });
   auto appendRow = [&](std::size_t i, const std::string& note) {
     const std::string dir = root + "/" + folders[i];
     const ReportSummary s = readReportSummary(dir + "/report.json");
     std::string status = "pending", error;
-    if (s.ok) status = "ok";
+    if (s.ok)
+      status = "ok";
     else if (exists(dir + "/error.txt")) {
       status = "failed";
       error = readFirstLine(dir + "/error.txt");
     }
     std::ostringstream row;
-    row << csvField(items[i].input) << "," << csvField(folders[i]) << "," << status << "," << csvField(error) << ",";
+    row << csvField(items[i].input) << "," << csvField(folders[i]) << "," << status << ","
+        << csvField(error) << ",";
     if (s.ok)
-      row << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << "," << s.graph_nodes << ","
-          << s.graph_cycles << "," << num(s.seconds);
+      row << s.vertices << "," << s.faces << "," << s.genus << "," << s.medial_points << ","
+          << s.graph_nodes << "," << s.graph_cycles << "," << num(s.seconds);
     else
       row << ",,,,,,";
     row << "," << csvField(note) << "\n";
@@ -556,18 +516,23 @@ int runBatch(const std::string& source, const std::string& root, const PipelineC
           current_input = inputSha256(items[i].input);
         } catch (const Error&) {
         }
-        if (previous.input_sha256 != current_input) why = "the input changed since its last run";
-        else if (previous.config_sha256 != configSha256(configs[i], exports)) why = "the configuration changed since its last run";
+        if (previous.input_sha256 != current_input)
+          why = "the input changed since its last run";
+        else if (previous.config_sha256 != configSha256(configs[i], exports))
+          why = "the configuration changed since its last run";
         else {
           ++skipped;
-          if (!quiet) std::printf("== %s: complete and unchanged, skipped (--force redoes it)\n", items[i].input.c_str());
+          if (!quiet)
+            std::printf("== %s: complete and unchanged, skipped (--force redoes it)\n",
+                        items[i].input.c_str());
           appendRow(i, "skipped: complete and unchanged");
           continue;
         }
       }
     }
     if (!quiet)
-      std::printf("== %s -> %s%s\n", items[i].input.c_str(), dir.c_str(), why.empty() ? "" : (" (" + why + ")").c_str());
+      std::printf("== %s -> %s%s\n", items[i].input.c_str(), dir.c_str(),
+                  why.empty() ? "" : (" (" + why + ")").c_str());
     std::fflush(stdout);
     ++ran;
     try {
@@ -580,15 +545,16 @@ int runBatch(const std::string& source, const std::string& root, const PipelineC
       try {
         makeDirectories(dir);
         clearOutputs(dir);
-        writeFileAtomically(dir + "/error.txt", [&](std::ostream& out) { out << e.what() << "\n"; });
+        writeFileAtomically(dir + "/error.txt",
+                            [&](std::ostream& out) { out << e.what() << "\n"; });
       } catch (const std::exception&) {
       }
     }
     appendRow(i, why.empty() ? (force ? "redone (--force)" : "") : "redone: " + why);
   }
-  std::printf("batch: %d run, %d failed, %d skipped as complete and unchanged; summary in %s/summary.csv\n", ran,
-              failed, skipped,
-              root.c_str());
+  std::printf(
+      "batch: %d run, %d failed, %d skipped as complete and unchanged; summary in %s/summary.csv\n",
+      ran, failed, skipped, root.c_str());
   return failed ? 1 : 0;
 }
 

@@ -1,9 +1,9 @@
 #include "medskel/common/curve_skeleton.h"
 
-#include "medskel/common/union_find.h"
-
 #include <algorithm>
 #include <numeric>
+
+#include "medskel/common/union_find.h"
 
 namespace medskel {
 

@@ -1,13 +1,13 @@
 #include "medskel/common/file_input.h"
 
-#include "medskel/common/error.h"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+
+#include "medskel/common/error.h"
 
 namespace medskel {
 
@@ -18,12 +18,15 @@ void requireRegularFile(const std::string& path, const std::string& what) {
     throw Error(path + ": cannot access " + what + ": " + std::strerror(errno));
   }
   if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a " + what);
-  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file (a FIFO, socket or device), not a " + what);
+  if (!S_ISREG(st.st_mode))
+    throw Error(path + ": not a regular file (a FIFO, socket or device), not a " + what);
 }
 
-std::string readRegularFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
+std::string readRegularFile(const std::string& path, const std::string& what,
+                            std::size_t max_bytes) {
   requireRegularFile(path, what);
-  // O_NONBLOCK: if the path was swapped for a FIFO after the check, open does not wait for a writer.
+  // O_NONBLOCK: if the path was swapped for a FIFO after the check, open does not wait for a
+  // writer.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw Error(path + ": cannot open " + what + ": " + std::strerror(errno));
   struct stat st;
@@ -33,8 +36,8 @@ std::string readRegularFile(const std::string& path, const std::string& what, st
   }
   if (static_cast<unsigned long long>(st.st_size) > max_bytes) {
     ::close(fd);
-    throw Error(path + ": " + what + " of " + std::to_string(st.st_size) + " bytes is larger than the limit of " +
-                std::to_string(max_bytes) + " bytes");
+    throw Error(path + ": " + what + " of " + std::to_string(st.st_size) +
+                " bytes is larger than the limit of " + std::to_string(max_bytes) + " bytes");
   }
   std::string data;
   data.resize(static_cast<std::size_t>(st.st_size));

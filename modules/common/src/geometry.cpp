@@ -21,7 +21,8 @@ Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   // A degenerate triangle has no interior: the answer is on one of its edges.
   if (ab.cross(ac).squaredNorm() <= 1e-300) {
     Eigen::Vector3d best = closestPointOnSegment(p, a, b);
-    for (const Eigen::Vector3d& q : {closestPointOnSegment(p, b, c), closestPointOnSegment(p, a, c)})
+    for (const Eigen::Vector3d& q :
+         {closestPointOnSegment(p, b, c), closestPointOnSegment(p, a, c)})
       if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
     return best;
   }

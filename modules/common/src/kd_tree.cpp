@@ -1,7 +1,5 @@
 #include "medskel/common/kd_tree.h"
 
-#include "medskel/common/error.h"
-
 #include <flann/algorithms/dist.h>
 #include <flann/algorithms/kdtree_single_index.h>
 #include <flann/util/matrix.h>
@@ -9,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include "medskel/common/error.h"
 
 namespace medskel {
 
@@ -70,8 +70,14 @@ struct RadiusSet final : flann::ResultSet<float> {
 struct FarthestInBallSet final : flann::ResultSet<float> {
   FarthestInBallSet(const float* pts, const float* from, const float* c, float r2, float from_c2,
                     int skip, float far2)
-      : pts(pts), from(from), c(c), r2(r2), skip(skip), far2(far2),
-        sum(2.0f * r2 + 2.0f * from_c2), slack(1e-4f * (r2 + from_c2)) {
+      : pts(pts),
+        from(from),
+        c(c),
+        r2(r2),
+        skip(skip),
+        far2(far2),
+        sum(2.0f * r2 + 2.0f * from_c2),
+        slack(1e-4f * (r2 + from_c2)) {
     update();
   }
   bool full() const override { return true; }
@@ -149,7 +155,8 @@ int KdTree3f::knn(const float* q, int k, int* indices, float* d2) const {
   return rs.count;
 }
 
-void KdTree3f::radius(const float* q, float r2, std::vector<int>& indices, std::vector<float>& d2) const {
+void KdTree3f::radius(const float* q, float r2, std::vector<int>& indices,
+                      std::vector<float>& d2) const {
   indices.clear();
   d2.clear();
   RadiusSet rs(r2, indices, d2);

@@ -1,9 +1,8 @@
 #include "medskel/common/pcl_conversions.h"
 
-#include "medskel/common/error.h"
-
 #include <pcl/conversions.h>
 
+#include "medskel/common/error.h"
 #include "medskel/common/surface_skeleton_mesh.h"
 
 namespace medskel {
@@ -17,8 +16,10 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toPointNormalCloud(const TriangleMesh& me
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     pcl::PointNormal& p = (*cloud)[i];
     p.getVector3fMap() = mesh.vertices[i].cast<float>();
-    if (has_normals) p.getNormalVector3fMap() = mesh.normals[i].cast<float>();
-    else p.normal_x = p.normal_y = p.normal_z = 0.f;
+    if (has_normals)
+      p.getNormalVector3fMap() = mesh.normals[i].cast<float>();
+    else
+      p.normal_x = p.normal_y = p.normal_z = 0.f;
     p.curvature = 0.f;
   }
   return cloud;

@@ -1,10 +1,11 @@
 #include "medskel/common/shapes.h"
-#include "medskel/common/geometry.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <map>
 #include <unordered_map>
+
+#include "medskel/common/geometry.h"
 
 namespace medskel {
 namespace shapes {
@@ -57,10 +58,9 @@ TriangleMesh icosphere(int subdivisions) {
                               {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
                               {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
   for (const auto& v : base) m.vertices.push_back(Eigen::Vector3d(v[0], v[1], v[2]).normalized());
-  m.faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-             {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-             {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-             {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  m.faces = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+             {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<int, int>, int> midpoint;
     auto mid = [&](int a, int b) {
@@ -262,8 +262,10 @@ TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>
           int ni = 0, no = 0;
           for (int c = 0; c < 4; ++c) {
             const long g = corner[tet[c]];
-            if (value[g] < 0) in[ni++] = g;
-            else out[no++] = g;
+            if (value[g] < 0)
+              in[ni++] = g;
+            else
+              out[no++] = g;
           }
           if (ni == 0 || no == 0) continue;
           Eigen::Vector3d cin = Eigen::Vector3d::Zero(), cout = Eigen::Vector3d::Zero();
@@ -306,8 +308,8 @@ TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>
       const int deg = adj.degree(v);
       for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
         mean += m.vertices[adj.neighbours[k]];
-      Eigen::Vector3d p = deg > 0 ? Eigen::Vector3d(0.5 * m.vertices[v] + 0.5 * mean / deg)
-                                  : m.vertices[v];
+      Eigen::Vector3d p =
+          deg > 0 ? Eigen::Vector3d(0.5 * m.vertices[v] + 0.5 * mean / deg) : m.vertices[v];
       for (int newton = 0; newton < 3; ++newton) {
         const Eigen::Vector3d g = gradient(p);
         const double g2 = g.squaredNorm();
@@ -340,7 +342,8 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
   const double length = pitch * holes / 2.0, width = 1.5 * hole_radius;
   auto f = [=](const Eigen::Vector3d& p) {
     // Distance in the plane to the rectangle minus the discs, then to the slab around it.
-    const double dx = std::max(std::abs(p.x()) - length, 0.0), dy = std::max(std::abs(p.y()) - width, 0.0);
+    const double dx = std::max(std::abs(p.x()) - length, 0.0),
+                 dy = std::max(std::abs(p.y()) - width, 0.0);
     double planar = std::hypot(dx, dy);
     for (int k = 0; k < holes; ++k) {
       const double cx = -length + pitch * (k + 0.5);
@@ -349,11 +352,12 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
     return std::hypot(planar, p.z()) - half;
   };
   const Eigen::Vector3d margin(half + 2 * h, half + 2 * h, half + 2 * h);
-  return implicitSurface(f, Eigen::Vector3d(-length, -width, 0) - margin, Eigen::Vector3d(length, width, 0) + margin, h);
+  return implicitSurface(f, Eigen::Vector3d(-length, -width, 0) - margin,
+                         Eigen::Vector3d(length, width, 0) + margin, h);
 }
 
-TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction, unsigned seed,
-                               int* inserted) {
+TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction,
+                               unsigned seed, int* inserted) {
   TriangleMesh m = input;
   // Coordinates on a dyadic grid (2^-16) make midpoints and cross products exact, so the
   // inserted slivers have exactly zero area, as they do in CAD exports.
@@ -372,7 +376,8 @@ TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double dupl
   int done = 0;
   const int nf = static_cast<int>(m.faces.size());
   for (int attempt = 0; attempt < 20 * count && done < count; ++attempt) {
-    const int f = static_cast<int>(next() % static_cast<unsigned>(nf)), k = static_cast<int>(next() % 3u);
+    const int f = static_cast<int>(next() % static_cast<unsigned>(nf)),
+              k = static_cast<int>(next() % 3u);
     const Face F = m.faces[f];
     const int a = F[k], b = F[(k + 1) % 3], c = F[(k + 2) % 3];
     const auto across = face_of.find({b, a});

@@ -1,12 +1,12 @@
-#include "medskel/common/union_find.h"
 #include "medskel/common/triangle_mesh.h"
-
-#include "medskel/common/geometry.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <numeric>
 #include <sstream>
+
+#include "medskel/common/geometry.h"
+#include "medskel/common/union_find.h"
 
 namespace medskel {
 
@@ -154,9 +154,9 @@ MeshStatistics computeStatistics(const TriangleMesh& mesh) {
 std::string MeshStatistics::toString() const {
   std::ostringstream o;
   o << vertices << " vertices, " << faces << " faces, " << components << " component(s), "
-    << boundary_edges << " boundary edge(s), " << nonmanifold_edges
-    << " non-manifold edge(s)";
-  if (nonmanifold_vertices) o << ", " << nonmanifold_vertices << " non-manifold vertex(es) (split for the genus)";
+    << boundary_edges << " boundary edge(s), " << nonmanifold_edges << " non-manifold edge(s)";
+  if (nonmanifold_vertices)
+    o << ", " << nonmanifold_vertices << " non-manifold vertex(es) (split for the genus)";
   o << ", Euler characteristic " << euler_characteristic;
   if (genus >= 0) o << ", genus " << genus;
   return o.str();

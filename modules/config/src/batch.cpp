@@ -1,16 +1,15 @@
 #include "medskel/config/batch.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/file_input.h"
-
-#include <yaml-cpp/yaml.h>
-
 #include <dirent.h>
 #include <sys/stat.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cctype>
 #include <set>
+
+#include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 
 namespace medskel {
 
@@ -26,7 +25,8 @@ bool hasMeshExtension(const std::string& name) {
   const auto dot = name.find_last_of('.');
   if (dot == std::string::npos) return false;
   std::string ext = name.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext == "ply" || ext == "obj" || ext == "off" || ext == "stl";
 }
 std::string at(const std::string& path, const YAML::Node& n) {
@@ -54,24 +54,32 @@ std::vector<BatchItem> loadBatchManifest(const std::string& path) {
     } else if (entry.IsMap()) {
       std::set<std::string> seen;
       for (const auto& kv : entry) {
-        if (!kv.first.IsScalar()) throw Error(at(path, kv.first) + ": a manifest key must be a plain word; allowed: input, set");
+        if (!kv.first.IsScalar())
+          throw Error(at(path, kv.first) +
+                      ": a manifest key must be a plain word; allowed: input, set");
         const std::string key = kv.first.Scalar();
-        if (!seen.insert(key).second) throw Error(at(path, kv.first) + ": key '" + key + "' appears twice");
+        if (!seen.insert(key).second)
+          throw Error(at(path, kv.first) + ": key '" + key + "' appears twice");
         if (key == "input") {
           if (!kv.second.IsScalar()) throw Error(at(path, kv.second) + ": 'input' needs a path");
           item.input = resolve(base, kv.second.Scalar());
         } else if (key == "set") {
-          if (!kv.second.IsMap()) throw Error(at(path, kv.second) + ": 'set' needs a map of section.key: value");
+          if (!kv.second.IsMap())
+            throw Error(at(path, kv.second) + ": 'set' needs a map of section.key: value");
           std::set<std::string> keys;
           for (const auto& o : kv.second) {
-            if (!o.first.IsScalar()) throw Error(at(path, o.first) + ": an override key is section.key");
-            if (!o.second.IsScalar()) throw Error(at(path, o.second) + ": override needs a single value");
+            if (!o.first.IsScalar())
+              throw Error(at(path, o.first) + ": an override key is section.key");
+            if (!o.second.IsScalar())
+              throw Error(at(path, o.second) + ": override needs a single value");
             if (!keys.insert(o.first.Scalar()).second)
-              throw Error(at(path, o.first) + ": override '" + o.first.Scalar() + "' appears twice");
+              throw Error(at(path, o.first) + ": override '" + o.first.Scalar() +
+                          "' appears twice");
             item.overrides.push_back(o.first.Scalar() + "=" + o.second.Scalar());
           }
         } else {
-          throw Error(at(path, kv.first) + ": unknown key '" + key + "' in a manifest entry; allowed: input, set");
+          throw Error(at(path, kv.first) + ": unknown key '" + key +
+                      "' in a manifest entry; allowed: input, set");
         }
       }
       if (item.input.empty()) throw Error(at(path, entry) + ": manifest entry without 'input'");
@@ -90,7 +98,8 @@ std::vector<BatchItem> scanMeshDirectory(const std::string& dir) {
   while (dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
     struct stat st;
-    if (hasMeshExtension(name) && ::stat((dir + "/" + name).c_str(), &st) == 0 && S_ISREG(st.st_mode))
+    if (hasMeshExtension(name) && ::stat((dir + "/" + name).c_str(), &st) == 0 &&
+        S_ISREG(st.st_mode))
       names.push_back(name);
   }
   ::closedir(d);
@@ -98,26 +107,6 @@ std::vector<BatchItem> scanMeshDirectory(const std::string& dir) {
   std::vector<BatchItem> items;
   for (const auto& n : names) items.push_back({dir + "/" + n, {}});
   return items;
-}
-
-ReportSummary readReportSummary(const std::string& path) {
-  ReportSummary s;
-  try {
-    const YAML::Node r = YAML::Load(readRegularFile(path, "report", kMaxManifestBytes));
-    s.vertices = r["input"]["vertices"].as<long>();
-    s.faces = r["input"]["faces"].as<long>();
-    s.genus = r["input"]["genus"].as<int>();
-    s.medial_points = r["outputs"]["valid_medial_points"].as<long>();
-    s.graph_nodes = r["outputs"]["graph_nodes"].as<long>();
-    s.graph_cycles = r["outputs"]["graph_cycles"].as<int>();
-    s.seconds = r["total_seconds"].as<double>();
-    if (r["input"]["sha256"]) s.input_sha256 = r["input"]["sha256"].as<std::string>();
-    if (r["config_sha256"]) s.config_sha256 = r["config_sha256"].as<std::string>();
-    s.ok = r["status"].as<std::string>() == "ok";
-  } catch (const std::exception&) {
-    s.ok = false;
-  }
-  return s;
 }
 
 }  // namespace medskel

@@ -1,14 +1,13 @@
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-
-#include "medskel/common/kd_tree.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <memory>
 #include <numeric>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/kd_tree.h"
 
 namespace medskel {
 
@@ -24,7 +23,8 @@ Eigen::Vector3d projectOntoFan(const Eigen::Vector3d& p, const TriangleMesh& mes
   double best_d2 = std::numeric_limits<double>::infinity();
   for (const int* f = begin; f != end; ++f) {
     const Face& F = mesh.faces[*f];
-    const Eigen::Vector3d q = closestPointOnTriangle(p, mesh.vertices[F[0]], mesh.vertices[F[1]], mesh.vertices[F[2]]);
+    const Eigen::Vector3d q =
+        closestPointOnTriangle(p, mesh.vertices[F[0]], mesh.vertices[F[1]], mesh.vertices[F[2]]);
     const double d2 = (q - p).squaredNorm();
     if (d2 < best_d2) {
       best_d2 = d2;
@@ -49,10 +49,11 @@ double fanArea(const TriangleMesh& m, const MeshAdjacency& adj, int v) {
 struct CurveSkeletonAdvection::Run {
   SurfaceSkeletonMesh* ms = nullptr;
   MeshAdjacency adj;
-  std::vector<Eigen::Vector3f> points, direction;  // valid original skeleton points, their directions
+  std::vector<Eigen::Vector3f> points,
+      direction;  // valid original skeleton points, their directions
   std::unique_ptr<KdTree3f> tree;
   double scale = 0, tol = 0;
-  std::vector<int> order;          // vertices by decreasing importance
+  std::vector<int> order;  // vertices by decreasing importance
   std::vector<char> blocked;
   std::vector<double> min_area;
   std::vector<Eigen::Vector3d> next;
@@ -65,7 +66,8 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   if (!cloud_ || !tangents_) throw Error("CurveSkeletonAdvection: no skeleton cloud or tangents");
   if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size())
     throw Error("CurveSkeletonAdvection: tangents do not match the skeleton cloud");
-  if (params_.max_iterations < 0) throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
+  if (params_.max_iterations < 0)
+    throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
   run_ = std::make_shared<Run>();
   Run& R = *run_;
   R.ms = &ms;
@@ -83,20 +85,26 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
     if (g.squaredNorm() == 0 && surface_) {
       // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
       // the way in, the skeleton point lies inwards of its feature points' midpoint.
-      const Eigen::Vector3f mid = 0.5f * (surface_->vertices[p.f1] + surface_->vertices[p.f2]).cast<float>();
+      const Eigen::Vector3f mid =
+          0.5f * (surface_->vertices[p.f1] + surface_->vertices[p.f2]).cast<float>();
       const Eigen::Vector3f in = Eigen::Vector3f(p.x, p.y, p.z) - mid;
       if (in.norm() > 1e-6f * p.radius) g = in.normalized();
     }
     R.direction.push_back(g);
   }
-  if (R.points.empty()) throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
-  R.tree = std::make_unique<KdTree3f>(R.points[0].data(), R.points.size(), sizeof(Eigen::Vector3f) / sizeof(float));
+  if (R.points.empty())
+    throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
+  R.tree = std::make_unique<KdTree3f>(R.points[0].data(), R.points.size(),
+                                      sizeof(Eigen::Vector3f) / sizeof(float));
 
-  R.scale = scale_ > 0 ? scale_ : surface_ ? boundingBoxDiagonal(surface_->vertices) : boundingBoxDiagonal(X);
+  R.scale = scale_ > 0 ? scale_
+            : surface_ ? boundingBoxDiagonal(surface_->vertices)
+                       : boundingBoxDiagonal(X);
   R.tol = params_.tolerance * R.scale;
   R.order.resize(nv);
   std::iota(R.order.begin(), R.order.end(), 0);
-  std::stable_sort(R.order.begin(), R.order.end(), [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
+  std::stable_sort(R.order.begin(), R.order.end(),
+                   [&](int a, int b) { return ms.importance[a] > ms.importance[b]; });
   R.blocked.assign(nv, 0);
   R.min_area.resize(nv);
   // A fan that starts below the threshold (M_S is folded and compressed along the skeleton's
@@ -127,11 +135,14 @@ std::size_t CurveSkeletonAdvection::step() {
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.
   auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
-    const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
-    const int found = R.tree->knn(q, params_.singular_neighbours, R.around.data(), R.around_d2.data());
+    const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()),
+                        static_cast<float>(x.z())};
+    const int found =
+        R.tree->knn(q, params_.singular_neighbours, R.around.data(), R.around_d2.data());
     for (int a = 0; a < found; ++a)
       for (int b = a + 1; b < found; ++b)
-        if (R.direction[R.around[a]].dot(R.direction[R.around[b]]) < params_.singular_cosine) return true;
+        if (R.direction[R.around[a]].dot(R.direction[R.around[b]]) < params_.singular_cosine)
+          return true;
     return false;
   };
   const std::size_t blocked_before = stats_.blocked;
@@ -142,7 +153,8 @@ std::size_t CurveSkeletonAdvection::step() {
   for (int v = 0; v < nv; ++v) {
     R.nearest[v] = -1;
     if (R.blocked[v] || adj.degree(v) == 0) continue;
-    const float q[3] = {static_cast<float>(X[v].x()), static_cast<float>(X[v].y()), static_cast<float>(X[v].z())};
+    const float q[3] = {static_cast<float>(X[v].x()), static_cast<float>(X[v].y()),
+                        static_cast<float>(X[v].z())};
     R.nearest[v] = R.tree->nearest(q);
   }
   for (int v : R.order) {
@@ -154,7 +166,8 @@ std::size_t CurveSkeletonAdvection::step() {
     if (R.nearest[v] < 0) continue;
     const Eigen::Vector3d g = R.direction[R.nearest[v]].cast<double>();
     if (g.squaredNorm() > 0) {
-      const Eigen::Vector3d moved = projectOntoFan(X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
+      const Eigen::Vector3d moved = projectOntoFan(
+          X[v] + delta * g, ms.mesh, fan + adj.face_offsets[v], fan + adj.face_offsets[v + 1]);
       max_move = std::max(max_move, (moved - X[v]).norm());
       X[v] = moved;
     }
@@ -174,8 +187,10 @@ std::size_t CurveSkeletonAdvection::step() {
     R.next[v] = X[v];
     if (R.blocked[v] || adj.degree(v) == 0) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
-    R.next[v] = (1 - params_.smoothing_weight) * X[v] + params_.smoothing_weight * mean / adj.degree(v);
+    for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+      mean += X[adj.neighbours[j]];
+    R.next[v] =
+        (1 - params_.smoothing_weight) * X[v] + params_.smoothing_weight * mean / adj.degree(v);
   }
   X.swap(R.next);
   const int it = stats_.iterations++;

@@ -1,10 +1,5 @@
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-#include "medskel/common/quaternary_heap.h"
-#include "medskel/common/union_find.h"
-
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
@@ -17,6 +12,11 @@
 #include <set>
 #include <tuple>
 
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/quaternary_heap.h"
+#include "medskel/common/union_find.h"
+
 namespace medskel {
 
 int SkeletonGraph::components() const {
@@ -25,7 +25,10 @@ int SkeletonGraph::components() const {
   int c = static_cast<int>(pos.size());
   for (const auto& e : edges) {
     const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
-    if (a != b) { parent[a] = b; --c; }
+    if (a != b) {
+      parent[a] = b;
+      --c;
+    }
   }
   return c;
 }
@@ -69,7 +72,6 @@ void SkeletonGraph::contract(const std::vector<int>& into) {
   edges.assign(unique.begin(), unique.end());
 }
 
-
 SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
   std::size_t collapsed_here = 0;
   if (!collapsed) collapsed = &collapsed_here;
@@ -103,8 +105,12 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     for (std::size_t i = 0; i < list.size(); ++i) {
       const int f = list[i];
       if (dead[f]) continue;
-      const int x = findRoot(parent, m.faces[f][0]), y = findRoot(parent, m.faces[f][1]), z = findRoot(parent, m.faces[f][2]);
-      if (x == y || y == z || x == z) { dead[f] = 1; continue; }
+      const int x = findRoot(parent, m.faces[f][0]), y = findRoot(parent, m.faces[f][1]),
+                z = findRoot(parent, m.faces[f][2]);
+      if (x == y || y == z || x == z) {
+        dead[f] = 1;
+        continue;
+      }
       list[keep++] = f;
       if (x == b || y == b || z == b) found = true;
     }
@@ -173,7 +179,10 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
   for (int v = 0; v < nv; ++v) {
     const int k = index[findRoot(parent, v)];
     const double d = (m.vertices[v] - g.pos[k]).squaredNorm();
-    if (d < best[k]) { best[k] = d; medoid[k] = m.vertices[v]; }
+    if (d < best[k]) {
+      best[k] = d;
+      medoid[k] = m.vertices[v];
+    }
   }
   g.pos = medoid;
   std::set<std::pair<int, int>> unique;
@@ -198,8 +207,11 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
     const int n = static_cast<int>(g.pos.size());
     std::vector<int> order(g.edges.size());
     std::iota(order.begin(), order.end(), 0);
-    auto length = [&](const std::pair<int, int>& e) { return (g.pos[e.first] - g.pos[e.second]).norm(); };
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return length(g.edges[a]) < length(g.edges[b]); });
+    auto length = [&](const std::pair<int, int>& e) {
+      return (g.pos[e.first] - g.pos[e.second]).norm();
+    };
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return length(g.edges[a]) < length(g.edges[b]); });
     std::vector<int> uf(n);
     std::iota(uf.begin(), uf.end(), 0);
     std::vector<std::vector<std::pair<int, double>>> tree(n);
@@ -207,7 +219,10 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
     for (int i : order) {
       const auto& e = g.edges[i];
       const int a = findRoot(uf, e.first), b = findRoot(uf, e.second);
-      if (a == b) { non_tree.push_back(i); continue; }
+      if (a == b) {
+        non_tree.push_back(i);
+        continue;
+      }
       uf[a] = b;
       tree[e.first].emplace_back(e.second, length(e));
       tree[e.second].emplace_back(e.first, length(e));
@@ -223,14 +238,24 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
         const int x = stack.back();
         stack.pop_back();
         for (auto [y, l] : tree[x])
-          if (depth[y] < 0) { depth[y] = depth[x] + 1; dist[y] = dist[x] + l; up[y] = x; stack.push_back(y); }
+          if (depth[y] < 0) {
+            depth[y] = depth[x] + 1;
+            dist[y] = dist[x] + l;
+            up[y] = x;
+            stack.push_back(y);
+          }
       }
     }
     auto cyclePath = [&](int a, int b) {
       std::vector<int> left, right;
       while (a != b) {
-        if (depth[a] >= depth[b]) { left.push_back(a); a = up[a]; }
-        else { right.push_back(b); b = up[b]; }
+        if (depth[a] >= depth[b]) {
+          left.push_back(a);
+          a = up[a];
+        } else {
+          right.push_back(b);
+          b = up[b];
+        }
       }
       left.push_back(a);
       left.insert(left.end(), right.rbegin(), right.rend());
@@ -242,8 +267,12 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
       const auto& e = g.edges[i];
       const auto cyc = cyclePath(e.first, e.second);
       double len = length(e);
-      for (std::size_t k = 1; k < cyc.size(); ++k) len += (g.pos[cyc[k]] - g.pos[cyc[k - 1]]).norm();
-      if (len < best) { best = len; best_cycle = cyc; }
+      for (std::size_t k = 1; k < cyc.size(); ++k)
+        len += (g.pos[cyc[k]] - g.pos[cyc[k - 1]]).norm();
+      if (len < best) {
+        best = len;
+        best_cycle = cyc;
+      }
     }
     if (best_cycle.empty()) break;
     std::vector<int> into(n);
@@ -257,7 +286,8 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
 
 // The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
 // surface distance, costly) is evaluated only for branches at least `floor` long.
-int pruneBranches(SkeletonGraph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra) {
+int pruneBranches(SkeletonGraph& g, double floor,
+                  const std::function<double(const Eigen::Vector3d&)>& extra) {
   // Rounds of: every leaf branch (leaf to its junction, in node order) shorter than the
   // threshold at its junction goes, one per junction per round, until a round prunes nothing.
   // The graph is edited in place between rounds (node ids fixed, one contraction at the end),
@@ -289,13 +319,18 @@ int pruneBranches(SkeletonGraph& g, double floor, const std::function<double(con
         prev = cur;
         cur = next;
       }
-      if (adj[cur].size() < 3 || taken[cur] == round) continue;  // a bare path, or a junction already edited
+      if (adj[cur].size() < 3 || taken[cur] == round)
+        continue;  // a bare path, or a junction already edited
       if (len >= floor) {
         if (extra_at[cur] < 0) extra_at[cur] = extra(g.pos[cur]);
         if (len >= extra_at[cur]) continue;
       }
       // Pruned nodes carry their vertices to the junction without moving it.
-      for (int x : branch) { into[x] = cur; taken[x] = round; g.weight[x] = 0; }
+      for (int x : branch) {
+        into[x] = cur;
+        taken[x] = round;
+        g.weight[x] = 0;
+      }
       dropped.insert(dropped.end(), branch.begin(), branch.end());
       taken[cur] = round;
       cut.emplace_back(cur, branch.back());
@@ -350,7 +385,8 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
     used.emplace(cur, prev);
     chain.push_back(cur);
     std::vector<double> arc(chain.size(), 0);
-    for (std::size_t i = 1; i < chain.size(); ++i) arc[i] = arc[i - 1] + (g.pos[chain[i]] - g.pos[chain[i - 1]]).norm();
+    for (std::size_t i = 1; i < chain.size(); ++i)
+      arc[i] = arc[i - 1] + (g.pos[chain[i]] - g.pos[chain[i - 1]]).norm();
     const double L = arc.back();
     const bool loop = chain.front() == chain.back();
     int m = std::max(1, static_cast<int>(std::lround(L / spacing)));
@@ -365,7 +401,8 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
       const double t = arc[seg] > arc[seg - 1] ? (s - arc[seg - 1]) / (arc[seg] - arc[seg - 1]) : 0;
       ids[k] = addNode((1 - t) * g.pos[chain[seg - 1]] + t * g.pos[chain[seg]]);
     }
-    for (int k = 0; k < m; ++k) edges.emplace(std::min(ids[k], ids[k + 1]), std::max(ids[k], ids[k + 1]));
+    for (int k = 0; k < m; ++k)
+      edges.emplace(std::min(ids[k], ids[k + 1]), std::max(ids[k], ids[k + 1]));
     for (std::size_t i = 1; i + 1 < chain.size(); ++i)
       node_map[chain[i]] = ids[std::clamp(static_cast<int>(std::lround(arc[i] / (L / m))), 0, m)];
   };
@@ -381,7 +418,8 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
     }
   out.edges.assign(edges.begin(), edges.end());
   out.vertex_node.resize(g.vertex_node.size());
-  for (std::size_t v = 0; v < g.vertex_node.size(); ++v) out.vertex_node[v] = node_map[g.vertex_node[v]];
+  for (std::size_t v = 0; v < g.vertex_node.size(); ++v)
+    out.vertex_node[v] = node_map[g.vertex_node[v]];
   return out;
 }
 
@@ -389,7 +427,8 @@ SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
     : surface_(surface), adjacency_(buildAdjacency(surface)) {
   std::vector<float> xyz;
   xyz.reserve(3 * surface.vertices.size());
-  for (const auto& v : surface.vertices) xyz.insert(xyz.end(), {float(v.x()), float(v.y()), float(v.z())});
+  for (const auto& v : surface.vertices)
+    xyz.insert(xyz.end(), {float(v.x()), float(v.y()), float(v.z())});
   tree_ = std::make_shared<KdTree3f>(xyz.data(), surface.vertices.size());
 }
 
@@ -403,7 +442,11 @@ double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
     const int v = nn[j];
     for (int k = adjacency_.face_offsets[v]; k < adjacency_.face_offsets[v + 1]; ++k) {
       const Face& F = surface_.faces[adjacency_.vertex_faces[k]];
-      best = std::min(best, (closestPointOnTriangle(p, surface_.vertices[F[0]], surface_.vertices[F[1]], surface_.vertices[F[2]]) - p).norm());
+      best =
+          std::min(best, (closestPointOnTriangle(p, surface_.vertices[F[0]],
+                                                 surface_.vertices[F[1]], surface_.vertices[F[2]]) -
+                          p)
+                             .norm());
     }
   }
   return best;
@@ -412,7 +455,8 @@ double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
 bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
   double omega = 0;  // solid angle sum (Van Oosterom & Strackee)
   for (const Face& F : surface.faces) {
-    const Eigen::Vector3d a = surface.vertices[F[0]] - p, b = surface.vertices[F[1]] - p, c = surface.vertices[F[2]] - p;
+    const Eigen::Vector3d a = surface.vertices[F[0]] - p, b = surface.vertices[F[1]] - p,
+                          c = surface.vertices[F[2]] - p;
     const double la = a.norm(), lb = b.norm(), lc = c.norm();
     const double num = a.dot(b.cross(c));
     const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
@@ -421,8 +465,10 @@ bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
   return omega / (4 * kPi) > 0.5;
 }
 
-void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out) {
-  if (collapsed.vertices.size() != surface.vertices.size() || collapsed.faces.size() != surface.faces.size())
+void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface,
+                                 CurveSkeleton& out) {
+  if (collapsed.vertices.size() != surface.vertices.size() ||
+      collapsed.faces.size() != surface.faces.size())
     throw Error("CurveSkeletonGraph: the collapsed mesh does not have the surface's connectivity");
   if (!(params_.node_spacing > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
   stats_ = CurveSkeletonGraphStats();
@@ -431,9 +477,11 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMe
   SkeletonGraph g = collapseFaces(collapsed, &stats_.collapsed_edges);
   const MeshStatistics topo = computeStatistics(surface);
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
-  stats_.branches_pruned = pruneBranches(g, params_.min_branch_length * diag, [&](const Eigen::Vector3d& junction) {
-    return params_.branch_radius_factor > 0 ? params_.branch_radius_factor * distance(junction) : 0.0;
-  });
+  stats_.branches_pruned =
+      pruneBranches(g, params_.min_branch_length * diag, [&](const Eigen::Vector3d& junction) {
+        return params_.branch_radius_factor > 0 ? params_.branch_radius_factor * distance(junction)
+                                                : 0.0;
+      });
   stats_.nodes_before_resampling = g.pos.size();
   SkeletonGraph r = resampleBranches(g, params_.node_spacing * diag);
   out.nodes = r.pos;

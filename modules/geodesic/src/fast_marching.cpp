@@ -1,16 +1,17 @@
 #include "medskel/geodesic/fast_marching.h"
 
-#include "medskel/common/quaternary_heap.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <unordered_map>
 
+#include "medskel/common/quaternary_heap.h"
+
 namespace medskel {
 
-double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB, double* wC) {
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB,
+                         double* wC) {
   const double inf = std::numeric_limits<double>::infinity();
   const double edge_b = std::isfinite(tB) ? tB + std::sqrt(g11) : inf;
   const double edge_c = std::isfinite(tC) ? tC + std::sqrt(g22) : inf;
@@ -50,10 +51,16 @@ double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double t
 }
 
 namespace {
-void heapPush(std::vector<std::pair<double, int>>& h, double key, int v) { quaternaryHeapPush(h, std::make_pair(key, v)); }
-std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) { return quaternaryHeapPop(h); }
+void heapPush(std::vector<std::pair<double, int>>& h, double key, int v) {
+  quaternaryHeapPush(h, std::make_pair(key, v));
+}
+std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) {
+  return quaternaryHeapPop(h);
+}
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 }  // namespace
 
 FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_steps)
@@ -74,7 +81,9 @@ FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_step
   edge_lengths_.resize(adjacency_.neighbours.size());
   for (std::size_t v = 0; v + 1 < adjacency_.neighbour_offsets.size(); ++v)
     for (int k = adjacency_.neighbour_offsets[v]; k < adjacency_.neighbour_offsets[v + 1]; ++k)
-      max_edge_ = std::max(max_edge_, edge_lengths_[k] = (mesh_.vertices[adjacency_.neighbours[k]] - mesh_.vertices[v]).norm());
+      max_edge_ = std::max(
+          max_edge_,
+          edge_lengths_[k] = (mesh_.vertices[adjacency_.neighbours[k]] - mesh_.vertices[v]).norm());
   buildCorners(max_unfold_steps);
 }
 
@@ -127,15 +136,33 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
         // Continue across the edge of G that the section still lies beyond.
         int next_p, next_q;
         Eigen::Vector2d np, nq, no;
-        if (!ok_b) { next_p = P; next_q = X; np = P2; nq = X2; no = Q2; }   // X leans to C
-        else { next_p = X; next_q = Q; np = X2; nq = Q2; no = P2; }        // X leans to B
+        if (!ok_b) {
+          next_p = P;
+          next_q = X;
+          np = P2;
+          nq = X2;
+          no = Q2;
+        }  // X leans to C
+        else {
+          next_p = X;
+          next_q = Q;
+          np = X2;
+          nq = Q2;
+          no = P2;
+        }  // X leans to B
         int next_edge = -1;
         for (int j = 0; j < 3; ++j) {
           const int a = G[j], b = G[(j + 1) % 3];
           if ((a == next_p && b == next_q) || (a == next_q && b == next_p)) next_edge = j;
         }
         if (next_edge < 0) break;
-        P = next_p; Q = next_q; P2 = np; Q2 = nq; O2 = no; cur = g; edge = next_edge;
+        P = next_p;
+        Q = next_q;
+        P2 = np;
+        Q2 = nq;
+        O2 = no;
+        cur = g;
+        edge = next_edge;
       }
       if (done) {
         ++split_obtuse_;
@@ -146,7 +173,8 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
     }
   }
   corner_offsets_.assign(nv + 1, 0);
-  for (int v = 0; v < nv; ++v) corner_offsets_[v + 1] = corner_offsets_[v] + static_cast<int>(per_vertex[v].size());
+  for (int v = 0; v < nv; ++v)
+    corner_offsets_[v + 1] = corner_offsets_[v] + static_cast<int>(per_vertex[v].size());
   corners_.reserve(corner_offsets_[nv]);
   for (auto& list : per_vertex) corners_.insert(corners_.end(), list.begin(), list.end());
   // Per directed edge v -> w (CSR slot of w in v's neighbours): w's corners that contain v, so
@@ -166,7 +194,8 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
     slot_corner.erase(std::unique(slot_corner.begin(), slot_corner.end()), slot_corner.end());
     edge_corner_offsets_.assign(nb.size() + 1, 0);
     for (const auto& sc : slot_corner) ++edge_corner_offsets_[sc.first + 1];
-    for (std::size_t k = 0; k < nb.size(); ++k) edge_corner_offsets_[k + 1] += edge_corner_offsets_[k];
+    for (std::size_t k = 0; k < nb.size(); ++k)
+      edge_corner_offsets_[k + 1] += edge_corner_offsets_[k];
     edge_corners_.resize(slot_corner.size());
     for (std::size_t i = 0; i < slot_corner.size(); ++i) edge_corners_[i] = slot_corner[i].second;
   }
@@ -175,7 +204,8 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
     for (int c = corner_offsets_[v]; c < corner_offsets_[v + 1]; ++c)
       for (int x : {corners_[c].b, corners_[c].c}) {
         const auto nb = adjacency_.neighbours.begin();
-        if (!std::binary_search(nb + adjacency_.neighbour_offsets[v], nb + adjacency_.neighbour_offsets[v + 1], x))
+        if (!std::binary_search(nb + adjacency_.neighbour_offsets[v],
+                                nb + adjacency_.neighbour_offsets[v + 1], x))
           dep.emplace_back(x, v);
       }
   std::sort(dep.begin(), dep.end());
@@ -289,7 +319,8 @@ void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, 
   track_directions_ = false;
 }
 
-double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided, double bound) {
+double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided,
+                              double bound) {
   newQuery();
   const auto& V = fm_->mesh().vertices;
   const auto& adj = fm_->adjacency();
@@ -366,8 +397,9 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
         const double tb = alive(cn.b) ? state_[cn.b].dist : kInf;
         const double tc = alive(cn.c) ? state_[cn.c].dist : kInf;
         double wb = 0, wc = 0;
-        const double t = track_directions_ ? fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc, &wb, &wc)
-                                           : fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc);
+        const double t = track_directions_
+                             ? fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc, &wb, &wc)
+                             : fmmTriangleUpdate(cn.g11, cn.g12, cn.g22, tb, tc);
         if (t < best) {
           best = t;
           if (track_directions_) {
@@ -391,7 +423,8 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
       relax(adj.neighbours[k], state_[v].dist + lengths[k], edge_corners.data() + edge_offsets[k],
             edge_corners.data() + edge_offsets[k + 1]);
-    for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k) relax(deps[k], kInf, nullptr, nullptr);
+    for (int k = dep_offsets[v]; k < dep_offsets[v + 1]; ++k)
+      relax(deps[k], kInf, nullptr, nullptr);
     if (v == target) break;
     if (targets && pending_[v] == current_) {
       pending_[v] = 0;
@@ -468,7 +501,10 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
   const std::size_t max_steps = 4 * visited_ + 1000;
   bool ok = false;
   for (std::size_t step = 0; step < max_steps; ++step) {
-    if (vertex == source) { ok = true; break; }
+    if (vertex == source) {
+      ok = true;
+      break;
+    }
     if (vertex >= 0) {
       const Eigen::Vector3d& pv = V[vertex];
       const double tv = T(vertex);
@@ -478,7 +514,11 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
       for (int k = adj.neighbour_offsets[vertex]; k < adj.neighbour_offsets[vertex + 1]; ++k) {
         const int w = adj.neighbours[k];
         const double rate = (tv - T(w)) / fm_->edgeLengths()[k];
-        if (std::isfinite(rate) && rate > best_rate) { best_rate = rate; best_vertex = w; best_face = -1; }
+        if (std::isfinite(rate) && rate > best_rate) {
+          best_rate = rate;
+          best_vertex = w;
+          best_face = -1;
+        }
       }
       for (int k = adj.face_offsets[vertex]; k < adj.face_offsets[vertex + 1]; ++k) {
         const int f = adj.vertex_faces[k];
@@ -488,19 +528,28 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
         while (F[f][j] != vertex) ++j;
         const int b = F[f][(j + 1) % 3], c = F[f][(j + 2) % 3];
         const Eigen::Vector3d e1 = V[b] - pv, e2 = V[c] - pv, d = -g;
-        const double a11 = e1.dot(e1), a12 = e1.dot(e2), a22 = e2.dot(e2), det = a11 * a22 - a12 * a12;
+        const double a11 = e1.dot(e1), a12 = e1.dot(e2), a22 = e2.dot(e2),
+                     det = a11 * a22 - a12 * a12;
         if (!(det > 0)) continue;
         const double r1 = e1.dot(d), r2 = e2.dot(d);
         const double alpha = (a22 * r1 - a12 * r2) / det, beta = (a11 * r2 - a12 * r1) / det;
         if (alpha < 0 || beta < 0 || alpha + beta <= 0) continue;
         const double rate = g.norm();
         if (rate > best_rate) {
-          best_rate = rate; best_face = f; best_vertex = -1; fb = b; fc = c;
+          best_rate = rate;
+          best_face = f;
+          best_vertex = -1;
+          fb = b;
+          fc = c;
           best_lambda = beta / (alpha + beta);
         }
       }
       if (best_face >= 0) {
-        ea = fb; eb = fc; lambda = best_lambda; from_face = best_face; vertex = -1;
+        ea = fb;
+        eb = fc;
+        lambda = best_lambda;
+        from_face = best_face;
+        vertex = -1;
         out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
       } else if (best_vertex >= 0) {
         vertex = best_vertex;
@@ -512,9 +561,12 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
     }
     // On edge (ea, eb), entered from from_face.
     if (ea == source || eb == source || lambda <= 1e-12 || lambda >= 1 - 1e-12) {
-      if (ea == source) vertex = ea;
-      else if (eb == source) vertex = eb;
-      else vertex = lambda <= 1e-12 ? ea : eb;
+      if (ea == source)
+        vertex = ea;
+      else if (eb == source)
+        vertex = eb;
+      else
+        vertex = lambda <= 1e-12 ? ea : eb;
       out.polyline.push_back(V[vertex]);
       continue;
     }
@@ -529,7 +581,10 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
       out.polyline.push_back(V[vertex]);
     };
     Eigen::Vector3d g;
-    if (g_face < 0 || !gradient(g_face, g)) { slide(); continue; }
+    if (g_face < 0 || !gradient(g_face, g)) {
+      slide();
+      continue;
+    }
     int c = -1;
     for (int j = 0; j < 3; ++j)
       if (F[g_face][j] != ea && F[g_face][j] != eb) c = F[g_face][j];
@@ -541,7 +596,10 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
     const Eigen::Vector3d d = -g, ab = V[eb] - V[ea];
     Eigen::Vector3d inward = V[c] - V[ea];
     inward -= inward.dot(ab) / ab.squaredNorm() * ab;
-    if (d.dot(inward) <= 0) { slide(); continue; }
+    if (d.dot(inward) <= 0) {
+      slide();
+      continue;
+    }
     const Eigen::Vector3d N = ab.cross(V[c] - V[ea]);
     bool moved = false;
     for (const auto& [p, q] : {std::make_pair(ea, c), std::make_pair(eb, c)}) {
@@ -551,7 +609,10 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
       const double s = (V[p] - x).cross(pq).dot(N) / denom;
       const double u = (V[p] - x).cross(d).dot(N) / denom;
       if (s > 0 && u >= -1e-9 && u <= 1 + 1e-9) {
-        ea = p; eb = q; lambda = std::clamp(u, 0.0, 1.0); from_face = g_face;
+        ea = p;
+        eb = q;
+        lambda = std::clamp(u, 0.0, 1.0);
+        from_face = g_face;
         out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
         moved = true;
         break;
@@ -567,7 +628,10 @@ void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
       int next = -1;
       double tn = T(v);
       for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-        if (T(adj.neighbours[k]) < tn) { tn = T(adj.neighbours[k]); next = adj.neighbours[k]; }
+        if (T(adj.neighbours[k]) < tn) {
+          tn = T(adj.neighbours[k]);
+          next = adj.neighbours[k];
+        }
       if (next < 0) break;
       v = next;
       out.polyline.push_back(V[v]);

@@ -1,16 +1,16 @@
 #include "medskel/geodesic/geodesic_importance.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-
 #include <omp.h>
 
 #include <algorithm>
 #include <array>
-#include <cmath>
-#include <map>
 #include <atomic>
+#include <cmath>
 #include <limits>
+#include <map>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
 
 namespace medskel {
 
@@ -46,7 +46,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   std::vector<int> job_of(keyed.size());
   for (std::size_t i = 0; i < keyed.size(); ++i) {
     if (i == 0 || keyed[i].first != keyed[i - 1].first)
-      jobs.push_back({static_cast<int>(keyed[i].first / nv), static_cast<int>(keyed[i].first % nv)});
+      jobs.push_back(
+          {static_cast<int>(keyed[i].first / nv), static_cast<int>(keyed[i].first % nv)});
     job_of[i] = static_cast<int>(jobs.size()) - 1;
   }
   stats_.unique_pairs = jobs.size();
@@ -100,7 +101,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
     }
     std::vector<int> count(ncells);
     int max_count = 0;
-    for (int c = 0; c < ncells; ++c) max_count = std::max(max_count, count[c] = offset[c + 1] - offset[c]);
+    for (int c = 0; c < ncells; ++c)
+      max_count = std::max(max_count, count[c] = offset[c + 1] - offset[c]);
     std::vector<std::vector<int>> bucket(max_count + 1);
     for (int c = 0; c < ncells; ++c)
       if (count[c] > 0) bucket[count[c]].push_back(c);
@@ -148,7 +150,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         for (int j : group) centroid += V[nearEnd(j)] / static_cast<double>(group.size());
         int source = nearEnd(group[0]);
         for (int j : group)
-          if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm()) source = nearEnd(j);
+          if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm())
+            source = nearEnd(j);
         // A pair with an end at the source is marched exactly to its other end: at the source
         // itself the transported start direction is undefined.
         auto targetOf = [&](int j) { return farEnd(j) == source ? nearEnd(j) : farEnd(j); };
@@ -195,7 +198,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         }
         visited[group[0]] = visits;
         const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0) progress_(double(done) / total);
+        if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0)
+          progress_(double(done) / total);
       }
     }
   } else if (params_.shared_sources && !params_.euclidean_guidance) {
@@ -214,7 +218,9 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
       groups.back().pairs.push_back(static_cast<int>(j));
     }
     // Largest groups first: better load balance at the end of the loop.
-    std::stable_sort(groups.begin(), groups.end(), [](const Group& x, const Group& y) { return x.pairs.size() > y.pairs.size(); });
+    std::stable_sort(groups.begin(), groups.end(), [](const Group& x, const Group& y) {
+      return x.pairs.size() > y.pairs.size();
+    });
     marches = groups.size();
     const long total = static_cast<long>(groups.size());
 #pragma omp parallel num_threads(threads)
@@ -286,7 +292,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         }
         visited[g.pairs[0]] = visits;
         const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
+        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0)
+          progress_(double(done) / total);
       }
     }
   } else {
@@ -318,7 +325,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
         traced[j] = path.traced;
         visited[j] = visits;
         const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0) progress_(double(done) / total);
+        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0)
+          progress_(double(done) / total);
       }
     }
   }
@@ -349,7 +357,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   deinitCompute();
 }
 
-double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial) {
+double estimateExactVisits(const TriangleMesh& surface,
+                           const pcl::PointCloud<MedialPoint>& medial) {
   const auto& V = surface.vertices;
   double area = 0;
   for (const Face& F : surface.faces) area += triangleArea(V[F[0]], V[F[1]], V[F[2]]);

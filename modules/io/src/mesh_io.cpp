@@ -1,8 +1,6 @@
 #include "medskel/io/mesh_io.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/file_input.h"
-#include "medskel/io/ply.h"
+#include <sys/stat.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -16,7 +14,10 @@
 #include <new>
 #include <numeric>
 #include <sstream>
-#include <sys/stat.h>
+
+#include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
+#include "medskel/io/ply.h"
 
 namespace medskel {
 
@@ -27,7 +28,8 @@ std::string lowerExtension(const std::string& path) {
   const auto slash = path.find_last_of('/');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
   std::string ext = path.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -36,10 +38,12 @@ std::string readWholeFile(const std::string& path) { return readRegularFile(path
 // Adds polygon `poly` (already 0-based and range-checked) as a triangle fan.
 void addPolygon(TriangleMesh& m, const std::vector<int>& poly, long* triangulated) {
   if (poly.size() > 3 && triangulated) ++*triangulated;
-  for (std::size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
+  for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+    m.faces.push_back({poly[0], poly[k], poly[k + 1]});
 }
 
-void checkIndices(const std::string& path, const std::vector<int>& poly, std::size_t nv, std::size_t face) {
+void checkIndices(const std::string& path, const std::vector<int>& poly, std::size_t nv,
+                  std::size_t face) {
   if (poly.size() < 3)
     throw Error(path + ": face " + std::to_string(face) + " has fewer than 3 vertices");
   for (int i : poly)
@@ -50,7 +54,7 @@ void checkIndices(const std::string& path, const std::vector<int>& poly, std::si
 
 // Tokeniser that skips '#' comments, for OFF.
 class Tokens {
-public:
+ public:
   explicit Tokens(const std::string& d) : d_(d) {}
   bool next(std::string& tok) {
     for (;;) {
@@ -72,7 +76,7 @@ public:
     while (p_ < d_.size() && d_[p_] != '\n') ++p_;
   }
 
-private:
+ private:
   const std::string& d_;
   std::size_t p_ = 0;
 };
@@ -86,11 +90,13 @@ double parseNumber(const std::string& path, const std::string& tok, const char* 
 }
 
 // A count or an index: a whole number in [lo, hi], named in the message otherwise.
-long long parseCount(const std::string& path, const std::string& tok, long long lo, long long hi, const char* what) {
+long long parseCount(const std::string& path, const std::string& tok, long long lo, long long hi,
+                     const char* what) {
   long long v = 0;
   if (!parseInteger(tok, lo, hi, v))
-    throw Error(path + ": " + std::string(what) + " '" + tok.substr(0, 40) + "' is not a whole number in [" +
-                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw Error(path + ": " + std::string(what) + " '" + tok.substr(0, 40) +
+                "' is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "]");
   return v;
 }
 
@@ -109,7 +115,8 @@ TriangleMesh readOff(const std::string& path, const std::string& data, long* tri
   // Every vertex takes at least 6 bytes ("0 0 0\n"), every face at least 8 ("3 0 1 2\n"): counts
   // beyond that are refused before any memory is taken.
   const long long limit = static_cast<long long>(data.size());
-  const long long nv = parseCount(path, a, 0, std::min(kMaxIndex, limit / 6 + 1), "OFF vertex count");
+  const long long nv =
+      parseCount(path, a, 0, std::min(kMaxIndex, limit / 6 + 1), "OFF vertex count");
   const long long nf = parseCount(path, b, 0, limit / 8 + 1, "OFF face count");
   parseCount(path, c, 0, std::numeric_limits<long long>::max(), "OFF edge count");
   TriangleMesh m;
@@ -129,7 +136,8 @@ TriangleMesh readOff(const std::string& path, const std::string& data, long* tri
   std::vector<int> poly;
   for (long long f = 0; f < nf; ++f) {
     if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
-    const long long n = parseCount(path, tok, 0, std::min<long long>(1000000, limit / 2 + 1), "OFF face size");
+    const long long n =
+        parseCount(path, tok, 0, std::min<long long>(1000000, limit / 2 + 1), "OFF face size");
     poly.resize(static_cast<std::size_t>(n));
     for (auto& i : poly) {
       if (!t.next(tok)) throw Error(path + ": file ends inside the face list");
@@ -139,7 +147,8 @@ TriangleMesh readOff(const std::string& path, const std::string& data, long* tri
     checkIndices(path, poly, m.vertices.size(), static_cast<std::size_t>(f));
     addPolygon(m, poly, tri);
   }
-  if (t.next(tok)) throw Error(path + ": unexpected data '" + tok.substr(0, 40) + "' after the last face");
+  if (t.next(tok))
+    throw Error(path + ": unexpected data '" + tok.substr(0, 40) + "' after the last face");
   return m;
 }
 
@@ -166,7 +175,8 @@ TriangleMesh readObj(const std::string& path, const std::string& data_in, long* 
   std::size_t line_no = 0, pos = start;
   while (pos < data_in.size()) {
     const std::size_t eol = data_in.find('\n', pos);
-    const std::string line = data_in.substr(pos, (eol == std::string::npos ? data_in.size() : eol) - pos);
+    const std::string line =
+        data_in.substr(pos, (eol == std::string::npos ? data_in.size() : eol) - pos);
     pos = eol == std::string::npos ? data_in.size() : eol + 1;
     ++line_no;
     const auto at = [&]() { return path + ": line " + std::to_string(line_no) + ": "; };
@@ -183,11 +193,13 @@ TriangleMesh readObj(const std::string& path, const std::string& data_in, long* 
         const std::string idx = tokens[k].substr(0, tokens[k].find('/'));
         long long i = 0;
         if (!parseInteger(idx, -kMaxIndex, kMaxIndex, i) || i == 0)
-          throw Error(at() + "vertex index '" + idx.substr(0, 40) + "' is not a non-zero whole number");
+          throw Error(at() + "vertex index '" + idx.substr(0, 40) +
+                      "' is not a non-zero whole number");
         // Negative indices count back from the vertices read so far.
         i = i < 0 ? static_cast<long long>(m.vertices.size()) + i : i - 1;
         if (i < 0 || i > kMaxIndex)
-          throw Error(at() + "vertex index '" + idx.substr(0, 40) + "' refers before the first vertex");
+          throw Error(at() + "vertex index '" + idx.substr(0, 40) +
+                      "' refers before the first vertex");
         poly.push_back(static_cast<int>(i));
       }
       polys.push_back(poly);
@@ -198,7 +210,8 @@ TriangleMesh readObj(const std::string& path, const std::string& data_in, long* 
     try {
       checkIndices(path, polys[f], m.vertices.size(), f);
     } catch (const Error& e) {
-      throw Error(path + ": line " + std::to_string(poly_lines[f]) + std::string(e.what()).substr(path.size()));
+      throw Error(path + ": line " + std::to_string(poly_lines[f]) +
+                  std::string(e.what()).substr(path.size()));
     }
     addPolygon(m, polys[f], tri);
   }
@@ -257,8 +270,9 @@ TriangleMesh readStl(const std::string& path, const std::string& data) {
       std::string x, y, z;
       if (!(in >> x >> y >> z)) throw Error(where() + "file ends inside a facet (in a vertex)");
       if (k >= 3) throw Error(where() + "facet with more than 3 vertices");
-      v[k++] = Eigen::Vector3d(parseNumber(path, x, "coordinate"), parseNumber(path, y, "coordinate"),
-                               parseNumber(path, z, "coordinate"));
+      v[k++] =
+          Eigen::Vector3d(parseNumber(path, x, "coordinate"), parseNumber(path, y, "coordinate"),
+                          parseNumber(path, z, "coordinate"));
     } else if (tok == "endfacet") {
       if (!in_facet || k != 3) throw Error(where() + "facet without 3 vertices");
       addTriangle(v);
@@ -272,7 +286,9 @@ TriangleMesh readStl(const std::string& path, const std::string& data) {
     }
   }
   if (in_facet) throw Error(where() + "file ends inside a facet (missing 'endfacet')");
-  if (!ended) throw Error(path + ": file ends before 'endsolid' (truncated after facet " + std::to_string(facet) + ")");
+  if (!ended)
+    throw Error(path + ": file ends before 'endsolid' (truncated after facet " +
+                std::to_string(facet) + ")");
   return m;
 }
 
@@ -325,8 +341,9 @@ void orientConsistently(TriangleMesh& m, MeshCleaningReport& report, const std::
     i = j;
   }
   if (nonmanifold)
-    report.warnings.push_back(what + ": " + std::to_string(nonmanifold) +
-                              " non-manifold edge(s); orientation is propagated across manifold edges only");
+    report.warnings.push_back(
+        what + ": " + std::to_string(nonmanifold) +
+        " non-manifold edge(s); orientation is propagated across manifold edges only");
   std::vector<int> flip(nf, -1);  // -1 unvisited, 0 keep, 1 flip
   long conflicts = 0, propagated_flips = 0, outward_flips = 0;
   std::vector<int> stack, component;
@@ -356,7 +373,8 @@ void orientConsistently(TriangleMesh& m, MeshCleaningReport& report, const std::
     double volume = 0;
     for (int f : component) {
       const Eigen::Vector3d a = m.vertices[m.faces[f][0]] - centre;
-      Eigen::Vector3d b = m.vertices[m.faces[f][1]] - centre, c = m.vertices[m.faces[f][2]] - centre;
+      Eigen::Vector3d b = m.vertices[m.faces[f][1]] - centre,
+                      c = m.vertices[m.faces[f][2]] - centre;
       if (flip[f]) std::swap(b, c);
       volume += a.dot(b.cross(c));
     }
@@ -395,29 +413,37 @@ TriangleMesh readMeshFile(const std::string& path, long* triangulated, std::stri
   if (::stat(path.c_str(), &st) != 0) throw Error(path + ": no such file");
   if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
   if (!isMeshFileName(path))
-    throw Error(path + ": unknown mesh file extension '" + ext + "' (expected .ply, .obj, .off or .stl)");
+    throw Error(path + ": unknown mesh file extension '" + ext +
+                "' (expected .ply, .obj, .off or .stl)");
   std::string local;
   std::string& data = file_bytes ? *file_bytes : local;
   data = readWholeFile(path);
   return parseMeshData(data, ext, path, triangulated);
 }
 
-TriangleMesh parseMeshData(const std::string& data, const std::string& format, const std::string& name,
-                           long* triangulated) {
+TriangleMesh parseMeshData(const std::string& data, const std::string& format,
+                           const std::string& name, long* triangulated) {
   TriangleMesh m;
-  if (format == "ply") m = readPly(name, data, triangulated);
-  else if (format == "off") m = readOff(name, data, triangulated);
-  else if (format == "obj") m = readObj(name, data, triangulated);
-  else if (format == "stl") m = readStl(name, data);
-  else throw Error(name + ": unknown mesh format '" + format + "' (expected ply, obj, off or stl)");
+  if (format == "ply")
+    m = readPly(name, data, triangulated);
+  else if (format == "off")
+    m = readOff(name, data, triangulated);
+  else if (format == "obj")
+    m = readObj(name, data, triangulated);
+  else if (format == "stl")
+    m = readStl(name, data);
+  else
+    throw Error(name + ": unknown mesh format '" + format + "' (expected ply, obj, off or stl)");
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (!m.vertices[i].allFinite())
-      throw Error(name + ": vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
+      throw Error(name + ": vertex " + std::to_string(i) +
+                  " has a non-finite coordinate (NaN or infinity)");
   // The stages work in single precision: a coordinate float cannot hold is refused, not
   // turned into infinity.
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (m.vertices[i].cwiseAbs().maxCoeff() > std::numeric_limits<float>::max())
-      throw Error(name + ": vertex " + std::to_string(i) + " has a coordinate beyond single precision (|x| > 3.4e38)");
+      throw Error(name + ": vertex " + std::to_string(i) +
+                  " has a coordinate beyond single precision (|x| > 3.4e38)");
   return m;
 }
 
@@ -476,7 +502,9 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
           for (int v : m.faces[f]) incident[cursor[v]++] = f;
     }
     std::vector<char> touched(m.faces.size(), 0);
-    auto facesOf = [&](int v) { return std::make_pair(incident.data() + offset[v], incident.data() + offset[v + 1]); };
+    auto facesOf = [&](int v) {
+      return std::make_pair(incident.data() + offset[v], incident.data() + offset[v + 1]);
+    };
     auto has = [](const Face& f, int v) { return f[0] == v || f[1] == v || f[2] == v; };
     auto neighbourhoodTouched = [&](std::initializer_list<int> vs) {
       for (int v : vs)
@@ -501,9 +529,11 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
     for (int f : slivers) {
       const Face F = m.faces[f];
       if (neighbourhoodTouched({F[0], F[1], F[2]})) continue;
-      // Corner k's opposite edge is (F[k+1], F[k+2]); the longest edge is opposite the middle corner.
+      // Corner k's opposite edge is (F[k+1], F[k+2]); the longest edge is opposite the middle
+      // corner.
       double len[3];
-      for (int k = 0; k < 3; ++k) len[k] = (m.vertices[F[(k + 1) % 3]] - m.vertices[F[(k + 2) % 3]]).squaredNorm();
+      for (int k = 0; k < 3; ++k)
+        len[k] = (m.vertices[F[(k + 1) % 3]] - m.vertices[F[(k + 2) % 3]]).squaredNorm();
       const int shortest = static_cast<int>(std::min_element(len, len + 3) - len);
       if (len[shortest] == 0.0) {
         // Collapse the zero-length edge (a, b) into a: the faces holding both disappear.
@@ -516,8 +546,10 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
         std::sort(opposite.begin(), opposite.end());
         const auto na = neighbours(a), nb = neighbours(b);
         std::vector<int> common;
-        std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
-        if (common != opposite || opposite.size() != 2) continue;  // the collapse would pinch the surface
+        std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(),
+                              std::back_inserter(common));
+        if (common != opposite || opposite.size() != 2)
+          continue;  // the collapse would pinch the surface
         touch({a, b});
         for (auto [it, end] = facesOf(b); it != end; ++it) {
           Face& g = m.faces[*it];
@@ -533,7 +565,8 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
         changed = true;
       } else {
         const int longest = static_cast<int>(std::max_element(len, len + 3) - len);
-        const int c = F[longest], a = F[(longest + 1) % 3], b = F[(longest + 2) % 3];  // F = (c, a, b)
+        const int c = F[longest], a = F[(longest + 1) % 3],
+                  b = F[(longest + 2) % 3];  // F = (c, a, b)
         // The face across (a, b), traversing it as b -> a (consistent orientation).
         int g = -1, d = -1, count = 0;
         for (auto [it, end] = facesOf(a); it != end; ++it) {
@@ -574,7 +607,8 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
   report.input_vertices = static_cast<long>(m.vertices.size());
   report.input_faces = static_cast<long>(m.faces.size());
   if (m.vertices.empty()) throw Error(what + ": the mesh is empty (no vertices)");
-  if (m.faces.empty()) throw Error(what + ": the mesh has no faces (a point cloud is not a closed surface)");
+  if (m.faces.empty())
+    throw Error(what + ": the mesh has no faces (a point cloud is not a closed surface)");
 
   // 1. Merge exact duplicate positions where they open the surface: a vertex on a boundary edge
   //    (a triangle soup such as STL, or a seam) is stitched to its coincident twins; coincident
@@ -598,7 +632,8 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
   std::iota(rep.begin(), rep.end(), 0);
   for (std::size_t i = 0; i < order.size();) {
     std::size_t j = i;
-    while (j < order.size() && m.vertices[order[j]] == m.vertices[order[i]]) rep[order[j++]] = order[i];
+    while (j < order.size() && m.vertices[order[j]] == m.vertices[order[i]])
+      rep[order[j++]] = order[i];
     report.merged_vertices += static_cast<long>(j - i - 1);
     i = j;
   }
@@ -612,8 +647,10 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
     std::vector<Face> distinct;
     distinct.reserve(m.faces.size());
     for (const Face& f : m.faces) {
-      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) ++report.dropped_degenerate_faces;
-      else distinct.push_back(f);
+      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2])
+        ++report.dropped_degenerate_faces;
+      else
+        distinct.push_back(f);
     }
     m.faces.swap(distinct);
   }
@@ -657,28 +694,32 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
     }
   for (Face& f : m.faces)
     for (int& v : f) v = new_index[v];
-  report.dropped_unused_vertices = static_cast<long>(nv) - report.merged_vertices - report.collapsed_vertices -
-                                   static_cast<long>(vertices.size());
+  report.dropped_unused_vertices = static_cast<long>(nv) - report.merged_vertices -
+                                   report.collapsed_vertices - static_cast<long>(vertices.size());
   m.vertices.swap(vertices);
 
   // 4. Orientation, 5. normals.
   orientConsistently(m, report, what);
   const MeshStatistics stats = computeStatistics(m);
   const bool was_closed = any_zero && before.boundary_edges == 0 && before.nonmanifold_edges == 0;
-  if (was_closed && (stats.boundary_edges > 0 || stats.genus != before.genus || stats.components != before.components))
-    report.warnings.push_back(what + ": cleaning changed the topology of the closed input (genus " +
-                              std::to_string(before.genus) + " -> " + std::to_string(stats.genus) + ", " +
-                              std::to_string(before.components) + " -> " + std::to_string(stats.components) +
-                              " component(s), " + std::to_string(stats.boundary_edges) +
-                              " boundary edges): zero-area faces that neither an edge flip nor an edge collapse "
-                              "could remove were dropped");
+  if (was_closed && (stats.boundary_edges > 0 || stats.genus != before.genus ||
+                     stats.components != before.components))
+    report.warnings.push_back(
+        what + ": cleaning changed the topology of the closed input (genus " +
+        std::to_string(before.genus) + " -> " + std::to_string(stats.genus) + ", " +
+        std::to_string(before.components) + " -> " + std::to_string(stats.components) +
+        " component(s), " + std::to_string(stats.boundary_edges) +
+        " boundary edges): zero-area faces that neither an edge flip nor an edge collapse "
+        "could remove were dropped");
   if (stats.boundary_edges > 0)
-    report.warnings.push_back(what + ": the mesh is not closed (" + std::to_string(stats.boundary_edges) +
+    report.warnings.push_back(what + ": the mesh is not closed (" +
+                              std::to_string(stats.boundary_edges) +
                               " boundary edges); inside and outside are not well defined");
   computeVertexNormals(m);
 }
 
-TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report, std::string* file_bytes) {
+TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report,
+                             std::string* file_bytes) {
   MeshCleaningReport local;
   MeshCleaningReport& r = report ? *report : local;
   try {
@@ -697,7 +738,8 @@ std::string MeshCleaningReport::toString() const {
   if (merged_vertices) o << "; merged " << merged_vertices << " duplicate vertex(es)";
   if (flipped_edges) o << "; flipped " << flipped_edges << " edge(s) under zero-area face(s)";
   if (collapsed_vertices) o << "; collapsed " << collapsed_vertices << " zero-length edge(s)";
-  if (dropped_degenerate_faces) o << "; dropped " << dropped_degenerate_faces << " degenerate face(s)";
+  if (dropped_degenerate_faces)
+    o << "; dropped " << dropped_degenerate_faces << " degenerate face(s)";
   if (dropped_duplicate_faces) o << "; dropped " << dropped_duplicate_faces << " duplicate face(s)";
   if (dropped_unused_vertices) o << "; dropped " << dropped_unused_vertices << " unused vertex(es)";
   if (flipped_faces) o << "; flipped " << flipped_faces << " face(s)";
@@ -728,7 +770,8 @@ void saveMesh(const std::string& path, const TriangleMesh& mesh) {
     return;
   }
   if (ext != "obj" && ext != "off")
-    throw Error(path + ": cannot write meshes with extension '" + ext + "' (use .ply, .obj or .off)");
+    throw Error(path + ": cannot write meshes with extension '" + ext +
+                "' (use .ply, .obj or .off)");
   writeFileAtomically(path, [&](std::ostream& out) {
     out.precision(9);
     if (ext == "off") {
@@ -736,8 +779,10 @@ void saveMesh(const std::string& path, const TriangleMesh& mesh) {
       for (const auto& v : mesh.vertices) out << v.x() << " " << v.y() << " " << v.z() << "\n";
       for (const Face& f : mesh.faces) out << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
     } else {
-      for (const auto& v : mesh.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-      for (const Face& f : mesh.faces) out << "f " << f[0] + 1 << " " << f[1] + 1 << " " << f[2] + 1 << "\n";
+      for (const auto& v : mesh.vertices)
+        out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+      for (const Face& f : mesh.faces)
+        out << "f " << f[0] + 1 << " " << f[1] + 1 << " " << f[2] + 1 << "\n";
     }
   });
 }

@@ -1,22 +1,21 @@
 #include "medskel/io/ply.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/file_input.h"
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
+
+#include "medskel/common/error.h"
+#include "medskel/common/file_input.h"
 
 namespace medskel {
 
-void writeFileAtomically(const std::string& path,
-                         const std::function<void(std::ostream&)>& write) {
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   try {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -35,8 +34,8 @@ void writeFileAtomically(const std::string& path,
 
 void PlyData::addColumn(const std::string& name, Type type, std::vector<double> values) {
   if (values.size() != num_vertices)
-    throw Error("PLY column '" + name + "' has " + std::to_string(values.size()) +
-                " values for " + std::to_string(num_vertices) + " vertices");
+    throw Error("PLY column '" + name + "' has " + std::to_string(values.size()) + " values for " +
+                std::to_string(num_vertices) + " vertices");
   columns.push_back({name, type, std::move(values)});
 }
 
@@ -51,10 +50,15 @@ void PlyData::write(const std::string& path) const {
     out << "ply\nformat binary_little_endian 1.0\ncomment written by medskel\n";
     out << "element vertex " << num_vertices << "\n";
     for (const auto& c : columns)
-      out << "property " << (c.type == Type::Float32 ? "float" : c.type == Type::Float64 ? "double" : "int") << " "
-          << c.name << "\n";
-    if (!faces.empty()) out << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\n";
-    if (!edges.empty()) out << "element edge " << edges.size() << "\nproperty int vertex1\nproperty int vertex2\n";
+      out << "property "
+          << (c.type == Type::Float32   ? "float"
+              : c.type == Type::Float64 ? "double"
+                                        : "int")
+          << " " << c.name << "\n";
+    if (!faces.empty())
+      out << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\n";
+    if (!edges.empty())
+      out << "element edge " << edges.size() << "\nproperty int vertex1\nproperty int vertex2\n";
     out << "end_header\n";
     std::vector<char> row;
     for (std::size_t v = 0; v < num_vertices; ++v) {
@@ -109,11 +113,20 @@ Scalar scalarType(const std::string& t) {
 
 int typeSize(Scalar t) {
   switch (t) {
-    case Scalar::Int8: case Scalar::UInt8: return 1;
-    case Scalar::Int16: case Scalar::UInt16: return 2;
-    case Scalar::Int32: case Scalar::UInt32: case Scalar::Float32: return 4;
-    case Scalar::Float64: return 8;
-    default: return 0;
+    case Scalar::Int8:
+    case Scalar::UInt8:
+      return 1;
+    case Scalar::Int16:
+    case Scalar::UInt16:
+      return 2;
+    case Scalar::Int32:
+    case Scalar::UInt32:
+    case Scalar::Float32:
+      return 4;
+    case Scalar::Float64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -132,7 +145,7 @@ struct Element {
 constexpr double kMaxListLength = 1e6;
 
 class Reader {
-public:
+ public:
   Reader(const std::string& path, const std::string& data, std::size_t pos, Format fmt)
       : path_(path), data_(data), pos_(pos), fmt_(fmt) {}
 
@@ -146,14 +159,40 @@ public:
     if (fmt_ == Format::BinaryBE)
       for (int i = 0; i < size / 2; ++i) std::swap(b[i], b[size - 1 - i]);
     switch (type) {
-      case Scalar::Int8: return static_cast<std::int8_t>(b[0]);
-      case Scalar::UInt8: return b[0];
-      case Scalar::Int16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case Scalar::Int32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case Scalar::Float32: { float v; std::memcpy(&v, b, 4); return v; }
-      default: { double v; std::memcpy(&v, b, 8); return v; }
+      case Scalar::Int8:
+        return static_cast<std::int8_t>(b[0]);
+      case Scalar::UInt8:
+        return b[0];
+      case Scalar::Int16: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Scalar::UInt16: {
+        std::uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Scalar::Int32: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Scalar::UInt32: {
+        std::uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Scalar::Float32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      default: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
   }
 
@@ -165,8 +204,9 @@ public:
       pos_ = at;
       char text[64];
       std::snprintf(text, sizeof text, "%.17g", v);
-      fail(std::string(what) + " " + text + " is not a whole number in [" + std::to_string(static_cast<long long>(lo)) +
-           ", " + std::to_string(static_cast<long long>(hi)) + "]");
+      fail(std::string(what) + " " + text + " is not a whole number in [" +
+           std::to_string(static_cast<long long>(lo)) + ", " +
+           std::to_string(static_cast<long long>(hi)) + "]");
     }
     return static_cast<long long>(v);
   }
@@ -177,7 +217,8 @@ public:
       while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
       if (pos_ < data_.size()) fail("unexpected data after the last element");
     } else if (pos_ < data_.size()) {
-      fail(std::to_string(data_.size() - pos_) + " byte(s) after the last element (counts do not match the data)");
+      fail(std::to_string(data_.size() - pos_) +
+           " byte(s) after the last element (counts do not match the data)");
     }
   }
 
@@ -185,13 +226,14 @@ public:
 
   [[noreturn]] void fail(const std::string& problem) const {
     if (fmt_ == Format::Ascii) {
-      const long line = 1 + static_cast<long>(std::count(data_.begin(), data_.begin() + static_cast<long>(pos_), '\n'));
+      const long line = 1 + static_cast<long>(std::count(
+                                data_.begin(), data_.begin() + static_cast<long>(pos_), '\n'));
       throw Error(path_ + ": line " + std::to_string(line) + ": " + problem);
     }
     throw Error(path_ + ": byte " + std::to_string(pos_) + ": " + problem);
   }
 
-private:
+ private:
   double asciiNumber() {
     while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
     if (pos_ >= data_.size()) fail("file ends inside the data");
@@ -200,7 +242,8 @@ private:
     const std::string token = data_.substr(pos_, end - pos_);
     char* stop = nullptr;
     const double v = std::strtod(token.c_str(), &stop);
-    if (token.empty() || *stop != '\0') fail("malformed number '" + token.substr(0, 40) + "' in the data section");
+    if (token.empty() || *stop != '\0')
+      fail("malformed number '" + token.substr(0, 40) + "' in the data section");
     pos_ = end;
     return v;
   }
@@ -213,7 +256,9 @@ private:
 
 }  // namespace
 
-PlyData PlyData::read(const std::string& path) { return parse(readRegularFile(path, "PLY file"), path); }
+PlyData PlyData::read(const std::string& path) {
+  return parse(readRegularFile(path, "PLY file"), path);
+}
 
 PlyData PlyData::parse(const std::string& data, const std::string& path) {
   // The magic is the whole first line: "ply" (LF or CRLF).
@@ -244,17 +289,24 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
     if (word == "comment" || word == "obj_info") continue;
     if (word == "format") {
       if (have_format) throw headerError("a second 'format' line");
-      if (words.size() != 3 || words[2] != "1.0") throw headerError("malformed format line '" + line + "'");
+      if (words.size() != 3 || words[2] != "1.0")
+        throw headerError("malformed format line '" + line + "'");
       const std::string& f = words[1];
-      if (f == "ascii") fmt = Format::Ascii;
-      else if (f == "binary_little_endian") fmt = Format::BinaryLE;
-      else if (f == "binary_big_endian") fmt = Format::BinaryBE;
-      else throw headerError("unknown PLY format '" + f + "'");
+      if (f == "ascii")
+        fmt = Format::Ascii;
+      else if (f == "binary_little_endian")
+        fmt = Format::BinaryLE;
+      else if (f == "binary_big_endian")
+        fmt = Format::BinaryBE;
+      else
+        throw headerError("unknown PLY format '" + f + "'");
       have_format = true;
     } else if (word == "element") {
       long long count = 0;
-      if (words.size() != 3 || !parseInteger(words[2], 0, std::numeric_limits<long long>::max(), count))
-        throw headerError("malformed element line '" + line + "' (expected: element NAME COUNT, COUNT >= 0)");
+      if (words.size() != 3 ||
+          !parseInteger(words[2], 0, std::numeric_limits<long long>::max(), count))
+        throw headerError("malformed element line '" + line +
+                          "' (expected: element NAME COUNT, COUNT >= 0)");
       for (const auto& e : elements)
         if (e.name == words[1]) throw headerError("element '" + words[1] + "' is declared twice");
       Element e;
@@ -265,7 +317,8 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
       if (elements.empty()) throw headerError("PLY property before any element");
       Property p;
       p.list = words.size() > 1 && words[1] == "list";
-      if (words.size() != (p.list ? 5u : 3u)) throw headerError("malformed PLY property line '" + line + "'");
+      if (words.size() != (p.list ? 5u : 3u))
+        throw headerError("malformed PLY property line '" + line + "'");
       p.type = scalarType(words[p.list ? 3 : 1]);
       if (p.list) p.count_type = scalarType(words[2]);
       p.name = words.back();
@@ -290,27 +343,29 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
     for (const Element& e : elements) {
       double row = 0;
       for (const auto& p : e.properties)
-        row += fmt == Format::Ascii ? 2.0 : static_cast<double>(typeSize(p.list ? p.count_type : p.type));
+        row += fmt == Format::Ascii ? 2.0
+                                    : static_cast<double>(typeSize(p.list ? p.count_type : p.type));
       needed += row * static_cast<double>(e.count);
       if (e.properties.empty() && e.count > 0 && (e.name == "vertex" || e.name == "face"))
         throw Error(path + ": element '" + e.name + "' has no properties");
     }
     if (needed > available + 1)
-      throw Error(path + ": the header declares more data (at least " + std::to_string(static_cast<long long>(needed)) +
-                  " bytes) than the file holds (" + std::to_string(static_cast<long long>(available)) +
-                  " bytes after the header)");
+      throw Error(path + ": the header declares more data (at least " +
+                  std::to_string(static_cast<long long>(needed)) + " bytes) than the file holds (" +
+                  std::to_string(static_cast<long long>(available)) + " bytes after the header)");
   }
   PlyData ply;
   Reader reader(path, data, pos, fmt);
   for (const Element& e : elements) {
-    const bool is_vertex = e.name == "vertex", is_face = e.name == "face", is_edge = e.name == "edge";
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face",
+               is_edge = e.name == "edge";
     if (e.properties.empty()) continue;  // count-only elements carry no data
     if (is_vertex) {
       ply.num_vertices = e.count;
       for (const auto& p : e.properties)
         if (!p.list)
           ply.columns.push_back({p.name,
-                                 p.type == Scalar::Float64 ? Type::Float64
+                                 p.type == Scalar::Float64   ? Type::Float64
                                  : p.type == Scalar::Float32 ? Type::Float32
                                                              : Type::Int32,
                                  std::vector<double>(e.count)});
@@ -319,8 +374,10 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
     enum Role { kSkip, kColumn, kPolygon, kVertex1, kVertex2 };
     std::vector<Role> role;
     for (const auto& p : e.properties)
-      role.push_back(p.list ? (is_face && (p.name == "vertex_indices" || p.name == "vertex_index") ? kPolygon : kSkip)
-                     : is_vertex ? kColumn
+      role.push_back(p.list ? (is_face && (p.name == "vertex_indices" || p.name == "vertex_index")
+                                   ? kPolygon
+                                   : kSkip)
+                     : is_vertex                      ? kColumn
                      : is_edge && p.name == "vertex1" ? kVertex1
                      : is_edge && p.name == "vertex2" ? kVertex2
                                                       : kSkip);
@@ -334,7 +391,8 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
           const long long n = reader.integer(p.count_type, 0, kMaxListLength, "list length");
           if (role[k] == kPolygon) {
             std::vector<int> list(static_cast<std::size_t>(n));
-            for (auto& x : list) x = static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "vertex index"));
+            for (auto& x : list)
+              x = static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "vertex index"));
             ply.polygons.push_back(std::move(list));
           } else {
             for (long long m = 0; m < n; ++m) reader.scalar(p.type);
@@ -342,7 +400,8 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
         } else if (role[k] == kColumn) {
           ply.columns[column++].values[i] = reader.scalar(p.type);
         } else if (role[k] == kVertex1 || role[k] == kVertex2) {
-          const int v = static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "edge vertex"));
+          const int v =
+              static_cast<int>(reader.integer(p.type, -kIndexMax, kIndexMax, "edge vertex"));
           (role[k] == kVertex1 ? v1 : v2) = v;
         } else {
           reader.scalar(p.type);

@@ -1,12 +1,11 @@
 #include "medskel/io/skeleton_export.h"
 
-#include "medskel/io/skeleton_io.h"
-
-#include "medskel/common/error.h"
-
 #include <charconv>
 #include <cmath>
 #include <ostream>
+
+#include "medskel/common/error.h"
+#include "medskel/io/skeleton_io.h"
 
 namespace medskel {
 
@@ -24,25 +23,34 @@ void saveVtp(const std::string& path, const PlyData& data, bool node_ids) {
     if (!x || !y || !z) throw Error(path + ": no vertex positions to write");
     const std::size_t n = data.num_vertices;
     out << "<?xml version=\"1.0\"?>\n"
-        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-        << "<PolyData>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"0\" NumberOfLines=\"" << data.edges.size()
-        << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << data.faces.size() << "\">\n<PointData>\n";
+        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+           "header_type=\"UInt64\">\n"
+        << "<PolyData>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"0\" NumberOfLines=\""
+        << data.edges.size() << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << data.faces.size()
+        << "\">\n<PointData>\n";
     auto values = [&](const std::vector<double>& v) {
-      for (std::size_t i = 0; i < v.size(); ++i) out << (i % 8 ? " " : "\n") << shortestNumber(v[i]);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        out << (i % 8 ? " " : "\n") << shortestNumber(v[i]);
       out << "\n";
     };
     const auto *nx = data.column("nx"), *ny = data.column("ny"), *nz = data.column("nz");
     if (nx && ny && nz) {
-      out << "<DataArray type=\"Float32\" Name=\"Normals\" NumberOfComponents=\"3\" format=\"ascii\">";
+      out << "<DataArray type=\"Float32\" Name=\"Normals\" NumberOfComponents=\"3\" "
+             "format=\"ascii\">";
       std::vector<double> v;
-      for (std::size_t i = 0; i < n; ++i) v.insert(v.end(), {nx->values[i], ny->values[i], nz->values[i]});
+      for (std::size_t i = 0; i < n; ++i)
+        v.insert(v.end(), {nx->values[i], ny->values[i], nz->values[i]});
       values(v);
       out << "</DataArray>\n";
     }
     for (const auto& c : data.columns) {
-      if (c.name == "x" || c.name == "y" || c.name == "z" || c.name == "nx" || c.name == "ny" || c.name == "nz")
+      if (c.name == "x" || c.name == "y" || c.name == "z" || c.name == "nx" || c.name == "ny" ||
+          c.name == "nz")
         continue;
-      out << "<DataArray type=\"" << (c.type == PlyData::Type::Int32 ? "Int32" : c.type == PlyData::Type::Float64 ? "Float64" : "Float32")
+      out << "<DataArray type=\""
+          << (c.type == PlyData::Type::Int32     ? "Int32"
+              : c.type == PlyData::Type::Float64 ? "Float64"
+                                                 : "Float32")
           << "\" Name=\"" << c.name << "\" format=\"ascii\">";
       values(c.values);
       out << "</DataArray>\n";
@@ -54,10 +62,12 @@ void saveVtp(const std::string& path, const PlyData& data, bool node_ids) {
       values(ids);
       out << "</DataArray>\n";
     }
-    out << "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">";
+    out << "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+           "format=\"ascii\">";
     std::vector<double> xyz;
     xyz.reserve(3 * n);
-    for (std::size_t i = 0; i < n; ++i) xyz.insert(xyz.end(), {x->values[i], y->values[i], z->values[i]});
+    for (std::size_t i = 0; i < n; ++i)
+      xyz.insert(xyz.end(), {x->values[i], y->values[i], z->values[i]});
     values(xyz);
     out << "</DataArray>\n</Points>\n";
     auto cells = [&](const char* tag, std::size_t count, int size, auto corner) {
@@ -72,9 +82,11 @@ void saveVtp(const std::string& path, const PlyData& data, bool node_ids) {
       values(offsets);
       out << "</DataArray>\n</" << tag << ">\n";
     };
-    cells("Lines", data.edges.size(), 2,
-          [&](std::size_t i, int k) { return static_cast<double>(k ? data.edges[i].second : data.edges[i].first); });
-    cells("Polys", data.faces.size(), 3, [&](std::size_t i, int k) { return static_cast<double>(data.faces[i][k]); });
+    cells("Lines", data.edges.size(), 2, [&](std::size_t i, int k) {
+      return static_cast<double>(k ? data.edges[i].second : data.edges[i].first);
+    });
+    cells("Polys", data.faces.size(), 3,
+          [&](std::size_t i, int k) { return static_cast<double>(data.faces[i][k]); });
     out << "</Piece>\n</PolyData>\n</VTKFile>\n";
   });
 }
@@ -82,22 +94,25 @@ void saveVtp(const std::string& path, const PlyData& data, bool node_ids) {
 SkeletonForest saveSwc(const std::string& path, const CurveSkeleton& s) {
   const SkeletonForest forest = skeletonForest(s);
   writeFileAtomically(path, [&](std::ostream& out) {
-    out << "# curve skeleton written by medskel: " << s.nodes.size() << " nodes, " << forest.trees << " tree(s)\n"
+    out << "# curve skeleton written by medskel: " << s.nodes.size() << " nodes, " << forest.trees
+        << " tree(s)\n"
         << "# columns: id type x y z radius parent (type 0: undefined; parent -1: a root)\n";
     // SWC ids follow the breadth-first order, so every parent precedes its children.
     std::vector<int> id(s.nodes.size());
-    for (std::size_t k = 0; k < forest.order.size(); ++k) id[forest.order[k]] = static_cast<int>(k) + 1;
+    for (std::size_t k = 0; k < forest.order.size(); ++k)
+      id[forest.order[k]] = static_cast<int>(k) + 1;
     if (!forest.cut_edges.empty()) {
-      out << "# the graph has " << forest.cut_edges.size() << " cycle(s); SWC holds trees, so these edges "
+      out << "# the graph has " << forest.cut_edges.size()
+          << " cycle(s); SWC holds trees, so these edges "
           << "(ids as below) are left out:";
       for (const auto& e : forest.cut_edges) out << " " << id[e.first] << "-" << id[e.second];
       out << "\n";
     }
     for (int v : forest.order) {
       const auto& p = s.nodes[v];
-      out << id[v] << " 0 " << shortestNumber(p.x()) << " " << shortestNumber(p.y()) << " " << shortestNumber(p.z())
-          << " " << shortestNumber(s.radius.empty() ? 0.0 : s.radius[v]) << " "
-          << (forest.parent[v] < 0 ? -1 : id[forest.parent[v]]) << "\n";
+      out << id[v] << " 0 " << shortestNumber(p.x()) << " " << shortestNumber(p.y()) << " "
+          << shortestNumber(p.z()) << " " << shortestNumber(s.radius.empty() ? 0.0 : s.radius[v])
+          << " " << (forest.parent[v] < 0 ? -1 : id[forest.parent[v]]) << "\n";
     }
   });
   return forest;  // cut edges as node indices (the file names them by SWC id)
@@ -108,17 +123,20 @@ void saveGraphMl(const std::string& path, const CurveSkeleton& s) {
     out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         << "<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">\n";
     for (const char* k : {"x", "y", "z", "radius"})
-      out << "  <key id=\"" << k << "\" for=\"node\" attr.name=\"" << k << "\" attr.type=\"double\"/>\n";
+      out << "  <key id=\"" << k << "\" for=\"node\" attr.name=\"" << k
+          << "\" attr.type=\"double\"/>\n";
     out << "  <key id=\"length\" for=\"edge\" attr.name=\"length\" attr.type=\"double\"/>\n"
         << "  <graph id=\"curve_skeleton\" edgedefault=\"undirected\">\n";
     for (std::size_t i = 0; i < s.nodes.size(); ++i) {
       const auto& p = s.nodes[i];
-      out << "    <node id=\"n" << i << "\"><data key=\"x\">" << shortestNumber(p.x()) << "</data><data key=\"y\">"
-          << shortestNumber(p.y()) << "</data><data key=\"z\">" << shortestNumber(p.z()) << "</data><data key=\"radius\">"
+      out << "    <node id=\"n" << i << "\"><data key=\"x\">" << shortestNumber(p.x())
+          << "</data><data key=\"y\">" << shortestNumber(p.y()) << "</data><data key=\"z\">"
+          << shortestNumber(p.z()) << "</data><data key=\"radius\">"
           << shortestNumber(s.radius.empty() ? 0.0 : s.radius[i]) << "</data></node>\n";
     }
     for (const auto& e : s.edges)
-      out << "    <edge source=\"n" << e.first << "\" target=\"n" << e.second << "\"><data key=\"length\">"
+      out << "    <edge source=\"n" << e.first << "\" target=\"n" << e.second
+          << "\"><data key=\"length\">"
           << shortestNumber((s.nodes[e.first] - s.nodes[e.second]).norm()) << "</data></edge>\n";
     out << "  </graph>\n</graphml>\n";
   });
@@ -143,7 +161,8 @@ const std::vector<std::string>& exportFormats() {
 }
 
 std::vector<std::string> exportFiles(const std::string& format) {
-  if (format == "vtp") return {"surface.vtp", "surface_skeleton.vtp", "curve_skeleton_mesh.vtp", "curve_skeleton.vtp"};
+  if (format == "vtp")
+    return {"surface.vtp", "surface_skeleton.vtp", "curve_skeleton_mesh.vtp", "curve_skeleton.vtp"};
   if (format == "swc") return {"curve_skeleton.swc"};
   if (format == "graphml") return {"curve_skeleton.graphml"};
   if (format == "polyline") return {"curve_skeleton.polylines.txt"};
@@ -153,9 +172,11 @@ std::vector<std::string> exportFiles(const std::string& format) {
 ExportResult exportOutputs(const std::string& dir, const std::string& format) {
   ExportResult r;
   if (format == "vtp") {
-    for (const char* stem : {"surface", "surface_skeleton", "curve_skeleton_mesh", "curve_skeleton"}) {
+    for (const char* stem :
+         {"surface", "surface_skeleton", "curve_skeleton_mesh", "curve_skeleton"}) {
       const std::string name = std::string(stem) + ".vtp";
-      saveVtp(dir + "/" + name, PlyData::read(dir + "/" + stem + ".ply"), std::string(stem) == "curve_skeleton");
+      saveVtp(dir + "/" + name, PlyData::read(dir + "/" + stem + ".ply"),
+              std::string(stem) == "curve_skeleton");
       r.files.push_back(name);
     }
     return r;
@@ -168,9 +189,12 @@ ExportResult exportOutputs(const std::string& dir, const std::string& format) {
   const CurveSkeleton s = loadCurveSkeleton(dir + "/curve_skeleton.ply");
   r.files = exportFiles(format);
   const std::string path = dir + "/" + r.files[0];
-  if (format == "swc") r.swc_cut_edges = saveSwc(path, s).cut_edges;
-  else if (format == "graphml") saveGraphMl(path, s);
-  else savePolylines(path, s);
+  if (format == "swc")
+    r.swc_cut_edges = saveSwc(path, s).cut_edges;
+  else if (format == "graphml")
+    saveGraphMl(path, s);
+  else
+    savePolylines(path, s);
   return r;
 }
 

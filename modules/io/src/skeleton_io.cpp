@@ -8,8 +8,8 @@ namespace medskel {
 namespace {
 // Positions in float32, or in float64 where float32 would lose digits (far from the origin);
 // directions (normals) always in float32.
-void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y, const char* z,
-            bool positions = true) {
+void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, const char* y,
+            const char* z, bool positions = true) {
   const char* names[3] = {x, y, z};
   const PlyData::Type type =
       positions && !localFrameOrigin(v).isZero() ? PlyData::Type::Float64 : PlyData::Type::Float32;
@@ -20,12 +20,14 @@ void addXyz(PlyData& ply, const std::vector<Eigen::Vector3d>& v, const char* x, 
   }
 }
 
-std::vector<Eigen::Vector3d> readXyz(const PlyData& ply, const std::string& path, const char* x = "x",
-                                     const char* y = "y", const char* z = "z") {
+std::vector<Eigen::Vector3d> readXyz(const PlyData& ply, const std::string& path,
+                                     const char* x = "x", const char* y = "y",
+                                     const char* z = "z") {
   const auto *cx = ply.column(x), *cy = ply.column(y), *cz = ply.column(z);
   if (!cx || !cy || !cz) throw Error(path + ": vertices lack " + x + ", " + y + " or " + z);
   std::vector<Eigen::Vector3d> v(ply.num_vertices);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = Eigen::Vector3d(cx->values[i], cy->values[i], cz->values[i]);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    v[i] = Eigen::Vector3d(cx->values[i], cy->values[i], cz->values[i]);
   return v;
 }
 
@@ -33,8 +35,8 @@ void checkFaces(const std::vector<Face>& faces, std::size_t n, const std::string
   for (const Face& f : faces)
     for (int k = 0; k < 3; ++k)
       if (f[k] < 0 || static_cast<std::size_t>(f[k]) >= n)
-        throw Error(path + ": a face references vertex " + std::to_string(f[k]) + " outside the " + std::to_string(n) +
-                    " vertices");
+        throw Error(path + ": a face references vertex " + std::to_string(f[k]) + " outside the " +
+                    std::to_string(n) + " vertices");
 }
 }  // namespace
 
@@ -57,11 +59,13 @@ void saveCurveSkeleton(const std::string& path, const CurveSkeleton& cs) {
   ply.write(path);
 }
 
-void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface, const std::vector<int>* map) {
+void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface,
+                            const std::vector<int>* map) {
   PlyData ply;
   ply.num_vertices = surface.vertices.size();
   addXyz(ply, surface.vertices, "x", "y", "z");
-  if (surface.normals.size() == surface.vertices.size()) addXyz(ply, surface.normals, "nx", "ny", "nz", false);
+  if (surface.normals.size() == surface.vertices.size())
+    addXyz(ply, surface.normals, "nx", "ny", "nz", false);
   if (map) ply.addColumn("skeleton_node", PlyData::Type::Int32, *map);
   ply.faces = surface.faces;
   ply.write(path);
@@ -83,7 +87,8 @@ SurfaceSkeletonMesh loadSurfaceSkeleton(const std::string& path) {
 
 CurveSkeleton loadCurveSkeleton(const std::string& path) {
   const PlyData ply = PlyData::read(path);
-  const auto *x = ply.column("x"), *y = ply.column("y"), *z = ply.column("z"), *r = ply.column("radius");
+  const auto *x = ply.column("x"), *y = ply.column("y"), *z = ply.column("z"),
+             *r = ply.column("radius");
   if (!x || !y || !z) throw Error(path + ": a curve skeleton needs vertex x, y and z");
   CurveSkeleton s;
   for (std::size_t i = 0; i < ply.num_vertices; ++i) {

@@ -14,7 +14,8 @@ double shrinkingBallRadius(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
   return d.squaredNorm() / denom;
 }
 
-double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& q) {
   const Eigen::Vector3d u = p - c, v = q - c;
   return std::atan2(u.cross(v).norm(), u.dot(v));
 }

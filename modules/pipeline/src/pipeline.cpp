@@ -1,22 +1,26 @@
 #include "medskel/pipeline/pipeline.h"
-#include "medskel/common/geometry.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/pcl_conversions.h"
-#include "medskel/medial/shrinking_ball_medial_axis.h"
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <sys/resource.h>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/common/pcl_conversions.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
 
 namespace medskel {
 
 namespace {
 class Clock {
-public:
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-private:
+ public:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 }  // namespace
@@ -28,10 +32,12 @@ double effectiveAnchorSpacing(const PipelineParameters& P, double estimated_visi
   return kAutoAnchorSpacing;
 }
 
-PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& P, PipelineStage last,
+PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& P,
+                           PipelineStage last,
                            const std::function<void(const PipelineResult::Timing&)>& on_stage,
                            const std::function<void(const std::string&, double)>& progress) {
-  if (surface.normals.size() != surface.vertices.size()) throw Error("runPipeline: the surface has no vertex normals");
+  if (surface.normals.size() != surface.vertices.size())
+    throw Error("runPipeline: the surface has no vertex normals");
   PipelineResult R;
   // Far from the world origin the stages' float32 positions would lose digits (a unit sphere at
   // x = 1e7 lost 144 of its 642 vertices to rounding): they run on a translated copy.
@@ -49,7 +55,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
   // Every result but the float medial cloud goes back to world coordinates (double: exact).
   auto finish = [&]() -> PipelineResult& {
     if (translated)
-      for (auto* points : {&R.surface_skeleton.mesh.vertices, &R.collapsed.mesh.vertices, &R.curve_skeleton.nodes})
+      for (auto* points :
+           {&R.surface_skeleton.mesh.vertices, &R.collapsed.mesh.vertices, &R.curve_skeleton.nodes})
         for (auto& p : *points) p += R.origin;
     return R;
   };
@@ -66,12 +73,14 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     sb.setInputCloud(toPointNormalCloud(local_surface));
     if (P.medial.triangles)
-      sb.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface)));
+      sb.setInputPolygons(
+          std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface)));
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
     R.medial_stats = sb.getStats();
-    done("shrinking balls", c, std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) +
-                                   " valid, " + std::to_string(sb.getStats().face_shrunk) + " shrunk against triangles");
+    done("shrinking balls", c,
+         std::to_string(sb.getStats().valid) + " of " + std::to_string(sb.getStats().points) +
+             " valid, " + std::to_string(sb.getStats().face_shrunk) + " shrunk against triangles");
   }
   if (last == PipelineStage::Medial) return finish();
   {
@@ -80,19 +89,24 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.setInputCloud(R.medial);
     gi.setSurface(std::make_shared<FastMarchingMesh>(local_surface));
     gi.setParameters(P.geodesic);
-    const double estimate = P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(local_surface, *R.medial);
+    const double estimate =
+        P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(local_surface, *R.medial);
     const double spacing = effectiveAnchorSpacing(P, estimate);
     if (spacing != P.geodesic.anchor_spacing) {
       char text[256];
       std::snprintf(text, sizeof text,
-                    "geodesic: the exact stage would visit about %.0f million vertices (> exact_max_mvisits %g): "
-                    "approximate anchors at %g of the diagonal instead (geodesic.exact_max_mvisits=0 keeps it exact)",
+                    "geodesic: the exact stage would visit about %.0f million vertices (> "
+                    "exact_max_mvisits %g): "
+                    "approximate anchors at %g of the diagonal instead "
+                    "(geodesic.exact_max_mvisits=0 keeps it exact)",
                     estimate / 1e6, P.geodesic.exact_max_mvisits, spacing);
       R.warnings.push_back(text);
     }
     gi.setAnchorSpacing(spacing);
     R.anchor_spacing = spacing;
-    R.geodesic_mode = spacing > 0 ? "anchors" : P.geodesic.euclidean_guidance ? "euclidean guidance" : "exact";
+    R.geodesic_mode = spacing > 0                     ? "anchors"
+                      : P.geodesic.euclidean_guidance ? "euclidean guidance"
+                                                      : "exact";
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
@@ -100,8 +114,10 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     gi.compute(*with_rho, *R.tangents);
     R.medial = with_rho;
     const auto& s = R.geodesic_stats = gi.getStats();
-    done("geodesic importance", c, std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) + " pairs marched, " +
-                                       std::to_string(static_cast<long>(s.mean_visited_vertices)) + " vertices per march");
+    done("geodesic importance", c,
+         std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) +
+             " pairs marched, " + std::to_string(static_cast<long>(s.mean_visited_vertices)) +
+             " vertices per march");
   }
   if (last == PipelineStage::Importance) return finish();
   {
@@ -124,8 +140,9 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     R.collapsed = R.surface_skeleton;
     adv.extract(R.collapsed);
     R.advection_stats = adv.getStats();
-    done("advection", c, std::to_string(adv.getStats().iterations) + " iterations, " +
-                             std::to_string(adv.getStats().blocked) + " blocked");
+    done("advection", c,
+         std::to_string(adv.getStats().iterations) + " iterations, " +
+             std::to_string(adv.getStats().blocked) + " blocked");
   }
   {
     Clock c;
@@ -133,13 +150,13 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     graph.setParameters(P.curve);
     graph.extract(R.collapsed.mesh, local_surface, R.curve_skeleton);
     R.graph_stats = graph.getStats();
-    done("skeleton graph", c, std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
-                                  std::to_string(R.curve_skeleton.cycles()) + " cycles");
+    done("skeleton graph", c,
+         std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
+             std::to_string(R.curve_skeleton.cycles()) + " cycles");
   }
   return finish();
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 }  // namespace medskel

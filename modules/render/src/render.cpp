@@ -1,11 +1,6 @@
 #include "medskel/render/render.h"
-#include "medskel/common/geometry.h"
 
-#include "medskel/common/error.h"
-#include "medskel/render/x_display.h"
-
-#include <Eigen/Eigenvalues>
-
+#include <unistd.h>
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -29,12 +24,15 @@
 #include <vtkVertexGlyphFilter.h>
 #include <vtkWindowToImageFilter.h>
 
-#include <unistd.h>
-
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/render/x_display.h"
 
 namespace medskel {
 
@@ -45,16 +43,34 @@ void importanceColour(double t, double rgb[3]) {
   const int seg = std::min(3, static_cast<int>(h));
   const double f = h - seg;
   switch (seg) {
-    case 0: rgb[0] = 1; rgb[1] = f; rgb[2] = 0; break;        // red -> yellow
-    case 1: rgb[0] = 1 - f; rgb[1] = 1; rgb[2] = 0; break;    // yellow -> green
-    case 2: rgb[0] = 0; rgb[1] = 1; rgb[2] = f; break;        // green -> cyan
-    default: rgb[0] = 0; rgb[1] = 1 - f; rgb[2] = 1; break;   // cyan -> blue
+    case 0:
+      rgb[0] = 1;
+      rgb[1] = f;
+      rgb[2] = 0;
+      break;  // red -> yellow
+    case 1:
+      rgb[0] = 1 - f;
+      rgb[1] = 1;
+      rgb[2] = 0;
+      break;  // yellow -> green
+    case 2:
+      rgb[0] = 0;
+      rgb[1] = 1;
+      rgb[2] = f;
+      break;  // green -> cyan
+    default:
+      rgb[0] = 0;
+      rgb[1] = 1 - f;
+      rgb[2] = 1;
+      break;  // cyan -> blue
   }
 }
 
 ColourRange percentileRange(std::vector<double> values, double low_percent, double high_percent) {
   ColourRange r;
-  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }), values.end());
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+      values.end());
   if (values.empty()) return r;
   std::sort(values.begin(), values.end());
   auto at = [&](double percent) {
@@ -72,7 +88,8 @@ ColourRange percentileRange(std::vector<double> values, double low_percent, doub
   return r;
 }
 
-ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double azimuth_deg, double elevation_deg) {
+ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double azimuth_deg,
+                             double elevation_deg) {
   ViewFrame f;
   if (points.empty()) return f;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -81,7 +98,8 @@ ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double 
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const auto& p : points) cov += (p - c) * (p - c).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // eigenvalues ascending
-  Eigen::Vector3d axis[3] = {eig.eigenvectors().col(2), eig.eigenvectors().col(1), eig.eigenvectors().col(0)};
+  Eigen::Vector3d axis[3] = {eig.eigenvectors().col(2), eig.eigenvectors().col(1),
+                             eig.eigenvectors().col(0)};
   if (!(eig.info() == Eigen::Success) || !axis[0].allFinite() || !axis[1].allFinite()) {
     axis[0] = Eigen::Vector3d::UnitX();
     axis[1] = Eigen::Vector3d::UnitZ();
@@ -113,7 +131,8 @@ ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double 
       hi[k] = std::max(hi[k], q[k]);
     }
   }
-  f.centre = c + 0.5 * (lo[0] + hi[0]) * f.right + 0.5 * (lo[1] + hi[1]) * f.up + 0.5 * (lo[2] + hi[2]) * f.back;
+  f.centre = c + 0.5 * (lo[0] + hi[0]) * f.right + 0.5 * (lo[1] + hi[1]) * f.up +
+             0.5 * (lo[2] + hi[2]) * f.back;
   f.width = hi[0] - lo[0];
   f.height = hi[1] - lo[1];
   f.depth = hi[2] - lo[2];
@@ -139,8 +158,8 @@ vtkSmartPointer<vtkPolyData> meshPolyData(const TriangleMesh& m) {
 // A shaded mesh. `smooth`: vertex normals (a closed surface); otherwise flat shading from
 // each triangle's own plane, which a skeleton mesh needs: its two sides lie on one sheet, and
 // averaged vertex normals there cancel to dark speckles.
-vtkSmartPointer<vtkActor> meshActor(vtkPolyData* poly, const double rgb[3], double opacity, bool scalars,
-                                    bool smooth = true) {
+vtkSmartPointer<vtkActor> meshActor(vtkPolyData* poly, const double rgb[3], double opacity,
+                                    bool scalars, bool smooth = true) {
   vtkNew<vtkPolyDataMapper> mapper;
   vtkNew<vtkPolyDataNormals> normals;
   if (smooth) {
@@ -150,8 +169,10 @@ vtkSmartPointer<vtkActor> meshActor(vtkPolyData* poly, const double rgb[3], doub
   } else {
     mapper->SetInputData(poly);
   }
-  if (scalars) mapper->SetColorModeToDirectScalars();
-  else mapper->ScalarVisibilityOff();
+  if (scalars)
+    mapper->SetColorModeToDirectScalars();
+  else
+    mapper->ScalarVisibilityOff();
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
   actor->GetProperty()->SetColor(rgb[0], rgb[1], rgb[2]);
@@ -171,7 +192,8 @@ vtkSmartPointer<vtkActor> shellActor(const TriangleMesh& surface) {
   return meshActor(meshPolyData(surface), shell, 0.15, false);
 }
 
-vtkSmartPointer<vtkUnsignedCharArray> colours(const std::vector<double>& values, const ColourRange& range) {
+vtkSmartPointer<vtkUnsignedCharArray> colours(const std::vector<double>& values,
+                                              const ColourRange& range) {
   auto c = vtkSmartPointer<vtkUnsignedCharArray>::New();
   c->SetNumberOfComponents(3);
   for (double v : values) {
@@ -219,7 +241,7 @@ vtkSmartPointer<vtkScalarBarActor> legend(const ColourRange& range, const std::s
 }
 
 class Scene {
-public:
+ public:
   Scene(const TriangleMesh& surface, const RenderOptions& o) : options_(o) {
     ensureXDisplay();  // a private Xvfb on a server without a display
     renderer_->SetBackground(1, 1, 1);
@@ -235,7 +257,8 @@ public:
   double halfHeight(bool with_legend) const {
     const double aspect = static_cast<double>(options_.width) / options_.height;
     const double usable = with_legend ? 1.0 - kLegendWidth : 1.0;
-    return 0.5 * std::max(frame_.height, frame_.width / (aspect * usable)) * 1.08 + 1e-12 * diagonal_;
+    return 0.5 * std::max(frame_.height, frame_.width / (aspect * usable)) * 1.08 +
+           1e-12 * diagonal_;
   }
   /// World length of one pixel of a picture.
   double pixel(bool with_legend) const { return 2 * halfHeight(with_legend) / options_.height; }
@@ -273,7 +296,7 @@ public:
     renderer_->RemoveAllViewProps();
   }
 
-private:
+ private:
   RenderOptions options_;
   vtkNew<vtkRenderer> renderer_;
   vtkNew<vtkRenderWindow> window_;
@@ -308,7 +331,9 @@ std::vector<std::array<int, 2>> curveLikeEdges(const TriangleMesh& mesh, double 
       thin.push_back({u, v});
     }
   }
-  auto collapsed = [&](int v) { return fan_scale[v] > 0 && 2 * fan_area[v] < thinness * fan_scale[v]; };
+  auto collapsed = [&](int v) {
+    return fan_scale[v] > 0 && 2 * fan_area[v] < thinness * fan_scale[v];
+  };
   std::vector<std::array<int, 2>> edges;
   for (const auto& e : thin)
     if (collapsed(e[0]) && collapsed(e[1])) edges.push_back(e);
@@ -318,7 +343,8 @@ std::vector<std::array<int, 2>> curveLikeEdges(const TriangleMesh& mesh, double 
 }
 
 std::vector<std::string> renderPictures(const std::string& out_dir, const TriangleMesh& surface,
-                                        const SurfaceSkeletonMesh& ms, const pcl::PointCloud<MedialPoint>& medial,
+                                        const SurfaceSkeletonMesh& ms,
+                                        const pcl::PointCloud<MedialPoint>& medial,
                                         const CurveSkeleton& cs, const RenderOptions& options) {
   Scene scene(surface, options);
   std::vector<std::string> written;

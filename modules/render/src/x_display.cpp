@@ -1,7 +1,5 @@
 #include "medskel/render/x_display.h"
 
-#include "medskel/common/error.h"
-
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -14,6 +12,8 @@
 #include <cstring>
 #include <mutex>
 #include <string>
+
+#include "medskel/common/error.h"
 
 namespace medskel {
 
@@ -40,7 +40,8 @@ PrivateServer& server() {
 
 std::string startXvfb() {
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(std::string("cannot start Xvfb: pipe: ") + std::strerror(errno));
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw Error(std::string("cannot start Xvfb: pipe: ") + std::strerror(errno));
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -60,8 +61,8 @@ std::string startXvfb() {
       ::dup2(devnull, 2);
     }
     const std::string fd_text = std::to_string(fd);
-    ::execlp("Xvfb", "Xvfb", "-displayfd", fd_text.c_str(), "-nolisten", "tcp", "-screen", "0", "1600x1200x24",
-             "-nolock", static_cast<char*>(nullptr));
+    ::execlp("Xvfb", "Xvfb", "-displayfd", fd_text.c_str(), "-nolisten", "tcp", "-screen", "0",
+             "1600x1200x24", "-nolock", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   ::close(fds[1]);
@@ -80,7 +81,8 @@ std::string startXvfb() {
     ::kill(pid, SIGTERM);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    throw Error("no X display (DISPLAY is not set) and Xvfb could not be started (Debian package xvfb)");
+    throw Error(
+        "no X display (DISPLAY is not set) and Xvfb could not be started (Debian package xvfb)");
   }
   server().pid = pid;
   return ":" + number;

@@ -1,10 +1,10 @@
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 
-#include "medskel/common/error.h"
-#include "medskel/common/pcl_conversions.h"
-
 #include <algorithm>
 #include <deque>
+
+#include "medskel/common/error.h"
+#include "medskel/common/pcl_conversions.h"
 
 namespace medskel {
 
@@ -19,7 +19,8 @@ std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdj
     for (std::size_t k = 0; k < free_vertices.size(); ++k) {
       const int v = free_vertices[k];
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j) mean += X[adj.neighbours[j]];
+      for (int j = adj.neighbour_offsets[v]; j < adj.neighbour_offsets[v + 1]; ++j)
+        mean += X[adj.neighbours[j]];
       next[k] = mean / adj.degree(v);
     }
     for (std::size_t k = 0; k < free_vertices.size(); ++k) X[free_vertices[k]] = next[k];
@@ -30,7 +31,8 @@ std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdj
 void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
   if (!input_) throw Error("SurfaceSkeletonReconstruction: no skeleton cloud");
   if (!surface_) throw Error("SurfaceSkeletonReconstruction: no surface mesh");
-  if (params_.smoothing_iterations < 0) throw Error("SurfaceSkeletonReconstruction: smoothing iterations must be >= 0");
+  if (params_.smoothing_iterations < 0)
+    throw Error("SurfaceSkeletonReconstruction: smoothing iterations must be >= 0");
   if (!(params_.importance_threshold >= 0 && params_.importance_threshold <= 1))
     throw Error("SurfaceSkeletonReconstruction: importance threshold must be in [0, 1]");
   if (!initCompute()) throw Error("SurfaceSkeletonReconstruction: invalid input");
@@ -76,14 +78,17 @@ void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
     }
   }
   for (int v = 0; v < nv; ++v) {
-    if (chosen[v] < 0) throw Error("SurfaceSkeletonReconstruction: a component of the surface has no valid skeleton point");
+    if (chosen[v] < 0)
+      throw Error(
+          "SurfaceSkeletonReconstruction: a component of the surface has no valid skeleton point");
     const MedialPoint& p = cloud[chosen[v]];
     out.mesh.vertices[v] = Eigen::Vector3d(p.x, p.y, p.z);
     out.radius[v] = p.radius;
     out.importance[v] = best[v] >= 0 ? p.importance : 0.f;
   }
   smoothed_ = params_.smoothing_iterations > 0
-                  ? constrainedLaplacianSmoothing(out, adj, params_.importance_threshold * max_rho, params_.smoothing_iterations)
+                  ? constrainedLaplacianSmoothing(out, adj, params_.importance_threshold * max_rho,
+                                                  params_.smoothing_iterations)
                   : 0;
   deinitCompute();
 }

@@ -8,14 +8,14 @@ namespace medskel {
 namespace app {
 
 class ProgressReporter {
-public:
+ public:
   explicit ProgressReporter(bool quiet);
   /** Reports `fraction` of `stage`; a new stage name starts a new bar. */
   void update(const std::string& stage, double fraction);
   /** Ends the current bar (a newline on a terminal). */
   void finish();
 
-private:
+ private:
   bool quiet_, tty_;
   std::string stage_;
   std::chrono::steady_clock::time_point start_;

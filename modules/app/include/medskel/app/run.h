@@ -3,12 +3,13 @@
 // folder (or, for stage 1 alone, one file) with its report.json, and batches of such runs with
 // resume, shards and summary.csv. medskel_pipeline, medskel_curve_skeleton,
 // medskel_surface_skeleton and medskel_medial_axis are thin wrappers over these calls.
+#include <string>
+#include <vector>
+
+#include "medskel/app/report.h"
 #include "medskel/config/batch.h"
 #include "medskel/config/config.h"
 #include "medskel/pipeline/pipeline.h"
-
-#include <string>
-#include <vector>
 
 namespace medskel {
 namespace app {
@@ -18,8 +19,9 @@ struct RunSettings {
   std::string tool = "medskel_pipeline";  ///< names the tool in report.json and in warnings
   std::string version = "unknown";
   PipelineStage last_stage = PipelineStage::CurveSkeleton;
-  bool quiet = false;                     ///< no stage lines, no progress
-  std::vector<std::string> exports;       ///< formats of medskel/io/skeleton_export.h (curve skeleton runs)
+  bool quiet = false;  ///< no stage lines, no progress
+  std::vector<std::string>
+      exports;  ///< formats of medskel/io/skeleton_export.h (curve skeleton runs)
   std::vector<std::string> command_line;  ///< recorded in report.json
   /// Stage 1 alone into one file: the medial points go to this path and the report to
   /// `report_path`; nothing else is written or removed. Empty: the folder layout of the
@@ -34,8 +36,8 @@ struct RunSettings {
  *  to stderr as "<tool>: warning: ..." and into the report. Pictures are drawn when
  *  config.render is set and the run reaches the curve skeleton. Throws medskel::Error naming the
  *  input on failure. */
-ReportSummary runItem(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
-                      const RunSettings& settings);
+ReportSummary runItem(const std::string& input, const std::string& out_dir,
+                      const PipelineConfig& config, const RunSettings& settings);
 
 /** Every file a run may leave in its output folder (report.json first). */
 const std::vector<std::string>& outputFiles();
@@ -57,7 +59,7 @@ std::vector<std::string> batchFolders(const std::vector<BatchItem>& items);
 std::string configSha256(const PipelineConfig& config, const std::vector<std::string>& exports);
 
 struct BatchSettings {
-  bool force = false;   ///< redo items whose outputs are complete and unchanged
+  bool force = false;         ///< redo items whose outputs are complete and unchanged
   int shard = 1, shards = 1;  ///< run only the items i with i % shards == shard - 1
 };
 

@@ -1,6 +1,5 @@
 #pragma once
 #include <Eigen/Core>
-
 #include <utility>
 #include <vector>
 
@@ -23,9 +22,9 @@ struct CurveSkeleton {
  *  junctions (degree >= 3) or leaves (degree 1); a cycle without a junction is one closed
  *  branch (its first node repeated at the end). */
 struct SkeletonBranch {
-  std::vector<int> nodes;   ///< in order along the branch
-  double length = 0;        ///< sum of its edge lengths
-  double mean_radius = 0;   ///< radius averaged along its length (by the edges' lengths)
+  std::vector<int> nodes;  ///< in order along the branch
+  double length = 0;       ///< sum of its edge lengths
+  double mean_radius = 0;  ///< radius averaged along its length (by the edges' lengths)
   bool closed = false;
 };
 

@@ -10,7 +10,7 @@ namespace medskel {
  *  FLANN's knnSearch for every query). All queries are const and safe from several threads.
  *  Distances are squared Euclidean, in float. */
 class KdTree3f {
-public:
+ public:
   /** Points at xyz, xyz + stride, ... (stride in floats, >= 3); the tree keeps its own copy.
    *  Points with a non-finite coordinate are left out (never returned); indices stay the
    *  caller's. Throws medskel::Error when no point is finite. */
@@ -24,8 +24,7 @@ public:
 
   /** Nearest point to q with squared distance < bound2 (default: any), skipping index `skip`;
    *  -1 when there is none. */
-  int nearest(const float* q, float* d2 = nullptr, int skip = -1,
-              float bound2 = 3.0e38f) const;
+  int nearest(const float* q, float* d2 = nullptr, int skip = -1, float bound2 = 3.0e38f) const;
 
   /** The k nearest points in increasing distance; returns how many were found (<= k). */
   int knn(const float* q, int k, int* indices, float* d2) const;
@@ -40,7 +39,7 @@ public:
   int farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,
                      float* far2) const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::size_t count_ = 0;

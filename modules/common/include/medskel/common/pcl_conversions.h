@@ -1,9 +1,9 @@
 #pragma once
-#include "medskel/common/triangle_mesh.h"
-
 #include <pcl/PolygonMesh.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 

@@ -21,7 +21,10 @@ struct EIGEN_ALIGN16 MedialPoint {
   std::int32_t f2;
   PCL_MAKE_ALIGNED_OPERATOR_NEW
 
-  MedialPoint() : radius(0.f), importance(0.f), f1(-1), f2(-1) { x = y = z = 0.f; data[3] = 1.f; }
+  MedialPoint() : radius(0.f), importance(0.f), f1(-1), f2(-1) {
+    x = y = z = 0.f;
+    data[3] = 1.f;
+  }
 
   bool isValid() const { return f2 >= 0 && std::isfinite(x) && std::isfinite(radius); }
 

@@ -1,7 +1,7 @@
 #pragma once
-#include "medskel/common/triangle_mesh.h"
-
 #include <functional>
+
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 namespace shapes {
@@ -51,8 +51,8 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
  *  (three collinear corners) or, for a share `duplicate_fraction` of them, a copy of a (two
  *  coincident corners, a second zero-area face). Still closed, same genus. Deterministic in
  *  `seed`; `inserted` receives how many were placed (edits never share a face). */
-TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction, unsigned seed,
-                               int* inserted = nullptr);
+TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction,
+                               unsigned seed, int* inserted = nullptr);
 
 }  // namespace shapes
 }  // namespace medskel

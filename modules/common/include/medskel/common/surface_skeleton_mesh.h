@@ -1,7 +1,7 @@
 #pragma once
-#include "medskel/common/triangle_mesh.h"
-
 #include <vector>
+
+#include "medskel/common/triangle_mesh.h"
 
 namespace pcl {
 struct PolygonMesh;  // <pcl/PolygonMesh.h>, for toPolygonMesh(): this header needs no PCL

@@ -1,6 +1,5 @@
 #pragma once
 #include <Eigen/Core>
-
 #include <array>
 #include <string>
 #include <vector>

@@ -22,18 +22,4 @@ std::vector<BatchItem> loadBatchManifest(const std::string& path);
 /** The mesh files (.ply .obj .off .stl) directly inside `dir`, sorted by name. */
 std::vector<BatchItem> scanMeshDirectory(const std::string& dir);
 
-/** The numbers of a finished run, read back from its report.json. */
-struct ReportSummary {
-  bool ok = false;
-  long vertices = 0, faces = 0;
-  int genus = -1;
-  long medial_points = 0, graph_nodes = 0;
-  int graph_cycles = 0;
-  double seconds = 0;
-  std::string input_sha256;   ///< content hash of the input the run read
-  std::string config_sha256;  ///< hash of the effective configuration (and exports) it ran with
-};
-/** Reads `path` (a report.json written by medskel_pipeline); ok = false if unreadable. */
-ReportSummary readReportSummary(const std::string& path);
-
 }  // namespace medskel

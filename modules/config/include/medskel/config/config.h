@@ -1,9 +1,9 @@
 #pragma once
-#include "medskel/pipeline/pipeline.h"
-
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "medskel/pipeline/pipeline.h"
 
 namespace medskel {
 

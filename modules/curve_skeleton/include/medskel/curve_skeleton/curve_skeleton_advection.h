@@ -1,13 +1,13 @@
 #pragma once
+#include <pcl/point_cloud.h>
+
+#include <memory>
+
 #include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/progress.h"
 #include "medskel/geodesic/geodesic_importance.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
-
-#include <pcl/point_cloud.h>
-
-#include <memory>
 
 namespace medskel {
 
@@ -29,14 +29,17 @@ struct AdvectionStats {
 
 /** Parameters of the advection, with their defaults. */
 struct CurveSkeletonAdvectionParameters {
-  int max_iterations = 40;         ///< advection iterations at most, [0, 100000]
-  double epsilon = 1e-5;           ///< a fan below this x scale^2 in area is collapsed, [0, 1]
-  double thinness = 0.1;           ///< ... as is one below this x the sum of its squared spokes, [0, 1]; 0 = off
-  bool singular_only = true;       ///< block a collapsed vertex only where the direction field turns back
-  int singular_neighbours = 8;     ///< ... judged among this many nearest original points, [2, 1000]
-  double singular_cosine = 0.0;    ///< ... two of which point against each other (dot below this), [-1, 1]
-  double smoothing_weight = 0.1;   ///< Laplacian weight after each iteration, [0, 1]
-  double tolerance = 1e-5;         ///< stop when no vertex moved more than this x scale, [0, 1]
+  int max_iterations = 40;  ///< advection iterations at most, [0, 100000]
+  double epsilon = 1e-5;    ///< a fan below this x scale^2 in area is collapsed, [0, 1]
+  double thinness =
+      0.1;  ///< ... as is one below this x the sum of its squared spokes, [0, 1]; 0 = off
+  bool singular_only =
+      true;  ///< block a collapsed vertex only where the direction field turns back
+  int singular_neighbours = 8;  ///< ... judged among this many nearest original points, [2, 1000]
+  double singular_cosine =
+      0.0;  ///< ... two of which point against each other (dot below this), [-1, 1]
+  double smoothing_weight = 0.1;  ///< Laplacian weight after each iteration, [0, 1]
+  double tolerance = 1e-5;        ///< stop when no vertex moved more than this x scale, [0, 1]
 
   template <class V>
   static void describe(V&& v) {
@@ -64,7 +67,7 @@ struct CurveSkeletonAdvectionParameters {
  *  Parameters [defaults]: max iterations [40], epsilon [1e-5], smoothing weight [0.1],
  *  convergence tolerance as a fraction of the diagonal [1e-5]. */
 class CurveSkeletonAdvection {
-public:
+ public:
   using Ptr = std::shared_ptr<CurveSkeletonAdvection>;
   using ConstPtr = std::shared_ptr<const CurveSkeletonAdvection>;
 
@@ -118,7 +121,7 @@ public:
 
   const AdvectionStats& getStats() const { return stats_; }
 
-private:
+ private:
   pcl::PointCloud<MedialPoint>::ConstPtr cloud_;
   std::shared_ptr<const GeodesicTangents> tangents_;
   std::shared_ptr<const TriangleMesh> surface_;

@@ -1,17 +1,16 @@
 #pragma once
-#include "medskel/common/parameters.h"
-#include "medskel/common/curve_skeleton.h"
-#include "medskel/common/triangle_mesh.h"
-
 #include <pcl/point_types.h>
-#include "medskel/common/kd_tree.h"
 
 #include <Eigen/Core>
-
 #include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
+
+#include "medskel/common/curve_skeleton.h"
+#include "medskel/common/kd_tree.h"
+#include "medskel/common/parameters.h"
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 
@@ -33,7 +32,9 @@ struct SkeletonGraph {
 
   int components() const;
   /** Independent cycles: E - V + C. */
-  int cycles() const { return static_cast<int>(edges.size()) - static_cast<int>(pos.size()) + components(); }
+  int cycles() const {
+    return static_cast<int>(edges.size()) - static_cast<int>(pos.size()) + components();
+  }
   std::vector<std::vector<int>> adjacency() const;
   /** Merges every node n into node into[n] (into[r] == r for the nodes kept) at the weighted
    *  mean position, drops the edges inside a merged group and duplicates, renumbers the nodes
@@ -56,7 +57,8 @@ int removeSpuriousCycles(SkeletonGraph& g, int target);
  *  extra(junction position)) is merged into its junction, one per junction per round, until a
  *  round prunes nothing; extra is evaluated only for branches at least `floor` long. A
  *  component that is one path is never pruned away. Returns the branches pruned. */
-int pruneBranches(SkeletonGraph& g, double floor, const std::function<double(const Eigen::Vector3d&)>& extra);
+int pruneBranches(SkeletonGraph& g, double floor,
+                  const std::function<double(const Eigen::Vector3d&)>& extra);
 
 /** Step 4: the graph resampled with nodes about `spacing` apart along every branch (junctions
  *  and leaves kept); vertex_node follows each old node to the nearest new node of its branch. */
@@ -64,9 +66,10 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing);
 
 /** Parameters of the graph, with their defaults (lengths x the surface's diagonal). */
 struct CurveSkeletonGraphParameters {
-  double min_branch_length = 0.03;    ///< prune leaf branches shorter than this, [0, 1] ...
-  double branch_radius_factor = 1.0;  ///< ... or shorter than this x their junction's radius, [0, 100]
-  double node_spacing = 0.01;         ///< node spacing along branches, (0, 1]
+  double min_branch_length = 0.03;  ///< prune leaf branches shorter than this, [0, 1] ...
+  double branch_radius_factor =
+      1.0;                     ///< ... or shorter than this x their junction's radius, [0, 100]
+  double node_spacing = 0.01;  ///< node spacing along branches, (0, 1]
 
   template <class V>
   static void describe(V&& v) {
@@ -90,7 +93,7 @@ struct CurveSkeletonGraphParameters {
  *  Parameters [defaults]: min branch length [0.03], branch radius factor [1.0], node spacing
  *  [0.01], all relative to the surface's bounding-box diagonal. */
 class CurveSkeletonGraph {
-public:
+ public:
   using Ptr = std::shared_ptr<CurveSkeletonGraph>;
 
   using Parameters = CurveSkeletonGraphParameters;
@@ -109,7 +112,7 @@ public:
 
   const CurveSkeletonGraphStats& getStats() const { return stats_; }
 
-private:
+ private:
   Parameters params_;
   CurveSkeletonGraphStats stats_;
 };
@@ -117,11 +120,11 @@ private:
 /** Distance from a point to the surface: the nearest triangle among those around the 8 nearest
  *  vertices (FLANN kd-tree, built once). */
 class SurfaceDistance {
-public:
+ public:
   explicit SurfaceDistance(const TriangleMesh& surface);
   double operator()(const Eigen::Vector3d& p) const;
 
-private:
+ private:
   const TriangleMesh& surface_;
   MeshAdjacency adjacency_;
   std::shared_ptr<const KdTree3f> tree_;

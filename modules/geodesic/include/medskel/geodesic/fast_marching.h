@@ -1,11 +1,10 @@
 #pragma once
-#include "medskel/common/triangle_mesh.h"
-
 #include <Eigen/Core>
-
 #include <limits>
 #include <memory>
 #include <vector>
+
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 
@@ -21,12 +20,13 @@ double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double t
 /** fmmTriangleUpdate that also returns where the characteristic enters A: weights (wB, wC),
  *  non-negative with sum 1, of the point of segment BC it comes through (1, 0 or 0, 1 for an
  *  edge update from B or C). */
-double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB, double* wC);
+double fmmTriangleUpdate(double g11, double g12, double g22, double tB, double tC, double* wB,
+                         double* wC);
 
 /** One shortest path on the mesh, as fast marching from `source` and gradient descent from
  *  `target` back to it, across faces. */
 struct GeodesicPath {
-  double length = std::numeric_limits<double>::infinity();  ///< FMM distance at target
+  double length = std::numeric_limits<double>::infinity();   ///< FMM distance at target
   std::vector<Eigen::Vector3d> polyline;                     ///< from target to source
   Eigen::Vector3d source_tangent = Eigen::Vector3d::Zero();  ///< unit, at source, into the path
   Eigen::Vector3d target_tangent = Eigen::Vector3d::Zero();  ///< unit, at target, into the path
@@ -37,7 +37,7 @@ struct GeodesicPath {
  *  per vertex, its corner triangles for the update, with obtuse corners split by unfolding
  *  (Kimmel & Sethian, section 4) into two acute virtual triangles. */
 class FastMarchingMesh {
-public:
+ public:
   using Ptr = std::shared_ptr<FastMarchingMesh>;
   using ConstPtr = std::shared_ptr<const FastMarchingMesh>;
 
@@ -69,7 +69,7 @@ public:
   /** Face across edge k (vertices f[k], f[k+1]) of face f, or -1 on a boundary. */
   int faceAcross(int f, int k) const { return face_across_[3 * f + k]; }
 
-private:
+ private:
   void buildCorners(int max_unfold_steps);
   TriangleMesh mesh_;
   MeshAdjacency adjacency_;
@@ -86,16 +86,17 @@ private:
 /** Per-thread query workspace: distances and states are reset lazily by a time stamp, so a
  *  query costs in proportion to the vertices it visits, not to the mesh size. */
 class FastMarchingQuery {
-public:
+ public:
   explicit FastMarchingQuery(FastMarchingMesh::ConstPtr mesh);
 
   /** Marches from `source` until `target` is accepted (target < 0: the whole component)
    *  `bound` (with a target) prunes the march: a vertex whose distance plus its Euclidean
    *  distance to the target exceeds `bound` is never accepted. It lies off every path shorter
    *  than `bound`, so with bound >= (the target's distance + a few edge lengths) the target's
-   *  distance does not change; a too small bound leaves the target unreached (infinity). (exact FMM order by distance), or, with
-   *  `euclidean_guidance`, in A* order by distance + |x - target| (an approximation: the
-   *  result can differ, measured in the tests). Returns the distance at target. */
+   *  distance does not change; a too small bound leaves the target unreached (infinity). (exact FMM
+   * order by distance), or, with `euclidean_guidance`, in A* order by distance + |x - target| (an
+   * approximation: the result can differ, measured in the tests). Returns the distance at target.
+   */
   double march(int source, int target, bool euclidean_guidance = false,
                double bound = std::numeric_limits<double>::infinity());
 
@@ -120,7 +121,8 @@ public:
   GeodesicPath traceTo(int source, int target) const;
 
   /** Shortest path along mesh edges from source to target (A* with the Euclidean distance,
-   *  exact on the edge graph). Fast marching never exceeds it, so it bounds the marched distance. */
+   *  exact on the edge graph). Fast marching never exceeds it, so it bounds the marched distance.
+   */
   double edgePathLength(int source, int target);
 
   /** march() and trace the path back from target to source. */
@@ -131,7 +133,7 @@ public:
   double distance(int v) const { return state_[v].stamp == current_ ? state_[v].dist : kInf; }
   std::size_t visitedVertices() const { return visited_; }
 
-private:
+ private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   bool alive(int v) const { return state_[v].stamp == current_ && state_[v].alive; }
   void trace(int source, int target, GeodesicPath& out) const;

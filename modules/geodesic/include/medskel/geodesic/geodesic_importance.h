@@ -1,16 +1,16 @@
 #pragma once
-#include "medskel/common/parameters.h"
-#include "medskel/common/point_types.h"
-#include "medskel/common/progress.h"
-#include "medskel/common/triangle_mesh.h"
-#include "medskel/geodesic/fast_marching.h"
-
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
+
+#include "medskel/common/parameters.h"
+#include "medskel/common/point_types.h"
+#include "medskel/common/progress.h"
+#include "medskel/common/triangle_mesh.h"
+#include "medskel/geodesic/fast_marching.h"
 
 namespace medskel {
 
@@ -24,12 +24,12 @@ struct GeodesicTangents {
 
 struct GeodesicImportanceStats {
   std::size_t points = 0, valid = 0;
-  std::size_t unique_pairs = 0;      ///< distinct feature pairs ((a,b) and (b,a) once)
-  std::size_t marched_pairs = 0;     ///< marches run (one per pair, or one per anchor cell)
-  std::size_t traced = 0;            ///< paths traced across faces to the source
-  std::size_t unreachable = 0;       ///< feature points in different components
-  double mean_visited_vertices = 0;  ///< vertices accepted per pair (all its marches)
-  std::size_t pruning_fallbacks = 0; ///< pruned marches that missed the target and were redone
+  std::size_t unique_pairs = 0;       ///< distinct feature pairs ((a,b) and (b,a) once)
+  std::size_t marched_pairs = 0;      ///< marches run (one per pair, or one per anchor cell)
+  std::size_t traced = 0;             ///< paths traced across faces to the source
+  std::size_t unreachable = 0;        ///< feature points in different components
+  double mean_visited_vertices = 0;   ///< vertices accepted per pair (all its marches)
+  std::size_t pruning_fallbacks = 0;  ///< pruned marches that missed the target and were redone
 };
 
 /** Parameters of the importance stage, with their defaults. */
@@ -37,7 +37,8 @@ struct GeodesicImportanceParameters {
   bool euclidean_guidance = false;  ///< A* order: fewer visits, rho up to ~6% longer (approximate)
   bool pruning = true;              ///< exact speed-up: the edge-path bound prunes the march
   bool shared_sources = true;       ///< exact speed-up: pairs from one vertex share one march
-  double anchor_spacing = 0;        ///< approximate: one march per cell of this x diagonal, [0, 0.5]; 0 = exact
+  double anchor_spacing =
+      0;  ///< approximate: one march per cell of this x diagonal, [0, 0.5]; 0 = exact
 
   template <class V>
   static void describe(V&& v) {
@@ -64,7 +65,7 @@ struct GeodesicImportanceParameters {
  *  (A* order for the answer itself) is an option that visits fewer vertices but can change rho
  *  slightly (measured in test_geodesic). */
 class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
-public:
+ public:
   using Ptr = std::shared_ptr<GeodesicImportance>;
   using ConstPtr = std::shared_ptr<const GeodesicImportance>;
   using PointCloud = pcl::PointCloud<MedialPoint>;
@@ -101,7 +102,7 @@ public:
 
   const GeodesicImportanceStats& getStats() const { return stats_; }
 
-private:
+ private:
   FastMarchingMesh::ConstPtr surface_;
   Parameters params_;
   unsigned threads_ = 0;
@@ -109,9 +110,9 @@ private:
   GeodesicImportanceStats stats_;
 };
 
-/** Estimated vertex visits of the exact importance stage (GeodesicImportance without anchors): over the distinct feature pairs,
- *  pi |f1 - f2|^2 over the mean surface area per vertex (the disc a pruned march covers, at
- *  least; tubes' geodesics are longer), each at most the vertex count. */
+/** Estimated vertex visits of the exact importance stage (GeodesicImportance without anchors): over
+ * the distinct feature pairs, pi |f1 - f2|^2 over the mean surface area per vertex (the disc a
+ * pruned march covers, at least; tubes' geodesics are longer), each at most the vertex count. */
 double estimateExactVisits(const TriangleMesh& surface, const pcl::PointCloud<MedialPoint>& medial);
 
 }  // namespace medskel

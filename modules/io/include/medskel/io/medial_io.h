@@ -1,9 +1,9 @@
 #pragma once
-#include "medskel/common/point_types.h"
-
 #include <pcl/point_cloud.h>
 
 #include <string>
+
+#include "medskel/common/point_types.h"
 
 namespace medskel {
 

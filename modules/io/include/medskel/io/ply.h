@@ -1,24 +1,23 @@
 #pragma once
-#include "medskel/common/triangle_mesh.h"
-
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "medskel/common/triangle_mesh.h"
+
 namespace medskel {
 
 /** Writes `path` through a temporary file in the same folder that is renamed over `path` only
  *  once `write` has succeeded, so an interrupted or failed run never leaves a truncated file.
  *  Throws medskel::Error("<path>: ...") on failure, after removing the temporary file. */
-void writeFileAtomically(const std::string& path,
-                         const std::function<void(std::ostream&)>& write);
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 /** A PLY file in memory: named vertex columns, optional faces (vertex_indices) and edges
  *  (vertex1 vertex2). Writes binary little-endian PLY; reads ascii and binary PLY. */
 class PlyData {
-public:
+ public:
   enum class Type { Float32, Int32, Float64 };
   struct Column {
     std::string name;

@@ -1,13 +1,12 @@
 #pragma once
-#include "medskel/common/curve_skeleton.h"
-#include "medskel/io/ply.h"
-
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace medskel {
+#include "medskel/common/curve_skeleton.h"
+#include "medskel/io/ply.h"
 
+namespace medskel {
 
 /** VTK XML PolyData (.vtp, ASCII) of a PLY in memory: its vertices as points, faces as polys,
  *  edges as lines, every other vertex column as point data (nx ny nz as one 3-component
@@ -30,7 +29,8 @@ void savePolylines(const std::string& path, const CurveSkeleton& skeleton);
 
 /** The export formats of an output folder and the files each writes there:
  *  vtp: surface.vtp, surface_skeleton.vtp, curve_skeleton_mesh.vtp, curve_skeleton.vtp;
- *  swc: curve_skeleton.swc; graphml: curve_skeleton.graphml; polyline: curve_skeleton.polylines.txt. */
+ *  swc: curve_skeleton.swc; graphml: curve_skeleton.graphml; polyline:
+ * curve_skeleton.polylines.txt. */
 const std::vector<std::string>& exportFormats();
 std::vector<std::string> exportFiles(const std::string& format);
 

@@ -3,12 +3,12 @@
 // write positions in single precision, or in double where a shape lies so far from the world
 // origin that float32 would lose digits (localFrameOrigin() is not zero); the loaders read
 // either. Every loader throws medskel::Error naming the file and what is missing or wrong.
+#include <string>
+#include <vector>
+
 #include "medskel/common/curve_skeleton.h"
 #include "medskel/common/surface_skeleton_mesh.h"
 #include "medskel/common/triangle_mesh.h"
-
-#include <string>
-#include <vector>
 
 namespace medskel {
 
@@ -28,6 +28,7 @@ void saveSurfaceWithMapping(const std::string& path, const TriangleMesh& surface
                             const std::vector<int>* vertex_to_node);
 /** Reads a surface.ply: the mesh (normals when the file has them) and, when `vertex_to_node` is
  *  given, the skeleton_node column (empty when the file has none). */
-TriangleMesh loadSurfaceWithMapping(const std::string& path, std::vector<int>* vertex_to_node = nullptr);
+TriangleMesh loadSurfaceWithMapping(const std::string& path,
+                                    std::vector<int>* vertex_to_node = nullptr);
 
 }  // namespace medskel

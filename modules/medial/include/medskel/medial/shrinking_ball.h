@@ -10,6 +10,7 @@ double shrinkingBallRadius(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                            const Eigen::Vector3d& q);
 
 /** Angle in radians between the spokes p - c and q - c of a ball centred at c. */
-double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q);
+double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& q);
 
 }  // namespace medskel

@@ -1,9 +1,4 @@
 #pragma once
-#include "medskel/common/kd_tree.h"
-#include "medskel/common/geometry.h"
-#include "medskel/common/parameters.h"
-#include "medskel/common/point_types.h"
-
 #include <pcl/Vertices.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
@@ -11,24 +6,30 @@
 
 #include <memory>
 
+#include "medskel/common/geometry.h"
+#include "medskel/common/kd_tree.h"
+#include "medskel/common/parameters.h"
+#include "medskel/common/point_types.h"
+
 namespace medskel {
 
 /** Counters of the last ShrinkingBallMedialAxis::compute(). */
 struct ShrinkingBallStats {
   std::size_t points = 0;
   std::size_t valid = 0;
-  std::size_t no_normal = 0;       ///< zero or non-finite normal
-  std::size_t never_shrank = 0;    ///< the initial ball was already empty
-  std::size_t denoised = 0;        ///< stopped by a separation-angle rule
+  std::size_t no_normal = 0;     ///< zero or non-finite normal
+  std::size_t never_shrank = 0;  ///< the initial ball was already empty
+  std::size_t denoised = 0;      ///< stopped by a separation-angle rule
   std::size_t below_min_radius = 0;
   std::size_t hit_max_iterations = 0;
-  std::size_t warm_restarts = 0;   ///< warm starts redone from the initial radius (denoising)
-  std::size_t contact_moved = 0;   ///< f2 replaced by a farther contact (contact tolerance)
-  std::size_t face_shrunk = 0;     ///< balls shrunk further against a crossing triangle
+  std::size_t warm_restarts = 0;  ///< warm starts redone from the initial radius (denoising)
+  std::size_t contact_moved = 0;  ///< f2 replaced by a farther contact (contact tolerance)
+  std::size_t face_shrunk = 0;    ///< balls shrunk further against a crossing triangle
   double mean_iterations = 0.0;
 };
 
-/** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), docs/algorithms.md section 1.
+/** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), docs/algorithms.md
+ * section 1.
  *
  *  Input: a cloud with consistent OUTWARD unit normals (a mesh's vertex normals). For every
  *  input point p (or every index of setIndices) a ball tangent at p is shrunk until no other
@@ -57,13 +58,15 @@ struct ShrinkingBallStats {
  *  around p itself, and intrusions shallower than the contact tolerance, are ignored. */
 /** Parameters of the shrinking-ball stage, with their defaults (see config/default.yaml). */
 struct ShrinkingBallParameters {
-  double initial_radius = 0;         ///< initial ball radius; <= 0: the bounding-box diagonal
-  int max_iterations = 30;           ///< cap of the shrinking loop per point, [1, 10000]
-  double denoise_planar_deg = 32;    ///< first shrink: reject spokes closer than this, [0, 180]; 0 = off
-  double denoise_preserve_deg = 20;  ///< later shrinks: keep the previous ball below this, [0, 180]; 0 = off
-  double min_radius = 0;             ///< smaller balls are invalid, >= 0
-  double contact_tolerance = 0.01;   ///< f2 = the farthest sample within (1 + this) r, [0, 1]
-  bool warm_start = true;            ///< Morton order, each ball from its predecessor's radius
+  double initial_radius = 0;  ///< initial ball radius; <= 0: the bounding-box diagonal
+  int max_iterations = 30;    ///< cap of the shrinking loop per point, [1, 10000]
+  double denoise_planar_deg =
+      32;  ///< first shrink: reject spokes closer than this, [0, 180]; 0 = off
+  double denoise_preserve_deg =
+      20;                 ///< later shrinks: keep the previous ball below this, [0, 180]; 0 = off
+  double min_radius = 0;  ///< smaller balls are invalid, >= 0
+  double contact_tolerance = 0.01;  ///< f2 = the farthest sample within (1 + this) r, [0, 1]
+  bool warm_start = true;           ///< Morton order, each ball from its predecessor's radius
 
   template <class V>
   static void describe(V&& v) {
@@ -80,7 +83,7 @@ struct ShrinkingBallParameters {
 
 template <typename PointNT>
 class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
-public:
+ public:
   using Ptr = std::shared_ptr<ShrinkingBallMedialAxis<PointNT>>;
   using ConstPtr = std::shared_ptr<const ShrinkingBallMedialAxis<PointNT>>;
   using PointCloudIn = pcl::PointCloud<PointNT>;
@@ -95,7 +98,9 @@ public:
   /** Optional search method; by default the stage queries a FLANN kd-tree directly (faster). */
   void setSearchMethod(const SearchPtr& search) { search_ = search; }
   /** Optional triangles over the input points (indices into the input cloud). */
-  void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) { polygons_ = polygons; }
+  void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) {
+    polygons_ = polygons;
+  }
   SearchPtr getSearchMethod() const { return search_; }
 
   /** All parameters at once (the pipeline's way); the setters below change one each. */
@@ -137,16 +142,16 @@ public:
 
   const ShrinkingBallStats& getStats() const { return stats_; }
 
-protected:
+ protected:
   using pcl::PCLBase<PointNT>::input_;
   using pcl::PCLBase<PointNT>::indices_;
   bool initCompute();
 
-private:
+ private:
   virtual void computeImpl(PointCloudOut& output);
 
-  SearchPtr search_;                        // set by the user: queries go through PCL
-  std::shared_ptr<const KdTree3f> tree_;    // otherwise: FLANN directly
+  SearchPtr search_;                      // set by the user: queries go through PCL
+  std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
   std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
   Parameters params_;

@@ -1,16 +1,16 @@
 #pragma once
-#include "medskel/io/skeleton_io.h"  // the savers of the outputs (they were declared here)
+#include <functional>
+#include <string>
+#include <vector>
+
 #include "medskel/common/point_types.h"
 #include "medskel/common/triangle_mesh.h"
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/io/skeleton_io.h"  // the savers of the outputs (they were declared here)
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
-
-#include <functional>
-#include <string>
-#include <vector>
 
 namespace medskel {
 
@@ -58,16 +58,16 @@ constexpr double kAutoAnchorSpacing = 0.02;
 double effectiveAnchorSpacing(const PipelineParameters& params, double estimated_visits);
 
 struct PipelineResult {
-  std::vector<std::string> warnings;             ///< e.g. the automatic switch to anchors
+  std::vector<std::string> warnings;  ///< e.g. the automatic switch to anchors
   /// The stages run in a local frame whose origin is localFrameOrigin(surface.vertices): zero
   /// unless the surface lies far from the world origin. The medial cloud (single precision) is
   /// stored in that frame, world = point + origin; every other result is in world coordinates.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  pcl::PointCloud<MedialPoint>::Ptr medial;      ///< stage 1+2: with importance, relative to origin
-  std::shared_ptr<GeodesicTangents> tangents;    ///< stage 2
-  SurfaceSkeletonMesh surface_skeleton;          ///< stage 3 (smoothed)
-  SurfaceSkeletonMesh collapsed;                 ///< stage 4: advected M_S
-  CurveSkeleton curve_skeleton;                  ///< stage 4: graph
+  pcl::PointCloud<MedialPoint>::Ptr medial;    ///< stage 1+2: with importance, relative to origin
+  std::shared_ptr<GeodesicTangents> tangents;  ///< stage 2
+  SurfaceSkeletonMesh surface_skeleton;        ///< stage 3 (smoothed)
+  SurfaceSkeletonMesh collapsed;               ///< stage 4: advected M_S
+  CurveSkeleton curve_skeleton;                ///< stage 4: graph
   struct Timing {
     std::string stage;
     double seconds;
@@ -90,9 +90,10 @@ enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, Curv
 
 /** Runs stages 1..`last` on a cleaned mesh with unit normals. `on_stage` (optional) is called
  *  after each stage with its timing. Throws medskel::Error. */
-PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters& params,
-                           PipelineStage last = PipelineStage::CurveSkeleton,
-                           const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
-                           const std::function<void(const std::string& stage, double fraction)>& progress = {});
+PipelineResult runPipeline(
+    const TriangleMesh& surface, const PipelineParameters& params,
+    PipelineStage last = PipelineStage::CurveSkeleton,
+    const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
+    const std::function<void(const std::string& stage, double fraction)>& progress = {});
 
 }  // namespace medskel

@@ -1,14 +1,14 @@
 #pragma once
-#include "medskel/common/curve_skeleton.h"
-#include "medskel/common/point_types.h"
-#include "medskel/common/triangle_mesh.h"
-#include "medskel/common/surface_skeleton_mesh.h"
-
 #include <pcl/point_cloud.h>
 
 #include <array>
 #include <string>
 #include <vector>
+
+#include "medskel/common/curve_skeleton.h"
+#include "medskel/common/point_types.h"
+#include "medskel/common/surface_skeleton_mesh.h"
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 
@@ -63,10 +63,12 @@ ColourRange percentileRange(std::vector<double> values, double low_percent, doub
  *  the middle of the points' extent in that frame; width, height, depth their extents. */
 struct ViewFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  Eigen::Vector3d right = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ(), back = -Eigen::Vector3d::UnitY();
+  Eigen::Vector3d right = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ(),
+                  back = -Eigen::Vector3d::UnitY();
   double width = 1, height = 1, depth = 1;
 };
-ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double azimuth_deg, double elevation_deg);
+ViewFrame principalViewFrame(const std::vector<Eigen::Vector3d>& points, double azimuth_deg,
+                             double elevation_deg);
 
 /** Where `mesh` has collapsed to a curve: the longest edges of its triangles whose height is
  *  below `thinness` x that edge, between two vertices whose whole fans are that thin (area below

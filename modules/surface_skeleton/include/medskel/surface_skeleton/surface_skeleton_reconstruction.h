@@ -1,9 +1,4 @@
 #pragma once
-#include "medskel/common/parameters.h"
-#include "medskel/common/point_types.h"
-#include "medskel/common/surface_skeleton_mesh.h"
-#include "medskel/common/triangle_mesh.h"
-
 #include <pcl/PolygonMesh.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
@@ -11,11 +6,15 @@
 #include <memory>
 #include <vector>
 
+#include "medskel/common/parameters.h"
+#include "medskel/common/point_types.h"
+#include "medskel/common/surface_skeleton_mesh.h"
+#include "medskel/common/triangle_mesh.h"
+
 namespace medskel {
 
-
-/** Constrained Laplacian smoothing of M_S (docs/algorithms.md section 3): `iterations` Jacobi passes
- *  moving every vertex with importance < tau to the mean of its neighbours; vertices at or
+/** Constrained Laplacian smoothing of M_S (docs/algorithms.md section 3): `iterations` Jacobi
+ * passes moving every vertex with importance < tau to the mean of its neighbours; vertices at or
  *  above tau are anchors. Returns how many vertices were free to move. */
 std::size_t constrainedLaplacianSmoothing(SurfaceSkeletonMesh& ms, const MeshAdjacency& adjacency,
                                           double tau, int iterations);
@@ -39,7 +38,7 @@ struct SurfaceSkeletonParameters {
  *  skeleton point references takes the point of its best neighbour and importance 0, so the
  *  smoothing pulls it between its neighbours. */
 class SurfaceSkeletonReconstruction : public pcl::PCLBase<MedialPoint> {
-public:
+ public:
   using Ptr = std::shared_ptr<SurfaceSkeletonReconstruction>;
   using ConstPtr = std::shared_ptr<const SurfaceSkeletonReconstruction>;
 
@@ -49,7 +48,9 @@ public:
   const Parameters& getParameters() const { return params_; }
   void setSmoothingIterations(int n) { params_.smoothing_iterations = n; }
   int getSmoothingIterations() const { return params_.smoothing_iterations; }
-  void setImportanceThreshold(double fraction_of_max) { params_.importance_threshold = fraction_of_max; }
+  void setImportanceThreshold(double fraction_of_max) {
+    params_.importance_threshold = fraction_of_max;
+  }
   double getImportanceThreshold() const { return params_.importance_threshold; }
 
   void reconstruct(SurfaceSkeletonMesh& output);
@@ -58,7 +59,7 @@ public:
   std::size_t filledVertices() const { return filled_; }
   std::size_t smoothedVertices() const { return smoothed_; }
 
-private:
+ private:
   std::shared_ptr<const TriangleMesh> surface_;
   Parameters params_;
   std::size_t filled_ = 0, smoothed_ = 0;

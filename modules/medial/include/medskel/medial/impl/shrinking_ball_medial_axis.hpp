@@ -1,18 +1,17 @@
 #pragma once
-#include "medskel/common/error.h"
-#include "medskel/common/geometry.h"
-#include "medskel/medial/shrinking_ball.h"
-#include "medskel/medial/shrinking_ball_medial_axis.h"
-
-#include <pcl/search/search.h>
-
 #include <omp.h>
+#include <pcl/search/search.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
+
+#include "medskel/common/error.h"
+#include "medskel/common/geometry.h"
+#include "medskel/medial/shrinking_ball.h"
+#include "medskel/medial/shrinking_ball_medial_axis.h"
 
 namespace medskel {
 
@@ -25,8 +24,11 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
     throw Error("ShrinkingBallMedialAxis: max iterations must be >= 1, got " +
                 std::to_string(params_.max_iterations));
   tree_.reset();
-  if (search_) search_->setInputCloud(input_);
-  else tree_ = std::make_shared<KdTree3f>(&(*input_)[0].x, input_->size(), sizeof(PointNT) / sizeof(float), 16);
+  if (search_)
+    search_->setInputCloud(input_);
+  else
+    tree_ = std::make_shared<KdTree3f>(&(*input_)[0].x, input_->size(),
+                                       sizeof(PointNT) / sizeof(float), 16);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
   Eigen::Vector3f hi = -lo;
   for (const auto& p : *input_)
@@ -43,9 +45,11 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
     const std::size_t nv = input_->size();
     face_offsets_.assign(nv + 1, 0);
     for (const auto& poly : *polygons_) {
-      if (poly.vertices.size() != 3) throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
+      if (poly.vertices.size() != 3)
+        throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
       for (auto v : poly.vertices) {
-        if (static_cast<std::size_t>(v) >= nv) throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
+        if (static_cast<std::size_t>(v) >= nv)
+          throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
         ++face_offsets_[v + 1];
       }
     }
@@ -93,7 +97,10 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d x = point((*indices_)[k]);
-      if (x.allFinite()) { lo = lo.cwiseMin(x); hi = hi.cwiseMax(x); }
+      if (x.allFinite()) {
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+      }
     }
     const double extent = std::max((hi - lo).maxCoeff(), 1e-300);
     std::vector<std::uint64_t> code(n, 0);
@@ -110,7 +117,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       const Eigen::Vector3d x = point((*indices_)[k]);
       if (!x.allFinite()) continue;
       const Eigen::Vector3d u = (x - lo) / extent * 2097151.0;
-      code[k] = spread(static_cast<std::uint64_t>(u.x())) | spread(static_cast<std::uint64_t>(u.y())) << 1 |
+      code[k] = spread(static_cast<std::uint64_t>(u.x())) |
+                spread(static_cast<std::uint64_t>(u.y())) << 1 |
                 spread(static_cast<std::uint64_t>(u.z())) << 2;
     }
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
@@ -124,11 +132,13 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     std::vector<float> nn_d2(8), shell_d2, near_d2(8);
     PointNT query;
     // k nearest samples to x, increasing distance (the kd-tree directly, or the user's search).
-    const auto knnAt = [&](const Eigen::Vector3d& x, int k, pcl::Indices& idx, std::vector<float>& d2) {
+    const auto knnAt = [&](const Eigen::Vector3d& x, int k, pcl::Indices& idx,
+                           std::vector<float>& d2) {
       idx.resize(k);
       d2.resize(k);
       if (tree_) {
-        const float qf[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())};
+        const float qf[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()),
+                             static_cast<float>(x.z())};
         return tree_->knn(qf, k, idx.data(), d2.data());
       }
       query.x = static_cast<float>(x.x());
@@ -138,195 +148,208 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     };
 #pragma omp for schedule(dynamic, 1)
     for (int b = 0; b < blocks; ++b) {
-    double hint = 0.0;  // final radius of the previous point of this block, 0 = none
-    for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
-      const int k = order[kk];
-      const int i = (*indices_)[k];
-      const PointNT& src = cloud[i];
-      MedialPoint result = MedialPoint::invalid(i);
-      Eigen::Vector3d nrm(src.normal_x, src.normal_y, src.normal_z);
-      const Eigen::Vector3d p = point(i);
-      if (!p.allFinite() || !nrm.allFinite() || nrm.norm() < 1e-12) {
-        outcome[k] = kNoNormal;
-        output[k] = result;
-        continue;
-      }
-      nrm.normalize();
-      // Warm start: the maximal ball is r* = min over samples q of r(q), whatever the start radius
-      // r0 >= r*; a start ball found empty means r0 <= r*, so it grows until it holds a sample.
-      // A warm run that meets a denoising rule is redone from the initial radius, so that the
-      // rules (which depend on the path of the shrinking) act exactly as without a warm start.
-      double r = 0.0;
-      Eigen::Vector3d c;
-      int q_idx = -1;
-      Outcome out = kMaxIter;
-      int it = 0;
-      // With triangles, the last query (at the final centre) also serves the triangle check.
-      const int k_query = polygons_ ? 8 : 4;
-      int last_found = 0;
-      bool query_at_centre = false;
-      constexpr double kWarm = 1.5;  // start radius / previous radius
-      bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
-      for (bool again = true; again;) {
-        again = false;
-        const bool started_warm = warm;
-        r = warm ? kWarm * hint : effective_initial_radius_;
-        c = p - r * nrm;
-        q_idx = -1;
-        out = kMaxIter;
-        for (it = 0; it < params_.max_iterations; ++it) {
-          const int found = last_found = knnAt(c, k_query, nn, nn_d2);
-          query_at_centre = true;
-          int cand = -1;
-          for (int j = 0; j < found; ++j)
-            if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
-              cand = nn[j];
+      double hint = 0.0;  // final radius of the previous point of this block, 0 = none
+      for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
+        const int k = order[kk];
+        const int i = (*indices_)[k];
+        const PointNT& src = cloud[i];
+        MedialPoint result = MedialPoint::invalid(i);
+        Eigen::Vector3d nrm(src.normal_x, src.normal_y, src.normal_z);
+        const Eigen::Vector3d p = point(i);
+        if (!p.allFinite() || !nrm.allFinite() || nrm.norm() < 1e-12) {
+          outcome[k] = kNoNormal;
+          output[k] = result;
+          continue;
+        }
+        nrm.normalize();
+        // Warm start: the maximal ball is r* = min over samples q of r(q), whatever the start
+        // radius r0 >= r*; a start ball found empty means r0 <= r*, so it grows until it holds a
+        // sample. A warm run that meets a denoising rule is redone from the initial radius, so that
+        // the rules (which depend on the path of the shrinking) act exactly as without a warm
+        // start.
+        double r = 0.0;
+        Eigen::Vector3d c;
+        int q_idx = -1;
+        Outcome out = kMaxIter;
+        int it = 0;
+        // With triangles, the last query (at the final centre) also serves the triangle check.
+        const int k_query = polygons_ ? 8 : 4;
+        int last_found = 0;
+        bool query_at_centre = false;
+        constexpr double kWarm = 1.5;  // start radius / previous radius
+        bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+        for (bool again = true; again;) {
+          again = false;
+          const bool started_warm = warm;
+          r = warm ? kWarm * hint : effective_initial_radius_;
+          c = p - r * nrm;
+          q_idx = -1;
+          out = kMaxIter;
+          for (it = 0; it < params_.max_iterations; ++it) {
+            const int found = last_found = knnAt(c, k_query, nn, nn_d2);
+            query_at_centre = true;
+            int cand = -1;
+            for (int j = 0; j < found; ++j)
+              if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
+                cand = nn[j];
+                break;
+              }
+            if (cand < 0) {
+              out = kNeverShrank;
               break;
             }
-          if (cand < 0) {
-            out = kNeverShrank;
-            break;
-          }
-          const Eigen::Vector3d q = point(cand);
-          if (warm && q_idx < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
-            r = std::min(effective_initial_radius_, 4.0 * r);
-            warm = r < effective_initial_radius_;
-            c = p - r * nrm;
-            --it;
-            continue;
-          }
-          if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
-            out = q_idx >= 0 ? kValid : kNeverShrank;
-            break;
-          }
-          const double r_next = shrinkingBallRadius(p, nrm, q);
-          if (!std::isfinite(r_next)) {
-            out = q_idx >= 0 ? kValid : kNeverShrank;
-            break;
-          }
-          const Eigen::Vector3d c_next = p - r_next * nrm;
-          const double angle = separationAngle(c_next, p, q);
-          // The planar rule judges the first shrink from the initial radius, so a warm run skips
-          // it; every warm shrink is a later one, and one that meets the preserve rule is redone.
-          const bool close = denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
-                             r_next > (q - p).norm();
-          const bool planar = !started_warm && it == 0 && denoise_planar_angle_ > 0.0 &&
-                              angle < denoise_planar_angle_;
-          const bool preserve = it > 0 && close;
-          if (started_warm && close) {
-            again = true;  // redo from the initial radius
-            warm = false;
-            ++warm_restarts[k];
-            break;
-          }
-          if (planar) {
-            out = kDenoised;
-            break;
-          }
-          if (preserve) {
-            out = q_idx >= 0 ? kDenoised : kNeverShrank;
-            break;
-          }
-          r = r_next;
-          c = c_next;
-          q_idx = cand;
-          query_at_centre = false;
-        }
-      }
-      iterations[k] = it;
-      if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
-      // Shrink further against triangles that cross the sample-empty ball.
-      if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
-        for (int refine = 0; refine < params_.max_iterations; ++refine) {
-          int found;
-          if (refine == 0 && query_at_centre) {
-            near = nn;
-            found = last_found;
-          } else {
-            found = knnAt(c, 8, near, near_d2);
-          }
-          double best = std::numeric_limits<double>::infinity();
-          Eigen::Vector3d best_point;
-          int best_face = -1;
-          for (int j = 0; j < found; ++j)
-            for (int e = face_offsets_[near[j]]; e < face_offsets_[near[j] + 1]; ++e) {
-              const auto& tri = (*polygons_)[vertex_faces_[e]].vertices;
-              if (static_cast<int>(tri[0]) == i || static_cast<int>(tri[1]) == i || static_cast<int>(tri[2]) == i) continue;
-              const Eigen::Vector3d x = closestPointOnTriangle(c, point(tri[0]), point(tri[1]), point(tri[2]));
-              const double d = (x - c).norm();
-              if (d < best) { best = d; best_point = x; best_face = vertex_faces_[e]; }
+            const Eigen::Vector3d q = point(cand);
+            if (warm && q_idx < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
+              r = std::min(effective_initial_radius_, 4.0 * r);
+              warm = r < effective_initial_radius_;
+              c = p - r * nrm;
+              --it;
+              continue;
             }
-          if (best_face < 0 || best >= (1.0 - params_.contact_tolerance) * r - tol) break;
-          const double r_next = shrinkingBallRadius(p, nrm, best_point);
-          if (!(r_next < r) || !(r_next > 0)) break;
-          r = r_next;
-          c = p - r * nrm;
-          const auto& tri = (*polygons_)[best_face].vertices;
-          int closest = static_cast<int>(tri[0]);
-          for (auto v : tri)
-            if ((point(v) - best_point).squaredNorm() < (point(closest) - best_point).squaredNorm()) closest = static_cast<int>(v);
-          q_idx = closest;
-          face_shrunk[k] = 1;
-        }
-      }
-      if ((out == kValid || out == kMaxIter) && r < params_.min_radius) out = kTooSmall;
-      if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
-        result.x = static_cast<float>(c.x());
-        result.y = static_cast<float>(c.y());
-        result.z = static_cast<float>(c.z());
-        result.radius = static_cast<float>(r);
-        result.f2 = q_idx;
-        if (params_.contact_tolerance > 0.0) {
-          // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either
-          // way). A tube's ball touches a whole circle: there the sample nearest to the antipode
-          // 2c - p is a contact, and a search around the antipode visits a few samples instead of
-          // the circle; elsewhere the contacts are few and a radius search is cheap.
-          const double shell_r = (1.0 + params_.contact_tolerance) * r + tol;
-          double far2 = (point(q_idx) - p).squaredNorm();
-          bool done = false;
-          if (tree_) {
-            const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
-            const float cf[3] = {result.x, result.y, result.z};
-            const Eigen::Vector3d a = 2.0 * c - p;
-            const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())};
-            const int xa = tree_->nearest(af, nullptr, i);
-            if (xa >= 0 && (point(xa) - c).norm() <= shell_r) {
-              const double d2 = (point(xa) - p).squaredNorm();
-              if (d2 > far2) {
-                far2 = d2;
-                result.f2 = xa;
-              }
-              float far2f = static_cast<float>(far2);
-              const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
-              if (f >= 0 && (point(f) - p).squaredNorm() > far2) result.f2 = f;
-              done = true;
+            if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
+              out = q_idx >= 0 ? kValid : kNeverShrank;
+              break;
             }
+            const double r_next = shrinkingBallRadius(p, nrm, q);
+            if (!std::isfinite(r_next)) {
+              out = q_idx >= 0 ? kValid : kNeverShrank;
+              break;
+            }
+            const Eigen::Vector3d c_next = p - r_next * nrm;
+            const double angle = separationAngle(c_next, p, q);
+            // The planar rule judges the first shrink from the initial radius, so a warm run skips
+            // it; every warm shrink is a later one, and one that meets the preserve rule is redone.
+            const bool close = denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
+                               r_next > (q - p).norm();
+            const bool planar = !started_warm && it == 0 && denoise_planar_angle_ > 0.0 &&
+                                angle < denoise_planar_angle_;
+            const bool preserve = it > 0 && close;
+            if (started_warm && close) {
+              again = true;  // redo from the initial radius
+              warm = false;
+              ++warm_restarts[k];
+              break;
+            }
+            if (planar) {
+              out = kDenoised;
+              break;
+            }
+            if (preserve) {
+              out = q_idx >= 0 ? kDenoised : kNeverShrank;
+              break;
+            }
+            r = r_next;
+            c = c_next;
+            q_idx = cand;
+            query_at_centre = false;
           }
-          if (!done) {
-            if (tree_) {
-              const float cf[3] = {result.x, result.y, result.z};
-              tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
+        }
+        iterations[k] = it;
+        if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
+        // Shrink further against triangles that cross the sample-empty ball.
+        if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
+          for (int refine = 0; refine < params_.max_iterations; ++refine) {
+            int found;
+            if (refine == 0 && query_at_centre) {
+              near = nn;
+              found = last_found;
             } else {
-              query.x = result.x;
-              query.y = result.y;
-              query.z = result.z;
-              search_->radiusSearch(query, shell_r, shell, shell_d2);
+              found = knnAt(c, 8, near, near_d2);
             }
-            for (const auto j : shell) {
-              const double d2 = (point(j) - p).squaredNorm();
-              if (j != i && d2 > far2) {
-                far2 = d2;
-                result.f2 = j;
+            double best = std::numeric_limits<double>::infinity();
+            Eigen::Vector3d best_point;
+            int best_face = -1;
+            for (int j = 0; j < found; ++j)
+              for (int e = face_offsets_[near[j]]; e < face_offsets_[near[j] + 1]; ++e) {
+                const auto& tri = (*polygons_)[vertex_faces_[e]].vertices;
+                if (static_cast<int>(tri[0]) == i || static_cast<int>(tri[1]) == i ||
+                    static_cast<int>(tri[2]) == i)
+                  continue;
+                const Eigen::Vector3d x =
+                    closestPointOnTriangle(c, point(tri[0]), point(tri[1]), point(tri[2]));
+                const double d = (x - c).norm();
+                if (d < best) {
+                  best = d;
+                  best_point = x;
+                  best_face = vertex_faces_[e];
+                }
+              }
+            if (best_face < 0 || best >= (1.0 - params_.contact_tolerance) * r - tol) break;
+            const double r_next = shrinkingBallRadius(p, nrm, best_point);
+            if (!(r_next < r) || !(r_next > 0)) break;
+            r = r_next;
+            c = p - r * nrm;
+            const auto& tri = (*polygons_)[best_face].vertices;
+            int closest = static_cast<int>(tri[0]);
+            for (auto v : tri)
+              if ((point(v) - best_point).squaredNorm() <
+                  (point(closest) - best_point).squaredNorm())
+                closest = static_cast<int>(v);
+            q_idx = closest;
+            face_shrunk[k] = 1;
+          }
+        }
+        if ((out == kValid || out == kMaxIter) && r < params_.min_radius) out = kTooSmall;
+        if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
+          result.x = static_cast<float>(c.x());
+          result.y = static_cast<float>(c.y());
+          result.z = static_cast<float>(c.z());
+          result.radius = static_cast<float>(r);
+          result.f2 = q_idx;
+          if (params_.contact_tolerance > 0.0) {
+            // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either
+            // way). A tube's ball touches a whole circle: there the sample nearest to the antipode
+            // 2c - p is a contact, and a search around the antipode visits a few samples instead of
+            // the circle; elsewhere the contacts are few and a radius search is cheap.
+            const double shell_r = (1.0 + params_.contact_tolerance) * r + tol;
+            double far2 = (point(q_idx) - p).squaredNorm();
+            bool done = false;
+            if (tree_) {
+              const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                   static_cast<float>(p.z())};
+              const float cf[3] = {result.x, result.y, result.z};
+              const Eigen::Vector3d a = 2.0 * c - p;
+              const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
+                                   static_cast<float>(a.z())};
+              const int xa = tree_->nearest(af, nullptr, i);
+              if (xa >= 0 && (point(xa) - c).norm() <= shell_r) {
+                const double d2 = (point(xa) - p).squaredNorm();
+                if (d2 > far2) {
+                  far2 = d2;
+                  result.f2 = xa;
+                }
+                float far2f = static_cast<float>(far2);
+                const int f =
+                    tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
+                if (f >= 0 && (point(f) - p).squaredNorm() > far2) result.f2 = f;
+                done = true;
               }
             }
+            if (!done) {
+              if (tree_) {
+                const float cf[3] = {result.x, result.y, result.z};
+                tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
+              } else {
+                query.x = result.x;
+                query.y = result.y;
+                query.z = result.z;
+                search_->radiusSearch(query, shell_r, shell, shell_d2);
+              }
+              for (const auto j : shell) {
+                const double d2 = (point(j) - p).squaredNorm();
+                if (j != i && d2 > far2) {
+                  far2 = d2;
+                  result.f2 = j;
+                }
+              }
+            }
+            moved[k] = result.f2 != q_idx;
           }
-          moved[k] = result.f2 != q_idx;
         }
+        outcome[k] = static_cast<unsigned char>(out);
+        output[k] = result;
+        hint = result.isValid() ? result.radius : 0.0;
       }
-      outcome[k] = static_cast<unsigned char>(out);
-      output[k] = result;
-      hint = result.isValid() ? result.radius : 0.0;
-    }
     }
   }
 
@@ -339,12 +362,25 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     stats_.face_shrunk += face_shrunk[k];
     stats_.warm_restarts += warm_restarts[k];
     switch (outcome[k]) {
-      case kValid: ++stats_.valid; break;
-      case kNoNormal: ++stats_.no_normal; break;
-      case kNeverShrank: ++stats_.never_shrank; break;
-      case kDenoised: ++stats_.denoised; break;
-      case kTooSmall: ++stats_.below_min_radius; break;
-      case kMaxIter: ++stats_.hit_max_iterations; if (output[k].isValid()) ++stats_.valid; break;
+      case kValid:
+        ++stats_.valid;
+        break;
+      case kNoNormal:
+        ++stats_.no_normal;
+        break;
+      case kNeverShrank:
+        ++stats_.never_shrank;
+        break;
+      case kDenoised:
+        ++stats_.denoised;
+        break;
+      case kTooSmall:
+        ++stats_.below_min_radius;
+        break;
+      case kMaxIter:
+        ++stats_.hit_max_iterations;
+        if (output[k].isValid()) ++stats_.valid;
+        break;
     }
   }
   stats_.mean_iterations = n ? iter_sum / n : 0.0;

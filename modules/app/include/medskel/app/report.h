@@ -1,0 +1,112 @@
+#pragma once
+// The report of one run (report.json) as a type: runItem() fills it and writes toJson(); the
+// batch driver reads previous runs back with fromJson(); a test round-trips it.
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "medskel/common/curve_skeleton.h"
+
+namespace medskel {
+namespace app {
+
+struct RunReport {
+  std::string tool, version, status = "ok";
+  std::string last_stage;  ///< medial, importance, surface_skeleton or curve_skeleton
+  std::vector<std::string> command_line;
+
+  struct Input {
+    std::string path, absolute_path, sha256;
+    long size_bytes = 0;
+    Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero(), bbox_max = Eigen::Vector3d::Zero();
+    long file_vertices = 0, file_faces = 0, vertices = 0, faces = 0;
+    long components = 0, boundary_edges = 0, nonmanifold_edges = 0, nonmanifold_vertices = 0;
+    long euler_characteristic = 0, genus = -1;
+  } input;
+
+  struct Cleaning {
+    long triangulated_polygons = 0, merged_vertices = 0, flipped_edges = 0, collapsed_vertices = 0;
+    long dropped_degenerate_faces = 0, dropped_duplicate_faces = 0, dropped_unused_vertices = 0;
+    long flipped_faces = 0;
+  } cleaning;
+
+  /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list
+  /// "[a, b]" of words).
+  struct Parameter {
+    std::string section, key, value;
+  };
+  std::vector<Parameter> parameters;
+  std::string config_sha256;
+
+  struct Figures {
+    long points = 0, valid = 0;
+    double mean_iterations = 0;
+    long hit_max_iterations = 0, denoised = 0, shrunk_against_triangles = 0;
+    bool has_geodesic = false;
+    std::string geodesic_mode;
+    double anchor_spacing = 0, mean_visited_vertices = 0;
+    long unique_pairs = 0, marched = 0, unreachable = 0, pruning_fallbacks = 0;
+    bool has_curve = false;  ///< advection and graph
+    long advection_iterations = 0, blocked = 0;
+    double last_max_move = 0;
+    std::string stop;
+    long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0;
+  } figures;
+
+  struct Stage {
+    std::string name, detail;
+    double seconds = 0, peak_rss_mib = 0;
+  };
+  std::vector<Stage> stages;
+  double render_seconds = 0;
+
+  struct Outputs {
+    std::vector<std::string> files, pictures;
+    long medial_points = 0, valid_medial_points = 0;
+    bool has_surface_skeleton = false;
+    long surface_skeleton_vertices = 0, surface_skeleton_faces = 0;
+    bool has_graph = false;
+    long graph_nodes = 0, graph_edges = 0, graph_components = 0, graph_cycles = 0;
+  } outputs;
+
+  struct Branch {
+    long from = 0, to = 0, nodes = 0;
+    double length = 0, mean_radius = 0;
+    bool closed = false;
+  };
+  bool has_branches = false;  ///< branches and exports (curve skeleton runs)
+  long junctions = 0;
+  double total_length = 0;
+  std::vector<Branch> branches;
+  std::vector<std::string> exported;
+  std::vector<std::pair<int, int>> swc_cut_edges;
+
+  std::vector<std::string> warnings;
+  double total_seconds = 0;
+
+  /** report.json's text: UTF-8 safe strings, shortest round-trip numbers, null for non-finite. */
+  std::string toJson() const;
+  /** Parses a report.json text; throws medskel::Error naming `origin` when it is not one. */
+  static RunReport fromJson(const std::string& text, const std::string& origin);
+};
+
+/** A JSON string of `s`: control characters escaped, bytes that are not UTF-8 as U+FFFD. */
+std::string jsonString(const std::string& s);
+
+/** The numbers of a finished run a batch needs, read back from its report.json. */
+struct ReportSummary {
+  bool ok = false;
+  long vertices = 0, faces = 0;
+  int genus = -1;
+  long medial_points = 0, graph_nodes = 0;
+  int graph_cycles = 0;
+  double seconds = 0;
+  std::string input_sha256;   ///< content hash of the input the run read
+  std::string config_sha256;  ///< hash of the effective configuration (and exports) it ran with
+};
+/** Reads `path` (a report.json); ok = false if it is missing, unreadable or not ok. */
+ReportSummary readReportSummary(const std::string& path);
+
+}  // namespace app
+}  // namespace medskel
