@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <random>
 
+#include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
 #include "medskel/common/pcl_conversions.h"
 #include "medskel/common/shapes.h"
 #include "medskel/geodesic/fast_marching.h"
 #include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/geodesic/importance_kernels.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
 using namespace medskel;
@@ -353,4 +355,58 @@ TEST(GeodesicImportance, AnchorApproximationErrorIsSmall) {
               stats.marched_pairs, stats.unique_pairs, worst, mean);
   EXPECT_LT(worst, 0.01);
   EXPECT_LT(mean, 5e-4);
+}
+
+// The kernels of the importance stage on a few points.
+TEST(ImportanceKernels, UniquePairsCountEachUnorderedPairOnce) {
+  pcl::PointCloud<MedialPoint> cloud;
+  auto point = [](int f1, int f2) {
+    MedialPoint p;
+    p.x = p.y = p.z = 0;
+    p.radius = 1;
+    p.f1 = f1;
+    p.f2 = f2;
+    return p;
+  };
+  cloud.push_back(point(5, 2));
+  cloud.push_back(point(2, 5));
+  cloud.push_back(point(1, 3));
+  cloud.push_back(MedialPoint::invalid(4));
+  const std::vector<int> all = {0, 1, 2, 3};
+  const importance_kernels::PairTable t = importance_kernels::uniquePairs(cloud, all, 6);
+  ASSERT_EQ(t.pairs.size(), 2u);
+  EXPECT_EQ(t.pairs[0].a, 1);
+  EXPECT_EQ(t.pairs[0].b, 3);
+  EXPECT_EQ(t.pairs[1].a, 2);
+  EXPECT_EQ(t.pairs[1].b, 5);
+  ASSERT_EQ(t.keyed.size(), 3u);  // the invalid point reads nothing
+  EXPECT_EQ(t.pair_of, (std::vector<int>{0, 1, 1}));
+  EXPECT_THROW(importance_kernels::uniquePairs(cloud, all, 5), Error);  // vertex 5 of 5
+}
+
+TEST(ImportanceKernels, GroupsBySourceLargestFirst) {
+  const std::vector<importance_kernels::FeaturePair> pairs = {{0, 4}, {1, 2}, {1, 3},
+                                                              {1, 5}, {2, 3}, {2, 6}};
+  const auto groups = importance_kernels::groupPairsBySource(pairs);
+  ASSERT_EQ(groups.size(), 3u);
+  EXPECT_EQ(groups[0].source, 1);
+  EXPECT_EQ(groups[0].pairs, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(groups[1].source, 2);  // stable: 2 before 0 by size, 0 last
+  EXPECT_EQ(groups[2].source, 0);
+}
+
+// Two clusters of ends 10 apart, cells of 1: all pairs between them are one march, however
+// they are oriented; a pair inside one cell is covered too.
+TEST(ImportanceKernels, CellCoverGroupsPairsByTheirCells) {
+  const std::vector<Eigen::Vector3d> V = {
+      {0.1, 0.1, 0.1}, {0.2, 0.3, 0.1}, {10.1, 0.1, 0.1}, {10.3, 0.2, 0.4}, {0.4, 0.4, 0.4}};
+  const std::vector<importance_kernels::FeaturePair> pairs = {{0, 2}, {1, 3}, {2, 1}, {0, 4}};
+  const importance_kernels::CellCover c = importance_kernels::coverPairsByCells(pairs, V, 1.0);
+  ASSERT_EQ(c.groups.size(), 1u);  // the cell near the origin holds an end of all four
+  EXPECT_EQ(c.groups[0].size(), 4u);
+  EXPECT_TRUE(c.a_near[0]);
+  EXPECT_FALSE(c.a_near[2]);  // pair (2, 1): its end b = 1 is the one in the group's cell
+  // With tiny cells a cell is one vertex: pairs that share an end share a march (vertex 0 has
+  // pairs 0 and 3, vertex 1 pairs 1 and 2).
+  EXPECT_EQ(importance_kernels::coverPairsByCells(pairs, V, 1e-3).groups.size(), 2u);
 }

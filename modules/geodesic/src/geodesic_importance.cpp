@@ -11,10 +11,322 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
+#include "medskel/geodesic/importance_kernels.h"
 
 namespace medskel {
 
+namespace importance_kernels {
+
+PairTable uniquePairs(const pcl::PointCloud<MedialPoint>& cloud, const std::vector<int>& indices,
+                      int nv) {
+  PairTable t;
+  for (int idx : indices) {
+    const MedialPoint& p = cloud[idx];
+    if (!p.isValid()) continue;
+    if (p.f1 < 0 || p.f1 >= nv || p.f2 < 0 || p.f2 >= nv)
+      throw Error("GeodesicImportance: point " + std::to_string(idx) + " has feature points (" +
+                  std::to_string(p.f1) + ", " + std::to_string(p.f2) + ") outside the surface's " +
+                  std::to_string(nv) + " vertices");
+    const long long a = std::min(p.f1, p.f2), b = std::max(p.f1, p.f2);
+    t.keyed.emplace_back(a * nv + b, idx);
+  }
+  std::sort(t.keyed.begin(), t.keyed.end());
+  t.pair_of.resize(t.keyed.size());
+  for (std::size_t i = 0; i < t.keyed.size(); ++i) {
+    if (i == 0 || t.keyed[i].first != t.keyed[i - 1].first)
+      t.pairs.push_back(
+          {static_cast<int>(t.keyed[i].first / nv), static_cast<int>(t.keyed[i].first % nv)});
+    t.pair_of[i] = static_cast<int>(t.pairs.size()) - 1;
+  }
+  return t;
+}
+
+CellCover coverPairsByCells(const std::vector<FeaturePair>& pairs,
+                            const std::vector<Eigen::Vector3d>& V, double cell) {
+  // Cells of both ends of every pair; then a greedy cover of the pairs by cells (the cell
+  // holding an end of the most uncovered pairs first): a cell's march serves its pairs in
+  // either orientation, so a cell pair (A, B) costs one march, not one from each side.
+  std::map<std::array<long, 3>, int> cell_id;
+  auto cellOf = [&](int v) {
+    std::array<long, 3> key;
+    for (int d = 0; d < 3; ++d) key[d] = static_cast<long>(std::floor(V[v][d] / cell));
+    return cell_id.emplace(key, static_cast<int>(cell_id.size())).first->second;
+  };
+  std::vector<int> cell_a(pairs.size()), cell_b(pairs.size());
+  for (std::size_t j = 0; j < pairs.size(); ++j) {
+    cell_a[j] = cellOf(pairs[j].a);
+    cell_b[j] = cellOf(pairs[j].b);
+  }
+  const int ncells = static_cast<int>(cell_id.size());
+  std::vector<int> offset(ncells + 1, 0);
+  for (std::size_t j = 0; j < pairs.size(); ++j) {
+    ++offset[cell_a[j] + 1];
+    if (cell_b[j] != cell_a[j]) ++offset[cell_b[j] + 1];
+  }
+  for (int c = 0; c < ncells; ++c) offset[c + 1] += offset[c];
+  std::vector<int> incident(offset[ncells]);
+  {
+    std::vector<int> cursor(offset.begin(), offset.end() - 1);
+    for (std::size_t j = 0; j < pairs.size(); ++j) {
+      incident[cursor[cell_a[j]]++] = static_cast<int>(j);
+      if (cell_b[j] != cell_a[j]) incident[cursor[cell_b[j]]++] = static_cast<int>(j);
+    }
+  }
+  std::vector<int> count(ncells);
+  int max_count = 0;
+  for (int c = 0; c < ncells; ++c)
+    max_count = std::max(max_count, count[c] = offset[c + 1] - offset[c]);
+  std::vector<std::vector<int>> bucket(max_count + 1);
+  for (int c = 0; c < ncells; ++c)
+    if (count[c] > 0) bucket[count[c]].push_back(c);
+  CellCover result;
+  result.a_near.assign(pairs.size(), 1);
+  std::vector<char> covered(pairs.size(), 0);
+  std::vector<std::vector<int>>& groups = result.groups;
+  std::vector<char>& a_near = result.a_near;
+  for (int k = max_count; k >= 1;) {
+    if (bucket[k].empty()) {
+      --k;
+      continue;
+    }
+    const int c = bucket[k].back();
+    bucket[k].pop_back();
+    if (count[c] != k) continue;  // stale
+    std::vector<int> group;
+    for (int e = offset[c]; e < offset[c + 1]; ++e) {
+      const int j = incident[e];
+      if (covered[j]) continue;
+      covered[j] = 1;
+      group.push_back(j);
+      a_near[j] = cell_a[j] == c;
+      const int other = cell_a[j] == c ? cell_b[j] : cell_a[j];
+      if (other != c && --count[other] > 0) bucket[count[other]].push_back(other);
+    }
+    count[c] = 0;
+    if (!group.empty()) groups.push_back(std::move(group));
+  }
+  return result;
+}
+
+std::size_t marchAnchored(const MarchContext& context, const std::vector<FeaturePair>& pairs,
+                          const CellCover& cover, PairResults& out) {
+  const auto& V = context.surface->mesh().vertices;
+  const auto& N = context.surface->mesh().normals;
+  const auto& groups = cover.groups;
+  const auto& a_near = cover.a_near;
+  std::atomic<long> finished{0};
+  auto nearEnd = [&](int j) { return a_near[j] ? pairs[j].a : pairs[j].b; };
+  auto farEnd = [&](int j) { return a_near[j] ? pairs[j].b : pairs[j].a; };
+  const long total = static_cast<long>(groups.size());
+  auto tangentAt = [&](const Eigen::Vector3d& t, int v) {
+    Eigen::Vector3d u = t;
+    if (!N.empty()) u -= u.dot(N[v]) * N[v];
+    const double len = u.norm();
+    return len > 1e-9 ? Eigen::Vector3f((u / len).cast<float>()) : Eigen::Vector3f::Zero();
+  };
+#pragma omp parallel num_threads(context.threads)
+  {
+    FastMarchingQuery query(context.surface);
+    std::vector<int> targets;
+#pragma omp for schedule(dynamic, 4)
+    for (long g = 0; g < total; ++g) {
+      const auto& group = groups[g];
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (int j : group) centroid += V[nearEnd(j)] / static_cast<double>(group.size());
+      int source = nearEnd(group[0]);
+      for (int j : group)
+        if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm())
+          source = nearEnd(j);
+      // A pair with an end at the source is marched exactly to its other end: at the source
+      // itself the transported start direction is undefined.
+      auto targetOf = [&](int j) { return farEnd(j) == source ? nearEnd(j) : farEnd(j); };
+      targets.clear();
+      for (int j : group) targets.push_back(targetOf(j));
+      std::size_t visits = 0;
+      double bound = std::numeric_limits<double>::infinity();
+      if (context.pruning) {
+        bound = query.edgePathBound(source, targets) + context.margin;
+        visits += query.visitedVertices();
+      }
+      query.marchToAll(source, targets, bound);
+      visits += query.visitedVertices();
+      bool reached = true;
+      for (int t : targets) reached = reached && std::isfinite(query.distance(t));
+      if (!reached && std::isfinite(bound)) {  // cannot happen (FMM <= any edge path)
+        query.marchToAll(source, targets);
+        visits += query.visitedVertices();
+        for (int j : group) out.fallback[j] = 1;
+      }
+      for (int j : group) {
+        const int a = nearEnd(j), b = farEnd(j), target = targetOf(j);
+        const double t_target = query.distance(target);
+        out.visited[j] = 0;
+        if (!std::isfinite(t_target)) {
+          out.length[j] = t_target;
+          continue;
+        }
+        const GeodesicPath path = query.traceTo(source, target);
+        Eigen::Vector3f t_near, t_far;
+        if (a == source || b == source) {  // exact: the march ran from one end to the other
+          out.length[j] = std::max(t_target, (V[a] - V[b]).norm());
+          t_near = (a == source ? path.source_tangent : path.target_tangent).cast<float>();
+          t_far = (a == source ? path.target_tangent : path.source_tangent).cast<float>();
+        } else {
+          const Eigen::Vector3d t = query.initialDirection(b);
+          out.length[j] = std::max(t_target - t.dot(V[a] - V[source]), (V[a] - V[b]).norm());
+          t_near = tangentAt(t, a);
+          t_far = path.target_tangent.cast<float>();
+        }
+        out.ta[j] = a_near[j] ? t_near : t_far;
+        out.tb[j] = a_near[j] ? t_far : t_near;
+        out.traced[j] = path.traced;
+      }
+      out.visited[group[0]] = visits;
+      const long done = ++finished;
+      if (context.progress && omp_get_thread_num() == 0 && (done & 63) == 0)
+        context.progress(double(done) / total);
+    }
+  }
+  if (context.progress) context.progress(1.0);
+  return groups.size();
+}
+
+std::vector<SourceGroup> groupPairsBySource(const std::vector<FeaturePair>& pairs) {
+  std::vector<SourceGroup> groups;
+  for (std::size_t j = 0; j < pairs.size(); ++j) {
+    if (j == 0 || pairs[j].a != pairs[j - 1].a) groups.push_back({pairs[j].a, {}});
+    groups.back().pairs.push_back(static_cast<int>(j));
+  }
+  // Largest groups first: better load balance at the end of the loop.
+  std::stable_sort(groups.begin(), groups.end(), [](const SourceGroup& x, const SourceGroup& y) {
+    return x.pairs.size() > y.pairs.size();
+  });
+  return groups;
+}
+
+std::size_t marchSharedSources(const MarchContext& context, const std::vector<FeaturePair>& pairs,
+                               const std::vector<SourceGroup>& groups, PairResults& out) {
+  std::atomic<long> finished{0};
+  const long total = static_cast<long>(groups.size());
+#pragma omp parallel num_threads(context.threads)
+  {
+    FastMarchingQuery query(context.surface);
+    std::vector<int> targets;
+    std::vector<double> uppers;
+#pragma omp for schedule(dynamic, 4)
+    for (long gi = 0; gi < total; ++gi) {
+      const SourceGroup& g = groups[gi];
+      const int s = g.source;
+      const auto other = [&](int j) { return pairs[j].a == s ? pairs[j].b : pairs[j].a; };
+      const auto store = [&](int j, const GeodesicPath& path) {
+        out.length[j] = path.length;
+        const bool from_a = pairs[j].a == s;
+        out.ta[j] = (from_a ? path.source_tangent : path.target_tangent).cast<float>();
+        out.tb[j] = (from_a ? path.target_tangent : path.source_tangent).cast<float>();
+        out.traced[j] = path.traced;
+      };
+      std::size_t visits = 0;
+      if (g.pairs.size() == 1) {
+        const int j = g.pairs[0], t = other(j);
+        GeodesicPath path;
+        if (context.pruning) {
+          const double upper = query.edgePathLength(s, t);
+          visits += query.visitedVertices();
+          path = query.path(s, t, false, upper + context.margin);
+          if (!(path.length <= upper)) {
+            visits += query.visitedVertices();
+            path = query.path(s, t, false);
+            out.fallback[j] = 1;
+          }
+        } else {
+          path = query.path(s, t, false);
+        }
+        visits += query.visitedVertices();
+        store(j, path);
+      } else {
+        targets.clear();
+        uppers.clear();
+        double bound = std::numeric_limits<double>::infinity();
+        if (context.pruning) {
+          bound = 0;
+          for (int j : g.pairs) {
+            uppers.push_back(query.edgePathLength(s, other(j)));
+            visits += query.visitedVertices();
+            bound = std::max(bound, uppers.back() + context.margin);
+          }
+        }
+        for (int j : g.pairs) targets.push_back(other(j));
+        query.marchToTargets(s, targets, bound);
+        visits += query.visitedVertices();
+        bool exact = true;
+        for (std::size_t k = 0; k < g.pairs.size() && context.pruning; ++k)
+          exact = exact && query.distance(targets[k]) <= uppers[k];
+        if (!exact) {  // cannot happen (FMM <= any edge path); stay exact anyway
+          query.marchToTargets(s, targets);
+          visits += query.visitedVertices();
+          for (int j : g.pairs) out.fallback[j] = 1;
+        }
+        for (int j : g.pairs) {
+          const int t = other(j);
+          if (!std::isfinite(query.distance(t))) {
+            out.length[j] = query.distance(t);
+            continue;
+          }
+          store(j, query.traceTo(s, t));
+        }
+      }
+      out.visited[g.pairs[0]] = visits;
+      const long done = ++finished;
+      if (context.progress && omp_get_thread_num() == 0 && (done & 255) == 0)
+        context.progress(double(done) / total);
+    }
+  }
+  if (context.progress) context.progress(1.0);
+  return groups.size();
+}
+
+std::size_t marchEachPair(const MarchContext& context, const std::vector<FeaturePair>& pairs,
+                          bool euclidean_guidance, PairResults& out) {
+  std::atomic<long> finished{0};
+  const long total = static_cast<long>(pairs.size());
+#pragma omp parallel num_threads(context.threads)
+  {
+    FastMarchingQuery query(context.surface);
+#pragma omp for schedule(dynamic, 8)
+    for (long j = 0; j < total; ++j) {
+      GeodesicPath path;
+      std::size_t visits = 0;
+      if (context.pruning && !euclidean_guidance) {
+        const double upper = query.edgePathLength(pairs[j].a, pairs[j].b);
+        visits += query.visitedVertices();
+        path = query.path(pairs[j].a, pairs[j].b, false, upper + context.margin);
+        if (!(path.length <= upper)) {  // cannot happen (FMM <= any edge path); stay exact anyway
+          visits += query.visitedVertices();
+          path = query.path(pairs[j].a, pairs[j].b, false);
+          out.fallback[j] = 1;
+        }
+      } else {
+        path = query.path(pairs[j].a, pairs[j].b, euclidean_guidance);
+      }
+      visits += query.visitedVertices();
+      out.length[j] = path.length;
+      out.ta[j] = path.source_tangent.cast<float>();
+      out.tb[j] = path.target_tangent.cast<float>();
+      out.traced[j] = path.traced;
+      out.visited[j] = visits;
+      const long done = ++finished;
+      if (context.progress && omp_get_thread_num() == 0 && (done & 255) == 0)
+        context.progress(double(done) / total);
+    }
+  }
+  if (context.progress) context.progress(1.0);
+  return pairs.size();
+}
+
+}  // namespace importance_kernels
+
 void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents) {
+  using namespace importance_kernels;
   if (!input_) throw Error("GeodesicImportance: no input cloud");
   if (!surface_) throw Error("GeodesicImportance: no surface mesh");
   if (!initCompute()) throw Error("GeodesicImportance: invalid input cloud or indices");
@@ -26,331 +338,48 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   stats_ = GeodesicImportanceStats();
   stats_.points = n;
 
-  // Unordered feature pairs, each marched once from its smaller index.
-  struct Job {
-    int a, b;
-  };
-  std::vector<std::pair<long long, int>> keyed;  // (pair key, point)
-  for (int idx : *indices_) {
-    const MedialPoint& p = output[idx];
-    if (!p.isValid()) continue;
-    if (p.f1 < 0 || p.f1 >= nv || p.f2 < 0 || p.f2 >= nv)
-      throw Error("GeodesicImportance: point " + std::to_string(idx) + " has feature points (" +
-                  std::to_string(p.f1) + ", " + std::to_string(p.f2) + ") outside the surface's " +
-                  std::to_string(nv) + " vertices");
-    const long long a = std::min(p.f1, p.f2), b = std::max(p.f1, p.f2);
-    keyed.emplace_back(a * nv + b, idx);
-  }
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<Job> jobs;
-  std::vector<int> job_of(keyed.size());
-  for (std::size_t i = 0; i < keyed.size(); ++i) {
-    if (i == 0 || keyed[i].first != keyed[i - 1].first)
-      jobs.push_back(
-          {static_cast<int>(keyed[i].first / nv), static_cast<int>(keyed[i].first % nv)});
-    job_of[i] = static_cast<int>(jobs.size()) - 1;
-  }
-  stats_.unique_pairs = jobs.size();
-  std::vector<double> length(jobs.size());
-  std::vector<Eigen::Vector3f> ta(jobs.size()), tb(jobs.size());
-  std::vector<char> traced(jobs.size());
-  std::vector<std::size_t> visited(jobs.size());
-  std::vector<char> fallback(jobs.size(), 0);
-  const double margin = 4.0 * surface_->maxEdgeLength();
-  std::atomic<long> finished{0};
-  const int threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
+  // Unordered feature pairs, each measured once (from its smaller index unless grouped).
+  const PairTable table = uniquePairs(output, *indices_, nv);
+  const std::vector<FeaturePair>& pairs = table.pairs;
+  stats_.unique_pairs = pairs.size();
+  PairResults results(pairs.size());
+  MarchContext context;
+  context.surface = surface_;
+  context.pruning = params_.pruning;
+  context.margin = 4.0 * surface_->maxEdgeLength();
+  context.threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
+  context.progress = progress_;
   std::size_t marches = 0;
-
   if (params_.anchor_spacing > 0) {
-    // Approximation: the pairs with a near end a in one cell (anchor_spacing x diagonal) share
-    // one march from the cell's vertex s nearest to their centroid, to all of their far ends b
-    // at once. The march carries, along each characteristic, the direction t in which the
-    // geodesic leaves s; then rho(a, b) = T_s(b) - t(b).(a - s), the first variation of the
-    // length when its start moves from s to a. b's end is exact.
     const double cell = params_.anchor_spacing * boundingBoxDiagonal(surface_->mesh().vertices);
-    const auto& V = surface_->mesh().vertices;
-    const auto& N = surface_->mesh().normals;
-    // Cells of both ends of every pair; then a greedy cover of the pairs by cells (the cell
-    // holding an end of the most uncovered pairs first): a cell's march serves its pairs in
-    // either orientation, so a cell pair (A, B) costs one march, not one from each side.
-    std::map<std::array<long, 3>, int> cell_id;
-    auto cellOf = [&](int v) {
-      std::array<long, 3> key;
-      for (int d = 0; d < 3; ++d) key[d] = static_cast<long>(std::floor(V[v][d] / cell));
-      return cell_id.emplace(key, static_cast<int>(cell_id.size())).first->second;
-    };
-    std::vector<int> cell_a(jobs.size()), cell_b(jobs.size());
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      cell_a[j] = cellOf(jobs[j].a);
-      cell_b[j] = cellOf(jobs[j].b);
-    }
-    const int ncells = static_cast<int>(cell_id.size());
-    std::vector<int> offset(ncells + 1, 0);
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      ++offset[cell_a[j] + 1];
-      if (cell_b[j] != cell_a[j]) ++offset[cell_b[j] + 1];
-    }
-    for (int c = 0; c < ncells; ++c) offset[c + 1] += offset[c];
-    std::vector<int> incident(offset[ncells]);
-    {
-      std::vector<int> cursor(offset.begin(), offset.end() - 1);
-      for (std::size_t j = 0; j < jobs.size(); ++j) {
-        incident[cursor[cell_a[j]]++] = static_cast<int>(j);
-        if (cell_b[j] != cell_a[j]) incident[cursor[cell_b[j]]++] = static_cast<int>(j);
-      }
-    }
-    std::vector<int> count(ncells);
-    int max_count = 0;
-    for (int c = 0; c < ncells; ++c)
-      max_count = std::max(max_count, count[c] = offset[c + 1] - offset[c]);
-    std::vector<std::vector<int>> bucket(max_count + 1);
-    for (int c = 0; c < ncells; ++c)
-      if (count[c] > 0) bucket[count[c]].push_back(c);
-    std::vector<char> covered(jobs.size(), 0), a_near(jobs.size(), 1);
-    std::vector<std::vector<int>> groups;
-    for (int k = max_count; k >= 1;) {
-      if (bucket[k].empty()) {
-        --k;
-        continue;
-      }
-      const int c = bucket[k].back();
-      bucket[k].pop_back();
-      if (count[c] != k) continue;  // stale
-      std::vector<int> group;
-      for (int e = offset[c]; e < offset[c + 1]; ++e) {
-        const int j = incident[e];
-        if (covered[j]) continue;
-        covered[j] = 1;
-        group.push_back(j);
-        a_near[j] = cell_a[j] == c;
-        const int other = cell_a[j] == c ? cell_b[j] : cell_a[j];
-        if (other != c && --count[other] > 0) bucket[count[other]].push_back(other);
-      }
-      count[c] = 0;
-      if (!group.empty()) groups.push_back(std::move(group));
-    }
-    auto nearEnd = [&](int j) { return a_near[j] ? jobs[j].a : jobs[j].b; };
-    auto farEnd = [&](int j) { return a_near[j] ? jobs[j].b : jobs[j].a; };
-    marches = groups.size();
-    const long total = static_cast<long>(groups.size());
-    auto tangentAt = [&](const Eigen::Vector3d& t, int v) {
-      Eigen::Vector3d u = t;
-      if (!N.empty()) u -= u.dot(N[v]) * N[v];
-      const double len = u.norm();
-      return len > 1e-9 ? Eigen::Vector3f((u / len).cast<float>()) : Eigen::Vector3f::Zero();
-    };
-#pragma omp parallel num_threads(threads)
-    {
-      FastMarchingQuery query(surface_);
-      std::vector<int> targets;
-#pragma omp for schedule(dynamic, 4)
-      for (long g = 0; g < total; ++g) {
-        const auto& group = groups[g];
-        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-        for (int j : group) centroid += V[nearEnd(j)] / static_cast<double>(group.size());
-        int source = nearEnd(group[0]);
-        for (int j : group)
-          if ((V[nearEnd(j)] - centroid).squaredNorm() < (V[source] - centroid).squaredNorm())
-            source = nearEnd(j);
-        // A pair with an end at the source is marched exactly to its other end: at the source
-        // itself the transported start direction is undefined.
-        auto targetOf = [&](int j) { return farEnd(j) == source ? nearEnd(j) : farEnd(j); };
-        targets.clear();
-        for (int j : group) targets.push_back(targetOf(j));
-        std::size_t visits = 0;
-        double bound = std::numeric_limits<double>::infinity();
-        if (params_.pruning) {
-          bound = query.edgePathBound(source, targets) + margin;
-          visits += query.visitedVertices();
-        }
-        query.marchToAll(source, targets, bound);
-        visits += query.visitedVertices();
-        bool reached = true;
-        for (int t : targets) reached = reached && std::isfinite(query.distance(t));
-        if (!reached && std::isfinite(bound)) {  // cannot happen (FMM <= any edge path)
-          query.marchToAll(source, targets);
-          visits += query.visitedVertices();
-          for (int j : group) fallback[j] = 1;
-        }
-        for (int j : group) {
-          const int a = nearEnd(j), b = farEnd(j), target = targetOf(j);
-          const double t_target = query.distance(target);
-          visited[j] = 0;
-          if (!std::isfinite(t_target)) {
-            length[j] = t_target;
-            continue;
-          }
-          const GeodesicPath path = query.traceTo(source, target);
-          Eigen::Vector3f t_near, t_far;
-          if (a == source || b == source) {  // exact: the march ran from one end to the other
-            length[j] = std::max(t_target, (V[a] - V[b]).norm());
-            t_near = (a == source ? path.source_tangent : path.target_tangent).cast<float>();
-            t_far = (a == source ? path.target_tangent : path.source_tangent).cast<float>();
-          } else {
-            const Eigen::Vector3d t = query.initialDirection(b);
-            length[j] = std::max(t_target - t.dot(V[a] - V[source]), (V[a] - V[b]).norm());
-            t_near = tangentAt(t, a);
-            t_far = path.target_tangent.cast<float>();
-          }
-          ta[j] = a_near[j] ? t_near : t_far;
-          tb[j] = a_near[j] ? t_far : t_near;
-          traced[j] = path.traced;
-        }
-        visited[group[0]] = visits;
-        const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 63) == 0)
-          progress_(double(done) / total);
-      }
-    }
+    marches = marchAnchored(context, pairs,
+                            coverPairsByCells(pairs, surface_->mesh().vertices, cell), results);
   } else if (params_.shared_sources && !params_.euclidean_guidance) {
-    // The pairs are sorted by their first (smaller) vertex: each run of pairs with the same first
-    // vertex is one group, marched from that vertex, as every pair is marched without sharing.
-    // (A greedy cover by either end needs fewer marches, but the FMM is not symmetric on poor
-    // meshes: from the other end rho can differ by up to 2x where needle triangles defeat the
-    // triangle update, e.g. on elk.off.)
-    struct Group {
-      int source;
-      std::vector<int> pairs;
-    };
-    std::vector<Group> groups;
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      if (j == 0 || jobs[j].a != jobs[j - 1].a) groups.push_back({jobs[j].a, {}});
-      groups.back().pairs.push_back(static_cast<int>(j));
-    }
-    // Largest groups first: better load balance at the end of the loop.
-    std::stable_sort(groups.begin(), groups.end(), [](const Group& x, const Group& y) {
-      return x.pairs.size() > y.pairs.size();
-    });
-    marches = groups.size();
-    const long total = static_cast<long>(groups.size());
-#pragma omp parallel num_threads(threads)
-    {
-      FastMarchingQuery query(surface_);
-      std::vector<int> targets;
-      std::vector<double> uppers;
-#pragma omp for schedule(dynamic, 4)
-      for (long gi = 0; gi < total; ++gi) {
-        const Group& g = groups[gi];
-        const int s = g.source;
-        const auto other = [&](int j) { return jobs[j].a == s ? jobs[j].b : jobs[j].a; };
-        const auto store = [&](int j, const GeodesicPath& path) {
-          length[j] = path.length;
-          const bool from_a = jobs[j].a == s;
-          ta[j] = (from_a ? path.source_tangent : path.target_tangent).cast<float>();
-          tb[j] = (from_a ? path.target_tangent : path.source_tangent).cast<float>();
-          traced[j] = path.traced;
-        };
-        std::size_t visits = 0;
-        if (g.pairs.size() == 1) {
-          const int j = g.pairs[0], t = other(j);
-          GeodesicPath path;
-          if (params_.pruning) {
-            const double upper = query.edgePathLength(s, t);
-            visits += query.visitedVertices();
-            path = query.path(s, t, false, upper + margin);
-            if (!(path.length <= upper)) {
-              visits += query.visitedVertices();
-              path = query.path(s, t, false);
-              fallback[j] = 1;
-            }
-          } else {
-            path = query.path(s, t, false);
-          }
-          visits += query.visitedVertices();
-          store(j, path);
-        } else {
-          targets.clear();
-          uppers.clear();
-          double bound = std::numeric_limits<double>::infinity();
-          if (params_.pruning) {
-            bound = 0;
-            for (int j : g.pairs) {
-              uppers.push_back(query.edgePathLength(s, other(j)));
-              visits += query.visitedVertices();
-              bound = std::max(bound, uppers.back() + margin);
-            }
-          }
-          for (int j : g.pairs) targets.push_back(other(j));
-          query.marchToTargets(s, targets, bound);
-          visits += query.visitedVertices();
-          bool exact = true;
-          for (std::size_t k = 0; k < g.pairs.size() && params_.pruning; ++k)
-            exact = exact && query.distance(targets[k]) <= uppers[k];
-          if (!exact) {  // cannot happen (FMM <= any edge path); stay exact anyway
-            query.marchToTargets(s, targets);
-            visits += query.visitedVertices();
-            for (int j : g.pairs) fallback[j] = 1;
-          }
-          for (int j : g.pairs) {
-            const int t = other(j);
-            if (!std::isfinite(query.distance(t))) {
-              length[j] = query.distance(t);
-              continue;
-            }
-            store(j, query.traceTo(s, t));
-          }
-        }
-        visited[g.pairs[0]] = visits;
-        const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0)
-          progress_(double(done) / total);
-      }
-    }
+    marches = marchSharedSources(context, pairs, groupPairsBySource(pairs), results);
   } else {
-    marches = jobs.size();
-    const long total = static_cast<long>(jobs.size());
-#pragma omp parallel num_threads(threads)
-    {
-      FastMarchingQuery query(surface_);
-#pragma omp for schedule(dynamic, 8)
-      for (long j = 0; j < total; ++j) {
-        GeodesicPath path;
-        std::size_t visits = 0;
-        if (params_.pruning && !params_.euclidean_guidance) {
-          const double upper = query.edgePathLength(jobs[j].a, jobs[j].b);
-          visits += query.visitedVertices();
-          path = query.path(jobs[j].a, jobs[j].b, false, upper + margin);
-          if (!(path.length <= upper)) {  // cannot happen (FMM <= any edge path); stay exact anyway
-            visits += query.visitedVertices();
-            path = query.path(jobs[j].a, jobs[j].b, false);
-            fallback[j] = 1;
-          }
-        } else {
-          path = query.path(jobs[j].a, jobs[j].b, params_.euclidean_guidance);
-        }
-        visits += query.visitedVertices();
-        length[j] = path.length;
-        ta[j] = path.source_tangent.cast<float>();
-        tb[j] = path.target_tangent.cast<float>();
-        traced[j] = path.traced;
-        visited[j] = visits;
-        const long done = ++finished;
-        if (progress_ && omp_get_thread_num() == 0 && (done & 255) == 0)
-          progress_(double(done) / total);
-      }
-    }
+    marches = marchEachPair(context, pairs, params_.euclidean_guidance, results);
   }
-  if (progress_) progress_(1.0);
+
   stats_.marched_pairs = marches;
   double visited_sum = 0;
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
-    visited_sum += static_cast<double>(visited[j]);
-    stats_.traced += traced[j] ? 1 : 0;
-    stats_.pruning_fallbacks += fallback[j];
+  for (std::size_t j = 0; j < pairs.size(); ++j) {
+    visited_sum += static_cast<double>(results.visited[j]);
+    stats_.traced += results.traced[j] ? 1 : 0;
+    stats_.pruning_fallbacks += results.fallback[j];
   }
   stats_.mean_visited_vertices = marches ? visited_sum / marches : 0;
-  for (std::size_t i = 0; i < keyed.size(); ++i) {
-    const int idx = keyed[i].second, j = job_of[i];
+  for (std::size_t i = 0; i < table.keyed.size(); ++i) {
+    const int idx = table.keyed[i].second, j = table.pair_of[i];
     MedialPoint& p = output[idx];
-    if (!std::isfinite(length[j])) {
+    if (!std::isfinite(results.length[j])) {
       ++stats_.unreachable;
       p = MedialPoint::invalid(p.f1);
       continue;
     }
-    p.importance = static_cast<float>(length[j]);
-    const bool forward = p.f1 == jobs[j].a;  // the march ran from f1
-    tangents.t1[idx] = forward ? ta[j] : tb[j];
-    tangents.t2[idx] = forward ? tb[j] : ta[j];
+    p.importance = static_cast<float>(results.length[j]);
+    const bool forward = p.f1 == pairs[j].a;  // the march ran from f1
+    tangents.t1[idx] = forward ? results.ta[j] : results.tb[j];
+    tangents.t2[idx] = forward ? results.tb[j] : results.ta[j];
     ++stats_.valid;
   }
   output.is_dense = stats_.valid == n;
