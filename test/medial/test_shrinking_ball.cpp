@@ -226,3 +226,39 @@ TEST(ShrinkingBallMedialAxis, RealMeshesGiveBallsForNearlyEveryVertex) {
     }
   }
 }
+
+// Morton order on a few points: the four corners of a square come in Z order, a non-finite
+// point (code 0) first, and equal codes keep their input order.
+TEST(ShrinkingBallKernels, MortonOrderIsZOrder) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Eigen::Vector3d> pts = {{1, 1, 0}, {0, 1, 0},   {1, 0, 0},
+                                            {0, 0, 0}, {nan, 0, 0}, {0, 0, 0}};
+  EXPECT_EQ(mortonOrder(pts), (std::vector<int>{3, 4, 5, 2, 1, 0}));
+  EXPECT_TRUE(mortonOrder({}).empty());
+}
+
+// The nearest triangle around some samples, the triangles holding the excluded vertex skipped:
+// of two parallel triangles at heights 1 and 2 above the centre, the lower; excluded, the
+// upper; and the hit's nearest vertex.
+TEST(ShrinkingBallKernels, NearestTriangleAroundSamples) {
+  const std::vector<Eigen::Vector3d> V = {{-1, -1, 1}, {1, -1, 1}, {0, 2, 1},
+                                          {-1, -1, 2}, {1, -1, 2}, {0.1, 0.2, 2}};
+  std::vector<pcl::Vertices> faces(2);
+  faces[0].vertices = {0, 1, 2};
+  faces[1].vertices = {3, 4, 5};
+  // vertex -> faces CSR
+  const std::vector<int> offsets = {0, 1, 2, 3, 4, 5, 6}, vf = {0, 0, 0, 1, 1, 1};
+  const auto at = [&](int v) { return V[v]; };
+  const int samples[2] = {2, 5};
+  TriangleHit hit =
+      nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 2, -1, offsets, vf, faces, at);
+  EXPECT_EQ(hit.face, 0);
+  EXPECT_NEAR(hit.distance, 1.0, 1e-12);
+  EXPECT_NEAR((hit.point - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-12);
+  hit = nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 2, 1, offsets, vf, faces, at);
+  EXPECT_EQ(hit.face, 1);
+  EXPECT_NEAR(hit.distance, 2.0, 1e-12);
+  EXPECT_EQ(hit.vertex, 5);  // (0.1, 0.2, 2) is nearest to (0, 0, 2)
+  hit = nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 0, -1, offsets, vf, faces, at);
+  EXPECT_EQ(hit.face, -1);
+}

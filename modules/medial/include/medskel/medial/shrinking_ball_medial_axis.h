@@ -149,6 +149,11 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
 
  private:
   virtual void computeImpl(PointCloudOut& output);
+  /** The contact f2 of point i's ball (centre c, stored as `result`): the sample farthest from p
+   *  within `shell_r` of the centre, starting from q_idx. */
+  int farthestContact(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                      const MedialPoint& result, double shell_r, int q_idx, pcl::Indices& shell,
+                      std::vector<float>& shell_d2, PointNT& query) const;
 
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly

@@ -75,6 +75,65 @@ void ShrinkingBallMedialAxis<PointNT>::compute(PointCloudOut& output) {
 }
 
 template <typename PointNT>
+int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector3d& p,
+                                                      const Eigen::Vector3d& c,
+                                                      const MedialPoint& result, double shell_r,
+                                                      int q_idx, pcl::Indices& shell,
+                                                      std::vector<float>& shell_d2,
+                                                      PointNT& query) const {
+  // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either way). A
+  // tube's ball touches a whole circle: there the sample nearest to the antipode 2c - p is a
+  // contact, and a search around the antipode visits a few samples instead of the circle;
+  // elsewhere the contacts are few and a radius search is cheap.
+  const auto& cloud = *input_;
+  const auto pointAt = [&](int idx) {
+    return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
+  };
+  int f2 = q_idx;
+  double far2 = (pointAt(q_idx) - p).squaredNorm();
+  bool done = false;
+  if (tree_) {
+    const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                         static_cast<float>(p.z())};
+    const float cf[3] = {result.x, result.y, result.z};
+    const Eigen::Vector3d a = 2.0 * c - p;
+    const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
+                         static_cast<float>(a.z())};
+    const int xa = tree_->nearest(af, nullptr, i);
+    if (xa >= 0 && (pointAt(xa) - c).norm() <= shell_r) {
+      const double d2 = (pointAt(xa) - p).squaredNorm();
+      if (d2 > far2) {
+        far2 = d2;
+        f2 = xa;
+      }
+      float far2f = static_cast<float>(far2);
+      const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
+      if (f >= 0 && (pointAt(f) - p).squaredNorm() > far2) f2 = f;
+      done = true;
+    }
+  }
+  if (!done) {
+    if (tree_) {
+      const float cf[3] = {result.x, result.y, result.z};
+      tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
+    } else {
+      query.x = result.x;
+      query.y = result.y;
+      query.z = result.z;
+      search_->radiusSearch(query, shell_r, shell, shell_d2);
+    }
+    for (const auto j : shell) {
+      const double d2 = (pointAt(j) - p).squaredNorm();
+      if (j != i && d2 > far2) {
+        far2 = d2;
+        f2 = j;
+      }
+    }
+  }
+  return f2;
+}
+
+template <typename PointNT>
 void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   const auto& cloud = *input_;
   const int n = static_cast<int>(indices_->size());
@@ -94,34 +153,9 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   std::vector<int> order(n);
   for (int k = 0; k < n; ++k) order[k] = k;
   if (params_.warm_start) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
-    for (int k = 0; k < n; ++k) {
-      const Eigen::Vector3d x = point((*indices_)[k]);
-      if (x.allFinite()) {
-        lo = lo.cwiseMin(x);
-        hi = hi.cwiseMax(x);
-      }
-    }
-    const double extent = std::max((hi - lo).maxCoeff(), 1e-300);
-    std::vector<std::uint64_t> code(n, 0);
-    const auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
-      v &= 0x1fffff;
-      v = (v | v << 32) & 0x1f00000000ffffULL;
-      v = (v | v << 16) & 0x1f0000ff0000ffULL;
-      v = (v | v << 8) & 0x100f00f00f00f00fULL;
-      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-      v = (v | v << 2) & 0x1249249249249249ULL;
-      return v;
-    };
-    for (int k = 0; k < n; ++k) {
-      const Eigen::Vector3d x = point((*indices_)[k]);
-      if (!x.allFinite()) continue;
-      const Eigen::Vector3d u = (x - lo) / extent * 2097151.0;
-      code[k] = spread(static_cast<std::uint64_t>(u.x())) |
-                spread(static_cast<std::uint64_t>(u.y())) << 1 |
-                spread(static_cast<std::uint64_t>(u.z())) << 2;
-    }
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+    std::vector<Eigen::Vector3d> at(n);
+    for (int k = 0; k < n; ++k) at[k] = point((*indices_)[k]);
+    order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
   const int blocks = (n + kBlock - 1) / kBlock;
@@ -256,36 +290,14 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
             } else {
               found = knnAt(c, 8, near, near_d2);
             }
-            double best = std::numeric_limits<double>::infinity();
-            Eigen::Vector3d best_point;
-            int best_face = -1;
-            for (int j = 0; j < found; ++j)
-              for (int e = face_offsets_[near[j]]; e < face_offsets_[near[j] + 1]; ++e) {
-                const auto& tri = (*polygons_)[vertex_faces_[e]].vertices;
-                if (static_cast<int>(tri[0]) == i || static_cast<int>(tri[1]) == i ||
-                    static_cast<int>(tri[2]) == i)
-                  continue;
-                const Eigen::Vector3d x =
-                    closestPointOnTriangle(c, point(tri[0]), point(tri[1]), point(tri[2]));
-                const double d = (x - c).norm();
-                if (d < best) {
-                  best = d;
-                  best_point = x;
-                  best_face = vertex_faces_[e];
-                }
-              }
-            if (best_face < 0 || best >= (1.0 - params_.contact_tolerance) * r - tol) break;
-            const double r_next = shrinkingBallRadius(p, nrm, best_point);
+            const TriangleHit hit = nearestTriangleAround(c, near.data(), found, i, face_offsets_,
+                                                          vertex_faces_, *polygons_, point);
+            if (hit.face < 0 || hit.distance >= (1.0 - params_.contact_tolerance) * r - tol) break;
+            const double r_next = shrinkingBallRadius(p, nrm, hit.point);
             if (!(r_next < r) || !(r_next > 0)) break;
             r = r_next;
             c = p - r * nrm;
-            const auto& tri = (*polygons_)[best_face].vertices;
-            int closest = static_cast<int>(tri[0]);
-            for (auto v : tri)
-              if ((point(v) - best_point).squaredNorm() <
-                  (point(closest) - best_point).squaredNorm())
-                closest = static_cast<int>(v);
-            q_idx = closest;
+            q_idx = hit.vertex;
             face_shrunk[k] = 1;
           }
         }
@@ -297,52 +309,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
           result.radius = static_cast<float>(r);
           result.f2 = q_idx;
           if (params_.contact_tolerance > 0.0) {
-            // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either
-            // way). A tube's ball touches a whole circle: there the sample nearest to the antipode
-            // 2c - p is a contact, and a search around the antipode visits a few samples instead of
-            // the circle; elsewhere the contacts are few and a radius search is cheap.
             const double shell_r = (1.0 + params_.contact_tolerance) * r + tol;
-            double far2 = (point(q_idx) - p).squaredNorm();
-            bool done = false;
-            if (tree_) {
-              const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                   static_cast<float>(p.z())};
-              const float cf[3] = {result.x, result.y, result.z};
-              const Eigen::Vector3d a = 2.0 * c - p;
-              const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
-                                   static_cast<float>(a.z())};
-              const int xa = tree_->nearest(af, nullptr, i);
-              if (xa >= 0 && (point(xa) - c).norm() <= shell_r) {
-                const double d2 = (point(xa) - p).squaredNorm();
-                if (d2 > far2) {
-                  far2 = d2;
-                  result.f2 = xa;
-                }
-                float far2f = static_cast<float>(far2);
-                const int f =
-                    tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
-                if (f >= 0 && (point(f) - p).squaredNorm() > far2) result.f2 = f;
-                done = true;
-              }
-            }
-            if (!done) {
-              if (tree_) {
-                const float cf[3] = {result.x, result.y, result.z};
-                tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
-              } else {
-                query.x = result.x;
-                query.y = result.y;
-                query.z = result.z;
-                search_->radiusSearch(query, shell_r, shell, shell_d2);
-              }
-              for (const auto j : shell) {
-                const double d2 = (point(j) - p).squaredNorm();
-                if (j != i && d2 > far2) {
-                  far2 = d2;
-                  result.f2 = j;
-                }
-              }
-            }
+            result.f2 = farthestContact(i, p, c, result, shell_r, q_idx, shell, shell_d2, query);
             moved[k] = result.f2 != q_idx;
           }
         }
