@@ -186,6 +186,108 @@ void makeDirectories(const std::string& dir) {
   if (!isDirectory(dir)) throw Error(dir + ": not a directory");
 }
 
+namespace {
+
+// What the report records of the input: where it came from, what it is, what cleaning did.
+void recordInput(RunReport& rep, const std::string& input, std::size_t input_bytes,
+                 const std::string& input_sha256, const TriangleMesh& mesh,
+                 const MeshCleaningReport& cleaning, const MeshStatistics& stats) {
+  Eigen::Vector3d lo = mesh.vertices[0], hi = mesh.vertices[0];
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  RunReport::Input& ri = rep.input;
+  ri.path = input;
+  ri.absolute_path = absolutePath(input);
+  ri.size_bytes = static_cast<long>(input_bytes);
+  ri.sha256 = input_sha256;
+  ri.bbox_min = lo;
+  ri.bbox_max = hi;
+  ri.file_vertices = static_cast<long>(cleaning.input_vertices);
+  ri.file_faces = static_cast<long>(cleaning.input_faces);
+  ri.vertices = stats.vertices;
+  ri.faces = stats.faces;
+  ri.components = stats.components;
+  ri.boundary_edges = stats.boundary_edges;
+  ri.nonmanifold_edges = stats.nonmanifold_edges;
+  ri.nonmanifold_vertices = stats.nonmanifold_vertices;
+  ri.euler_characteristic = stats.euler_characteristic;
+  ri.genus = stats.genus;
+  RunReport::Cleaning& rc = rep.cleaning;
+  rc.triangulated_polygons = static_cast<long>(cleaning.triangulated_polygons);
+  rc.merged_vertices = static_cast<long>(cleaning.merged_vertices);
+  rc.flipped_edges = static_cast<long>(cleaning.flipped_edges);
+  rc.collapsed_vertices = static_cast<long>(cleaning.collapsed_vertices);
+  rc.dropped_degenerate_faces = static_cast<long>(cleaning.dropped_degenerate_faces);
+  rc.dropped_duplicate_faces = static_cast<long>(cleaning.dropped_duplicate_faces);
+  rc.dropped_unused_vertices = static_cast<long>(cleaning.dropped_unused_vertices);
+  rc.flipped_faces = static_cast<long>(cleaning.flipped_faces);
+}
+
+// What the report records of the computation: the stages' figures, timings, output counts and
+// the graph's branches.
+void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, long valid) {
+  const bool curve = last == PipelineStage::CurveSkeleton;
+  const CurveSkeleton& cs = r.curve_skeleton;
+  {
+    const auto& m = r.medial_stats;
+    const auto& g = r.geodesic_stats;
+    const auto& a = r.advection_stats;
+    const auto& k = r.graph_stats;
+    RunReport::Figures& f = rep.figures;
+    f.points = static_cast<long>(m.points);
+    f.valid = static_cast<long>(m.valid);
+    f.mean_iterations = m.mean_iterations;
+    f.hit_max_iterations = static_cast<long>(m.hit_max_iterations);
+    f.denoised = static_cast<long>(m.denoised);
+    f.shrunk_against_triangles = static_cast<long>(m.face_shrunk);
+    f.has_geodesic = last >= PipelineStage::Importance;
+    f.geodesic_mode = r.geodesic_mode;
+    f.anchor_spacing = r.anchor_spacing;
+    f.unique_pairs = static_cast<long>(g.unique_pairs);
+    f.marched = static_cast<long>(g.marched_pairs);
+    f.mean_visited_vertices = g.mean_visited_vertices;
+    f.unreachable = static_cast<long>(g.unreachable);
+    f.pruning_fallbacks = static_cast<long>(g.pruning_fallbacks);
+    f.has_curve = curve;
+    f.advection_iterations = a.iterations;
+    f.blocked = static_cast<long>(a.blocked);
+    f.last_max_move = a.last_max_move;
+    f.stop = a.stop == AdvectionStats::Stop::AllBlocked  ? "all blocked"
+             : a.stop == AdvectionStats::Stop::Converged ? "converged"
+                                                         : "max iterations";
+    f.collapsed_edges = static_cast<long>(k.collapsed_edges);
+    f.spurious_cycles_removed = k.spurious_cycles_removed;
+    f.branches_pruned = k.branches_pruned;
+  }
+  for (const auto& t : r.timings)
+    rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});
+  RunReport::Outputs& ro = rep.outputs;
+  ro.medial_points = static_cast<long>(r.medial->size());
+  ro.valid_medial_points = valid;
+  ro.has_surface_skeleton = last >= PipelineStage::SurfaceSkeleton;
+  ro.surface_skeleton_vertices = static_cast<long>(r.surface_skeleton.mesh.vertices.size());
+  ro.surface_skeleton_faces = static_cast<long>(r.surface_skeleton.mesh.faces.size());
+  ro.has_graph = curve;
+  ro.graph_nodes = static_cast<long>(cs.nodes.size());
+  ro.graph_edges = static_cast<long>(cs.edges.size());
+  ro.graph_components = cs.components();
+  ro.graph_cycles = cs.cycles();
+  rep.has_branches = curve;
+  if (curve) {
+    const SkeletonBranches branches = skeletonBranches(cs);
+    rep.junctions = static_cast<long>(branches.junctions.size());
+    for (const auto& b : branches.branches) {
+      rep.total_length += b.length;
+      rep.branches.push_back({b.nodes.front(), b.nodes.back(), static_cast<long>(b.nodes.size()),
+                              b.length, b.mean_radius, b.closed});
+    }
+  }
+}
+
+}  // namespace
+
 ReportSummary runItem(const std::string& input, const std::string& out_dir,
                       const PipelineConfig& config, const RunSettings& settings) {
   const bool quiet = settings.quiet;
@@ -340,97 +442,17 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
   rep.version = settings.version;
   rep.last_stage = stage_names[static_cast<int>(last)];
   rep.command_line = settings.command_line;
-  Eigen::Vector3d lo = mesh.vertices[0], hi = mesh.vertices[0];
-  for (const auto& v : mesh.vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  RunReport::Input& ri = rep.input;
-  ri.path = input;
-  ri.absolute_path = absolutePath(input);
-  ri.size_bytes = static_cast<long>(input_bytes);
-  ri.sha256 = input_sha256;
-  ri.bbox_min = lo;
-  ri.bbox_max = hi;
-  ri.file_vertices = static_cast<long>(cleaning.input_vertices);
-  ri.file_faces = static_cast<long>(cleaning.input_faces);
-  ri.vertices = stats.vertices;
-  ri.faces = stats.faces;
-  ri.components = stats.components;
-  ri.boundary_edges = stats.boundary_edges;
-  ri.nonmanifold_edges = stats.nonmanifold_edges;
-  ri.nonmanifold_vertices = stats.nonmanifold_vertices;
-  ri.euler_characteristic = stats.euler_characteristic;
-  ri.genus = stats.genus;
-  RunReport::Cleaning& rc = rep.cleaning;
-  rc.triangulated_polygons = static_cast<long>(cleaning.triangulated_polygons);
-  rc.merged_vertices = static_cast<long>(cleaning.merged_vertices);
-  rc.flipped_edges = static_cast<long>(cleaning.flipped_edges);
-  rc.collapsed_vertices = static_cast<long>(cleaning.collapsed_vertices);
-  rc.dropped_degenerate_faces = static_cast<long>(cleaning.dropped_degenerate_faces);
-  rc.dropped_duplicate_faces = static_cast<long>(cleaning.dropped_duplicate_faces);
-  rc.dropped_unused_vertices = static_cast<long>(cleaning.dropped_unused_vertices);
-  rc.flipped_faces = static_cast<long>(cleaning.flipped_faces);
+  recordInput(rep, input, input_bytes, input_sha256, mesh, cleaning, stats);
   forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
     rep.parameters.push_back({s, k, v});
   });
   rep.config_sha256 = configSha256(config, exports);
-  {
-    const auto& m = r.medial_stats;
-    const auto& g = r.geodesic_stats;
-    const auto& a = r.advection_stats;
-    const auto& k = r.graph_stats;
-    RunReport::Figures& f = rep.figures;
-    f.points = static_cast<long>(m.points);
-    f.valid = static_cast<long>(m.valid);
-    f.mean_iterations = m.mean_iterations;
-    f.hit_max_iterations = static_cast<long>(m.hit_max_iterations);
-    f.denoised = static_cast<long>(m.denoised);
-    f.shrunk_against_triangles = static_cast<long>(m.face_shrunk);
-    f.has_geodesic = last >= PipelineStage::Importance;
-    f.geodesic_mode = r.geodesic_mode;
-    f.anchor_spacing = r.anchor_spacing;
-    f.unique_pairs = static_cast<long>(g.unique_pairs);
-    f.marched = static_cast<long>(g.marched_pairs);
-    f.mean_visited_vertices = g.mean_visited_vertices;
-    f.unreachable = static_cast<long>(g.unreachable);
-    f.pruning_fallbacks = static_cast<long>(g.pruning_fallbacks);
-    f.has_curve = curve;
-    f.advection_iterations = a.iterations;
-    f.blocked = static_cast<long>(a.blocked);
-    f.last_max_move = a.last_max_move;
-    f.stop = a.stop == AdvectionStats::Stop::AllBlocked  ? "all blocked"
-             : a.stop == AdvectionStats::Stop::Converged ? "converged"
-                                                         : "max iterations";
-    f.collapsed_edges = static_cast<long>(k.collapsed_edges);
-    f.spurious_cycles_removed = k.spurious_cycles_removed;
-    f.branches_pruned = k.branches_pruned;
-  }
-  for (const auto& t : r.timings)
-    rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});
+  recordResult(rep, r, last, valid);
   rep.render_seconds = render_seconds;
   RunReport::Outputs& ro = rep.outputs;
   ro.files = written;
   for (const auto& p : pictures) ro.pictures.push_back(p.substr(out_dir.size() + 1));
-  ro.medial_points = static_cast<long>(r.medial->size());
-  ro.valid_medial_points = valid;
-  ro.has_surface_skeleton = last >= PipelineStage::SurfaceSkeleton;
-  ro.surface_skeleton_vertices = static_cast<long>(r.surface_skeleton.mesh.vertices.size());
-  ro.surface_skeleton_faces = static_cast<long>(r.surface_skeleton.mesh.faces.size());
-  ro.has_graph = curve;
-  ro.graph_nodes = static_cast<long>(cs.nodes.size());
-  ro.graph_edges = static_cast<long>(cs.edges.size());
-  ro.graph_components = cs.components();
-  ro.graph_cycles = cs.cycles();
-  rep.has_branches = curve;
   if (curve) {
-    const SkeletonBranches branches = skeletonBranches(cs);
-    rep.junctions = static_cast<long>(branches.junctions.size());
-    for (const auto& b : branches.branches) {
-      rep.total_length += b.length;
-      rep.branches.push_back({b.nodes.front(), b.nodes.back(), static_cast<long>(b.nodes.size()),
-                              b.length, b.mean_radius, b.closed});
-    }
     rep.exported = exported;
     rep.swc_cut_edges = swc_cut_edges;
   }
