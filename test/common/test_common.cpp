@@ -284,3 +284,15 @@ TEST(Sha256, KnownVectors) {
   EXPECT_NE(sha256Hex(std::string(55, 'x')), sha256Hex(std::string(56, 'x')));
   EXPECT_NE(sha256Hex(std::string(63, 'x')), sha256Hex(std::string(64, 'x')));
 }
+
+// The one CSR builder: values grouped by key, each key's in the pairs' order; empty keys have
+// empty ranges.
+TEST(Csr, GroupsValuesByKeyInOrder) {
+  std::vector<int> offsets, values;
+  buildCsr(4, {{2, 10}, {0, 11}, {2, 12}, {0, 13}, {3, 14}}, offsets, values);
+  EXPECT_EQ(offsets, (std::vector<int>{0, 2, 2, 4, 5}));
+  EXPECT_EQ(values, (std::vector<int>{11, 13, 10, 12, 14}));
+  buildCsr(2, {}, offsets, values);
+  EXPECT_EQ(offsets, (std::vector<int>{0, 0, 0}));
+  EXPECT_TRUE(values.empty());
+}

@@ -10,10 +10,8 @@
 
 namespace medskel {
 
-namespace {
-// Fills CSR offsets/values from (key, value) pairs, keys in [0, n).
-void fillCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<int>& offsets,
-             std::vector<int>& values) {
+void buildCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<int>& offsets,
+              std::vector<int>& values) {
   offsets.assign(n + 1, 0);
   for (const auto& kv : pairs) ++offsets[kv.first + 1];
   std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
@@ -21,7 +19,6 @@ void fillCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<i
   std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
   for (const auto& kv : pairs) values[cursor[kv.first]++] = kv.second;
 }
-}  // namespace
 
 MeshAdjacency buildAdjacency(const TriangleMesh& mesh) {
   const int n = static_cast<int>(mesh.vertices.size());
@@ -30,7 +27,7 @@ MeshAdjacency buildAdjacency(const TriangleMesh& mesh) {
   vf.reserve(mesh.faces.size() * 3);
   for (int f = 0; f < static_cast<int>(mesh.faces.size()); ++f)
     for (int k = 0; k < 3; ++k) vf.emplace_back(mesh.faces[f][k], f);
-  fillCsr(n, vf, adj.face_offsets, adj.vertex_faces);
+  buildCsr(n, vf, adj.face_offsets, adj.vertex_faces);
 
   std::vector<std::pair<int, int>> vv;
   vv.reserve(mesh.faces.size() * 6);
@@ -41,7 +38,7 @@ MeshAdjacency buildAdjacency(const TriangleMesh& mesh) {
     }
   std::sort(vv.begin(), vv.end());
   vv.erase(std::unique(vv.begin(), vv.end()), vv.end());
-  fillCsr(n, vv, adj.neighbour_offsets, adj.neighbours);
+  buildCsr(n, vv, adj.neighbour_offsets, adj.neighbours);
   return adj;
 }
 

@@ -58,19 +58,14 @@ CellCover coverPairsByCells(const std::vector<FeaturePair>& pairs,
     cell_b[j] = cellOf(pairs[j].b);
   }
   const int ncells = static_cast<int>(cell_id.size());
-  std::vector<int> offset(ncells + 1, 0);
-  for (std::size_t j = 0; j < pairs.size(); ++j) {
-    ++offset[cell_a[j] + 1];
-    if (cell_b[j] != cell_a[j]) ++offset[cell_b[j] + 1];
-  }
-  for (int c = 0; c < ncells; ++c) offset[c + 1] += offset[c];
-  std::vector<int> incident(offset[ncells]);
+  std::vector<int> offset, incident;  // cell -> the pairs with an end in it
   {
-    std::vector<int> cursor(offset.begin(), offset.end() - 1);
+    std::vector<std::pair<int, int>> cell_pair;
     for (std::size_t j = 0; j < pairs.size(); ++j) {
-      incident[cursor[cell_a[j]]++] = static_cast<int>(j);
-      if (cell_b[j] != cell_a[j]) incident[cursor[cell_b[j]]++] = static_cast<int>(j);
+      cell_pair.emplace_back(cell_a[j], static_cast<int>(j));
+      if (cell_b[j] != cell_a[j]) cell_pair.emplace_back(cell_b[j], static_cast<int>(j));
     }
+    buildCsr(ncells, cell_pair, offset, incident);
   }
   std::vector<int> count(ncells);
   int max_count = 0;

@@ -489,17 +489,13 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
     left = static_cast<long>(slivers.size());
     if (slivers.empty()) break;
     // Vertex -> faces (live faces only) for this pass.
-    std::vector<int> offset(nv + 1, 0), incident;
-    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
-      if (!removed[f])
-        for (int v : m.faces[f]) ++offset[v + 1];
-    for (int v = 0; v < nv; ++v) offset[v + 1] += offset[v];
-    incident.resize(offset[nv]);
+    std::vector<int> offset, incident;
     {
-      std::vector<int> cursor(offset.begin(), offset.end() - 1);
+      std::vector<std::pair<int, int>> vf;
       for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
         if (!removed[f])
-          for (int v : m.faces[f]) incident[cursor[v]++] = f;
+          for (int v : m.faces[f]) vf.emplace_back(v, f);
+      buildCsr(nv, vf, offset, incident);
     }
     std::vector<char> touched(m.faces.size(), 0);
     auto facesOf = [&](int v) {

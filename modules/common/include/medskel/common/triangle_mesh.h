@@ -34,6 +34,11 @@ struct MeshAdjacency {
 
 MeshAdjacency buildAdjacency(const TriangleMesh& mesh);
 
+/** The one CSR builder: from (key, value) pairs with keys in [0, n), offsets (n + 1) and the
+ *  values grouped by key, each key's values in the pairs' order. */
+void buildCsr(int n, const std::vector<std::pair<int, int>>& pairs, std::vector<int>& offsets,
+              std::vector<int>& values);
+
 /** One undirected edge with the number of faces that use it. */
 struct MeshEdge {
   int a, b;  ///< a < b

@@ -10,6 +10,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
+#include "medskel/common/triangle_mesh.h"
 #include "medskel/medial/shrinking_ball.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
@@ -43,21 +44,19 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   vertex_faces_.clear();
   if (polygons_) {
     const std::size_t nv = input_->size();
-    face_offsets_.assign(nv + 1, 0);
-    for (const auto& poly : *polygons_) {
+    std::vector<std::pair<int, int>> vf;
+    vf.reserve(3 * polygons_->size());
+    for (std::size_t f = 0; f < polygons_->size(); ++f) {
+      const auto& poly = (*polygons_)[f];
       if (poly.vertices.size() != 3)
         throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
       for (auto v : poly.vertices) {
         if (static_cast<std::size_t>(v) >= nv)
           throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
-        ++face_offsets_[v + 1];
+        vf.emplace_back(static_cast<int>(v), static_cast<int>(f));
       }
     }
-    for (std::size_t v = 0; v < nv; ++v) face_offsets_[v + 1] += face_offsets_[v];
-    vertex_faces_.resize(face_offsets_[nv]);
-    std::vector<int> cursor(face_offsets_.begin(), face_offsets_.end() - 1);
-    for (std::size_t f = 0; f < polygons_->size(); ++f)
-      for (auto v : (*polygons_)[f].vertices) vertex_faces_[cursor[v]++] = static_cast<int>(f);
+    buildCsr(static_cast<int>(nv), vf, face_offsets_, vertex_faces_);
   }
   return true;
 }
