@@ -2,14 +2,7 @@
 # item, skipping of complete items, shards.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK}/meshes)
-macro(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-endmacro()
-macro(expect)
-  if(NOT (${ARGN}))
-    message(FATAL_ERROR "expectation failed: ${ARGN}\nrc=${rc}\nstdout=${out}\nstderr=${err}")
-  endif()
-endmacro()
+include(${CMAKE_CURRENT_LIST_DIR}/test_macros.cmake)
 
 run(${MAKE_SHAPE} ellipsoid ${WORK}/meshes/ellipsoid.ply --resolution 3)
 run(${MAKE_SHAPE} torus ${WORK}/meshes/torus.off --resolution 6)

@@ -21,17 +21,7 @@ std::vector<std::vector<std::pair<int, int>>> incidence(const CurveSkeleton& s) 
 }  // namespace
 
 int CurveSkeleton::components() const {
-  std::vector<int> parent(nodes.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  int c = static_cast<int>(nodes.size());
-  for (const auto& e : edges) {
-    const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
-    if (a != b) {
-      parent[a] = b;
-      --c;
-    }
-  }
-  return c;
+  return countComponents(static_cast<int>(nodes.size()), edges);
 }
 
 int CurveSkeleton::cycles() const {

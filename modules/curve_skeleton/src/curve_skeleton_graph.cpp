@@ -20,17 +20,7 @@
 namespace medskel {
 
 int SkeletonGraph::components() const {
-  std::vector<int> parent(pos.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  int c = static_cast<int>(pos.size());
-  for (const auto& e : edges) {
-    const int a = findRoot(parent, e.first), b = findRoot(parent, e.second);
-    if (a != b) {
-      parent[a] = b;
-      --c;
-    }
-  }
-  return c;
+  return countComponents(static_cast<int>(pos.size()), edges);
 }
 
 std::vector<std::vector<int>> SkeletonGraph::adjacency() const {

@@ -1,0 +1,16 @@
+# Shared by the tools' end-to-end tests: run a command capturing rc, out and err; fail with all
+# three shown when an expectation does not hold.
+macro(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+endmacro()
+macro(expect)
+  if(NOT (${ARGN}))
+    message(FATAL_ERROR "expectation failed: ${ARGN}\nrc=${rc}\nstdout=${out}\nstderr=${err}")
+  endif()
+endmacro()
+macro(expect_in text needle)
+  string(FIND "${text}" "${needle}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "'${needle}' not found in:\n${text}\nrc=${rc}\nstderr=${err}")
+  endif()
+endmacro()
