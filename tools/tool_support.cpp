@@ -145,19 +145,5 @@ void reportStage(const std::string& stage, double seconds, const std::string& de
   std::fflush(stdout);
 }
 
-void makeDirectories(const std::string& dir) {
-  std::string partial;
-  for (std::size_t i = 0; i <= dir.size(); ++i) {
-    if (i == dir.size() || dir[i] == '/') {
-      if (!partial.empty() && ::mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
-        throw medskel::Error(dir + ": cannot create directory: " + std::strerror(errno));
-    }
-    if (i < dir.size()) partial += dir[i];
-  }
-  struct stat st;
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw medskel::Error(dir + ": not a directory");
-}
-
 }  // namespace tools
 }  // namespace medskel

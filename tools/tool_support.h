@@ -72,8 +72,5 @@ class StageTimer {
 /** Prints "  <stage>: <seconds> s  (<detail>)" to stdout. */
 void reportStage(const std::string& stage, double seconds, const std::string& detail = "");
 
-/** Creates `dir` (and parents); throws medskel::Error naming it on failure. */
-void makeDirectories(const std::string& dir);
-
 }  // namespace tools
 }  // namespace medskel
