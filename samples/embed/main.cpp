@@ -1,5 +1,5 @@
-// The four stages from C++ on a pcl::PointCloud<pcl::PointNormal> plus a pcl::PolygonMesh held in
-// memory, as perception code has them: no file is read or written.
+// The four stages from C++ on a pcl::PolygonMesh with normals held in memory, as perception code
+// has it: no file is read or written.
 #include <medskel/common/pcl_conversions.h>
 #include <medskel/common/shapes.h>
 #include <medskel/curve_skeleton/curve_skeleton_advection.h>
@@ -11,28 +11,24 @@
 #include <cstdio>
 
 int main() {
-  // Stand-in for a perception pipeline's output: a torus (R = 1, r = 0.3) as PCL data.
-  const medskel::TriangleMesh generated = medskel::shapes::torus(1.0, 0.3, 96, 32);
-  pcl::PointCloud<pcl::PointNormal>::Ptr cloud = medskel::toPointNormalCloud(generated);
-  const pcl::PolygonMesh polygons = medskel::toPolygonMesh(generated);
+  // Stand-in for a perception pipeline's output: a torus (R = 1, r = 0.3) as a pcl::PolygonMesh
+  // whose cloud carries x y z and normal_x normal_y normal_z.
+  const pcl::PolygonMesh input = medskel::toPolygonMesh(medskel::shapes::torus(1.0, 0.3, 96, 32));
 
-  // The medskel view of the same data: positions, faces and the cloud's normals.
-  auto surface = std::make_shared<medskel::TriangleMesh>(
-      medskel::fromPolygonMesh(polygons, "perception mesh"));
-  surface->normals.clear();
-  for (const auto& p : *cloud) surface->normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+  // One Surface, shared by every stage: the mesh, its normals and connectivity, indexed once.
+  const medskel::Surface::ConstPtr surface =
+      medskel::Surface::create(medskel::fromPolygonMesh(input, "perception mesh"));
 
-  // Stage 1: shrinking balls on the cloud (FLANN kd-tree by default), triangles for thin parts.
+  // Stage 1: shrinking balls on the surface's points (FLANN kd-tree), triangles for thin parts.
   medskel::ShrinkingBallMedialAxis<pcl::PointNormal> medial;
-  medial.setInputCloud(cloud);
-  medial.setInputPolygons(std::make_shared<std::vector<pcl::Vertices>>(polygons.polygons));
+  medial.setSurface(surface);
   auto points = pcl::make_shared<pcl::PointCloud<medskel::MedialPoint>>();
   medial.compute(*points);
 
-  // Stage 2: importance and geodesic end tangents.
+  // Stage 2: importance and geodesic end tangents (fast marching on the surface).
   medskel::GeodesicImportance importance;
   importance.setInputCloud(points);
-  importance.setSurface(std::make_shared<medskel::FastMarchingMesh>(*surface));
+  importance.setSurface(surface);
   auto ranked = pcl::make_shared<pcl::PointCloud<medskel::MedialPoint>>();
   auto tangents = std::make_shared<medskel::GeodesicTangents>();
   importance.compute(*ranked, *tangents);
@@ -49,12 +45,12 @@ int main() {
   medskel::CurveSkeletonAdvection advection;
   advection.setSkeletonCloud(ranked, tangents);
   advection.setSurface(surface);
-  advection.setScale(medskel::boundingBoxDiagonal(surface->vertices));
   medskel::SurfaceSkeletonMesh collapsed = ms;
   advection.extract(collapsed);
   medskel::CurveSkeletonGraph graph;
+  graph.setSurface(surface);
   medskel::CurveSkeleton skeleton;
-  graph.extract(collapsed.mesh, *surface, skeleton);
+  graph.extract(collapsed.mesh, skeleton);
 
   double worst = 0;
   for (const auto& n : skeleton.nodes)

@@ -14,6 +14,7 @@
 #include "medskel/common/quaternary_heap.h"
 #include "medskel/common/sha256.h"
 #include "medskel/common/shapes.h"
+#include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
 
 using namespace medskel;
@@ -295,4 +296,55 @@ TEST(Csr, GroupsValuesByKeyInOrder) {
   buildCsr(2, {}, offsets, values);
   EXPECT_EQ(offsets, (std::vector<int>{0, 0, 0}));
   EXPECT_TRUE(values.empty());
+}
+
+namespace {
+// A derived structure that counts how often it is built.
+struct CountedDerived {
+  static int built;
+  explicit CountedDerived(const Surface& s) : vertices(s.numVertices()) { ++built; }
+  std::size_t vertices;
+};
+int CountedDerived::built = 0;
+}  // namespace
+
+// One Surface: the views and the incidence are built once and equal the free functions';
+// derived structures are built on first use, shared after, and keep the surface alive.
+TEST(Surface, BuildsEachViewOnceAndSharesDerivedStructures) {
+  TriangleMesh torus = shapes::torus(1.0, 0.3, 24, 12);
+  torus.normals.clear();  // the surface computes them
+  Surface::ConstPtr s = Surface::create(torus);
+  ASSERT_EQ(s->normals().size(), torus.vertices.size());
+  TriangleMesh with_normals = torus;
+  computeVertexNormals(with_normals);
+  EXPECT_EQ(s->normals(), with_normals.normals);
+  const MeshAdjacency adj = buildAdjacency(torus);
+  EXPECT_EQ(s->adjacency().neighbours, adj.neighbours);
+  EXPECT_EQ(s->adjacency().vertex_faces, adj.vertex_faces);
+  EXPECT_DOUBLE_EQ(s->diagonal(), boundingBoxDiagonal(torus.vertices));
+  ASSERT_EQ(s->cloud()->size(), torus.vertices.size());
+  ASSERT_EQ(s->polygons()->size(), torus.faces.size());
+  EXPECT_EQ((*s->polygons())[7].vertices[2], static_cast<std::uint32_t>(torus.faces[7][2]));
+  EXPECT_FLOAT_EQ((*s->cloud())[5].normal_y, static_cast<float>(with_normals.normals[5].y()));
+
+  CountedDerived::built = 0;
+  std::shared_ptr<const CountedDerived> first = s->derived<CountedDerived>();
+  std::shared_ptr<const CountedDerived> second = s->derived<CountedDerived>();
+  EXPECT_EQ(CountedDerived::built, 1);
+  EXPECT_EQ(first.get(), second.get());
+  EXPECT_EQ(first->vertices, torus.vertices.size());
+  // The derived pointer shares the surface's ownership: 1 (s) + 2 (first, second).
+  EXPECT_EQ(s.use_count(), 3);
+  std::weak_ptr<const Surface> weak = s;
+  s.reset();
+  EXPECT_FALSE(weak.expired());  // first and second still hold it
+  first.reset();
+  second.reset();
+  EXPECT_TRUE(weak.expired());
+}
+
+TEST(Surface, RejectsFacesOutsideTheVertices) {
+  TriangleMesh m = shapes::sphere(1.0, 1);
+  m.faces.push_back({0, 1, static_cast<int>(m.vertices.size())});
+  EXPECT_THROW(Surface::create(m), Error);
 }

@@ -378,7 +378,7 @@ TEST(CurveSkeleton, SliversDoNotCostTheGraphItsCycles) {
 TEST(CurveSkeletonAdvection, DefaultScaleIsTheSurfaceDiagonal) {
   const TriangleMesh shape = shapes::ellipsoid(2, 1.2, 0.6, 3);
   const PipelineResult r = runPipeline(shape, PipelineParameters());
-  const auto surface = std::make_shared<const TriangleMesh>(shape);
+  const Surface::ConstPtr surface = Surface::create(shape);
   auto advect = [&](double scale) {
     CurveSkeletonAdvection a;
     a.setSkeletonCloud(r.medial, r.tangents);
@@ -506,7 +506,7 @@ TEST(GraphSteps, ProjectOntoAFlatFan) {
 TEST(GraphSteps, AdvectionStepByStepIsExtract) {
   const TriangleMesh shape = shapes::ellipsoid(2, 1.2, 0.6, 3);
   const PipelineResult r = runPipeline(shape, PipelineParameters());
-  const auto surface = std::make_shared<const TriangleMesh>(shape);
+  const Surface::ConstPtr surface = Surface::create(shape);
   CurveSkeletonAdvection a;
   a.setSkeletonCloud(r.medial, r.tangents);
   a.setSurface(surface);

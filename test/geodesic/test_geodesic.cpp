@@ -191,7 +191,7 @@ TEST(GeodesicImportance, EllipsoidRhoGrowsInwards) {
   sb.compute(*medial);
   GeodesicImportance gi;
   gi.setInputCloud(medial);
-  gi.setSurface(std::make_shared<FastMarchingMesh>(mesh));
+  gi.setSurface(Surface::create(mesh));
   pcl::PointCloud<MedialPoint> out;
   GeodesicTangents tangents;
   gi.compute(out, tangents);
@@ -237,12 +237,12 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
   sb.setInputCloud(toPointNormalCloud(mesh));
   auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
   sb.compute(*medial);
-  auto fm = std::make_shared<FastMarchingMesh>(mesh);
+  const Surface::ConstPtr surface = Surface::create(mesh);
   pcl::PointCloud<MedialPoint> out1, out2;
   GeodesicTangents t1, t2;
   GeodesicImportance gi;
   gi.setInputCloud(medial);
-  gi.setSurface(fm);
+  gi.setSurface(surface);
   gi.setNumberOfThreads(1);
   gi.compute(out1, t1);
   gi.setNumberOfThreads(2);
@@ -269,7 +269,7 @@ pcl::PointCloud<MedialPoint> importance(const TriangleMesh& mesh,
                                         bool shared = true) {
   GeodesicImportance gi;
   gi.setInputCloud(medial);
-  gi.setSurface(std::make_shared<FastMarchingMesh>(mesh));
+  gi.setSurface(Surface::create(mesh));
   gi.setPruning(pruning);
   gi.setAnchorSpacing(anchors);
   gi.setSharedSources(shared);

@@ -308,13 +308,14 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
   MeshCleaningReport cleaning;
   std::string input_sha256;
   std::size_t input_bytes = 0;
-  TriangleMesh mesh;
+  Surface::ConstPtr surface;
   {
     std::string bytes;
-    mesh = loadSurfaceMesh(input, &cleaning, &bytes);
+    surface = Surface::create(loadSurfaceMesh(input, &cleaning, &bytes));
     input_bytes = bytes.size();
     input_sha256 = sha256Hex(bytes);
   }
+  const TriangleMesh& mesh = surface->mesh();
   const MeshStatistics stats = computeStatistics(mesh);
   say("load", t_load.seconds(), cleaning.toString());
   std::vector<std::string> warnings = cleaning.warnings;
@@ -323,7 +324,7 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
   PipelineResult r;
   try {
     r = runPipeline(
-        mesh, config.params, last,
+        surface, config.params, last,
         [&](const PipelineResult::Timing& t) {
           progress.finish();
           say(t.stage, t.seconds, t.detail);

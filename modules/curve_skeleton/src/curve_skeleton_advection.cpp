@@ -48,7 +48,8 @@ double fanArea(const TriangleMesh& m, const MeshAdjacency& adj, int v) {
 // The state of one advection between steps.
 struct CurveSkeletonAdvection::Run {
   SurfaceSkeletonMesh* ms = nullptr;
-  MeshAdjacency adj;
+  const MeshAdjacency* adj = nullptr;  // the surface's, when M_S has its faces; else own_adj
+  MeshAdjacency own_adj;
   std::vector<Eigen::Vector3f> points,
       direction;  // valid original skeleton points, their directions
   std::unique_ptr<KdTree3f> tree;
@@ -73,8 +74,14 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   R.ms = &ms;
   auto& X = ms.mesh.vertices;
   const int nv = static_cast<int>(X.size());
-  R.adj = buildAdjacency(ms.mesh);
-  const MeshAdjacency& adj = R.adj;
+  // M_S is built on the input's triangles: then its adjacency is the surface's, indexed once.
+  if (surface_ && surface_->numVertices() == X.size() && surface_->faces() == ms.mesh.faces) {
+    R.adj = &surface_->adjacency();
+  } else {
+    R.own_adj = buildAdjacency(ms.mesh);
+    R.adj = &R.own_adj;
+  }
+  const MeshAdjacency& adj = *R.adj;
 
   // Kd-tree over the original (valid) skeleton points, with their directions.
   for (std::size_t i = 0; i < cloud_->size(); ++i) {
@@ -86,7 +93,7 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
       // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
       // the way in, the skeleton point lies inwards of its feature points' midpoint.
       const Eigen::Vector3f mid =
-          0.5f * (surface_->vertices[p.f1] + surface_->vertices[p.f2]).cast<float>();
+          0.5f * (surface_->vertices()[p.f1] + surface_->vertices()[p.f2]).cast<float>();
       const Eigen::Vector3f in = Eigen::Vector3f(p.x, p.y, p.z) - mid;
       if (in.norm() > 1e-6f * p.radius) g = in.normalized();
     }
@@ -97,9 +104,7 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   R.tree = std::make_unique<KdTree3f>(R.points[0].data(), R.points.size(),
                                       sizeof(Eigen::Vector3f) / sizeof(float));
 
-  R.scale = scale_ > 0 ? scale_
-            : surface_ ? boundingBoxDiagonal(surface_->vertices)
-                       : boundingBoxDiagonal(X);
+  R.scale = scale_ > 0 ? scale_ : surface_ ? surface_->diagonal() : boundingBoxDiagonal(X);
   R.tol = params_.tolerance * R.scale;
   R.order.resize(nv);
   std::iota(R.order.begin(), R.order.end(), 0);
@@ -130,7 +135,7 @@ std::size_t CurveSkeletonAdvection::step() {
   SurfaceSkeletonMesh& ms = *R.ms;
   auto& X = ms.mesh.vertices;
   const int nv = static_cast<int>(X.size());
-  const MeshAdjacency& adj = R.adj;
+  const MeshAdjacency& adj = *R.adj;
   const int* fan = adj.vertex_faces.data();
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
   // is where the direction field breaks: some nearby original points point against others.

@@ -413,30 +413,28 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
   return out;
 }
 
-SurfaceDistance::SurfaceDistance(const TriangleMesh& surface)
-    : surface_(surface), adjacency_(buildAdjacency(surface)) {
-  std::vector<float> xyz;
-  xyz.reserve(3 * surface.vertices.size());
-  for (const auto& v : surface.vertices)
-    xyz.insert(xyz.end(), {float(v.x()), float(v.y()), float(v.z())});
-  tree_ = std::make_shared<KdTree3f>(xyz.data(), surface.vertices.size());
+SurfaceDistance::SurfaceDistance(const Surface& surface) : surface_(surface) {
+  // The surface's PointNormal cloud: x y z lead each point, 8 floats apart.
+  const auto& cloud = *surface.cloud();
+  if (cloud.empty()) return;
+  tree_ = std::make_shared<KdTree3f>(&cloud[0].x, cloud.size(),
+                                     sizeof(pcl::PointNormal) / sizeof(float));
 }
 
 double SurfaceDistance::operator()(const Eigen::Vector3d& p) const {
   int nn[8];
   float d2[8];
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
+  if (!tree_) return std::numeric_limits<double>::infinity();
   const int found = tree_->knn(q, 8, nn, d2);
   double best = std::numeric_limits<double>::infinity();
+  const MeshAdjacency& adjacency = surface_.adjacency();
+  const auto& V = surface_.vertices();
   for (int j = 0; j < found; ++j) {
     const int v = nn[j];
-    for (int k = adjacency_.face_offsets[v]; k < adjacency_.face_offsets[v + 1]; ++k) {
-      const Face& F = surface_.faces[adjacency_.vertex_faces[k]];
-      best =
-          std::min(best, (closestPointOnTriangle(p, surface_.vertices[F[0]],
-                                                 surface_.vertices[F[1]], surface_.vertices[F[2]]) -
-                          p)
-                             .norm());
+    for (int k = adjacency.face_offsets[v]; k < adjacency.face_offsets[v + 1]; ++k) {
+      const Face& F = surface_.faces()[adjacency.vertex_faces[k]];
+      best = std::min(best, (closestPointOnTriangle(p, V[F[0]], V[F[1]], V[F[2]]) - p).norm());
     }
   }
   return best;
@@ -455,17 +453,18 @@ bool insideClosedMesh(const Eigen::Vector3d& p, const TriangleMesh& surface) {
   return omega / (4 * kPi) > 0.5;
 }
 
-void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, const TriangleMesh& surface,
-                                 CurveSkeleton& out) {
-  if (collapsed.vertices.size() != surface.vertices.size() ||
-      collapsed.faces.size() != surface.faces.size())
+void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, CurveSkeleton& out) {
+  if (!surface_) throw Error("CurveSkeletonGraph: no surface");
+  const Surface& surface = *surface_;
+  if (collapsed.vertices.size() != surface.numVertices() ||
+      collapsed.faces.size() != surface.numFaces())
     throw Error("CurveSkeletonGraph: the collapsed mesh does not have the surface's connectivity");
   if (!(params_.node_spacing > 0)) throw Error("CurveSkeletonGraph: node spacing must be > 0");
   stats_ = CurveSkeletonGraphStats();
-  const double diag = boundingBoxDiagonal(surface.vertices);
+  const double diag = surface.diagonal();
   const SurfaceDistance distance(surface);
   SkeletonGraph g = collapseFaces(collapsed, &stats_.collapsed_edges);
-  const MeshStatistics topo = computeStatistics(surface);
+  const MeshStatistics topo = computeStatistics(surface.mesh());
   if (topo.genus >= 0) stats_.spurious_cycles_removed = removeSpuriousCycles(g, topo.genus);
   stats_.branches_pruned =
       pruneBranches(g, params_.min_branch_length * diag, [&](const Eigen::Vector3d& junction) {

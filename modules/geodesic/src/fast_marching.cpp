@@ -64,7 +64,17 @@ double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
 }  // namespace
 
 FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_steps)
-    : mesh_(mesh), adjacency_(buildAdjacency(mesh)) {
+    : FastMarchingMesh(Surface::create(mesh), max_unfold_steps) {}
+
+FastMarchingMesh::FastMarchingMesh(Surface::ConstPtr owned, int max_unfold_steps)
+    : FastMarchingMesh(*owned, max_unfold_steps) {
+  owned_ = std::move(owned);
+}
+
+FastMarchingMesh::FastMarchingMesh(const Surface& surface, int max_unfold_steps)
+    : surface_(&surface) {
+  const TriangleMesh& mesh_ = surface.mesh();
+  const MeshAdjacency& adjacency_ = surface.adjacency();
   const int nf = static_cast<int>(mesh_.faces.size());
   const long long nv = static_cast<long long>(mesh_.vertices.size());
   std::unordered_map<long long, int> directed;
@@ -88,6 +98,8 @@ FastMarchingMesh::FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_step
 }
 
 void FastMarchingMesh::buildCorners(int max_unfold_steps) {
+  const TriangleMesh& mesh_ = mesh();
+  const MeshAdjacency& adjacency_ = adjacency();
   const int nv = static_cast<int>(mesh_.vertices.size());
   std::vector<std::vector<Corner>> per_vertex(nv);
   const auto& V = mesh_.vertices;

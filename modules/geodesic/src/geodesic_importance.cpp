@@ -325,7 +325,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   if (!input_) throw Error("GeodesicImportance: no input cloud");
   if (!surface_) throw Error("GeodesicImportance: no surface mesh");
   if (!initCompute()) throw Error("GeodesicImportance: invalid input cloud or indices");
-  const int nv = static_cast<int>(surface_->mesh().vertices.size());
+  const FastMarchingMesh::ConstPtr fmm = surface_->derived<FastMarchingMesh>();
+  const int nv = static_cast<int>(surface_->numVertices());
   output = *input_;
   const std::size_t n = output.size();
   tangents.t1.assign(n, Eigen::Vector3f::Zero());
@@ -339,16 +340,16 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   stats_.unique_pairs = pairs.size();
   PairResults results(pairs.size());
   MarchContext context;
-  context.surface = surface_;
+  context.surface = fmm;
   context.pruning = params_.pruning;
-  context.margin = 4.0 * surface_->maxEdgeLength();
+  context.margin = 4.0 * fmm->maxEdgeLength();
   context.threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
   context.progress = progress_;
   std::size_t marches = 0;
   if (params_.anchor_spacing > 0) {
-    const double cell = params_.anchor_spacing * boundingBoxDiagonal(surface_->mesh().vertices);
-    marches = marchAnchored(context, pairs,
-                            coverPairsByCells(pairs, surface_->mesh().vertices, cell), results);
+    const double cell = params_.anchor_spacing * surface_->diagonal();
+    marches = marchAnchored(context, pairs, coverPairsByCells(pairs, surface_->vertices(), cell),
+                            results);
   } else if (params_.shared_sources && !params_.euclidean_guidance) {
     marches = marchSharedSources(context, pairs, groupPairsBySource(pairs), results);
   } else {

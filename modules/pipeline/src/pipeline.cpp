@@ -8,7 +8,6 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
-#include "medskel/common/pcl_conversions.h"
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 
 namespace medskel {
@@ -38,20 +37,25 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
                            const std::function<void(const std::string&, double)>& progress) {
   if (surface.normals.size() != surface.vertices.size())
     throw Error("runPipeline: the surface has no vertex normals");
+  return runPipeline(Surface::create(surface), P, last, on_stage, progress);
+}
+
+PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParameters& P,
+                           PipelineStage last,
+                           const std::function<void(const PipelineResult::Timing&)>& on_stage,
+                           const std::function<void(const std::string&, double)>& progress) {
+  if (!input) throw Error("runPipeline: no surface");
   PipelineResult R;
   // Far from the world origin the stages' float32 positions would lose digits (a unit sphere at
   // x = 1e7 lost 144 of its 642 vertices to rounding): they run on a translated copy.
-  R.origin = localFrameOrigin(surface.vertices);
+  R.origin = localFrameOrigin(input->vertices());
   const bool translated = !R.origin.isZero();
-  std::shared_ptr<const TriangleMesh> surface_ptr;
+  Surface::ConstPtr surface = input;
   if (translated) {
-    auto local = std::make_shared<TriangleMesh>(surface);
-    for (auto& v : local->vertices) v -= R.origin;
-    surface_ptr = local;
-  } else {
-    surface_ptr = std::make_shared<const TriangleMesh>(surface);
+    TriangleMesh local = input->mesh();
+    for (auto& v : local.vertices) v -= R.origin;
+    surface = Surface::create(std::move(local));
   }
-  const TriangleMesh& local_surface = *surface_ptr;
   // Every result but the float medial cloud goes back to world coordinates (double: exact).
   auto finish = [&]() -> PipelineResult& {
     if (translated)
@@ -71,10 +75,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     ShrinkingBallMedialAxis<pcl::PointNormal> sb;
     sb.setParameters(P.medial);
     sb.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
-    sb.setInputCloud(toPointNormalCloud(local_surface));
-    if (P.medial.triangles)
-      sb.setInputPolygons(
-          std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(local_surface)));
+    sb.setSurface(surface);
+    if (!P.medial.triangles) sb.setInputPolygons(nullptr);
     R.medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     sb.compute(*R.medial);
     R.medial_stats = sb.getStats();
@@ -87,10 +89,10 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     Clock c;
     GeodesicImportance gi;
     gi.setInputCloud(R.medial);
-    gi.setSurface(std::make_shared<FastMarchingMesh>(local_surface));
+    gi.setSurface(surface);
     gi.setParameters(P.geodesic);
     const double estimate =
-        P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(local_surface, *R.medial);
+        P.geodesic.anchor_spacing > 0 ? 0 : estimateExactVisits(surface->mesh(), *R.medial);
     const double spacing = effectiveAnchorSpacing(P, estimate);
     if (spacing != P.geodesic.anchor_spacing) {
       char text[256];
@@ -124,7 +126,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     Clock c;
     SurfaceSkeletonReconstruction rec;
     rec.setInputCloud(R.medial);
-    rec.setSurface(surface_ptr);
+    rec.setSurface(surface);
     rec.setParameters(P.surface);
     rec.reconstruct(R.surface_skeleton);
     done("surface skeleton", c, std::to_string(rec.smoothedVertices()) + " vertices smoothed");
@@ -134,7 +136,7 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     Clock c;
     CurveSkeletonAdvection adv;
     adv.setSkeletonCloud(R.medial, R.tangents);
-    adv.setSurface(surface_ptr);
+    adv.setSurface(surface);
     adv.setParameters(P.curve);  // scale: the surface's diagonal, the class's default
     if (progress) adv.setProgressCallback([&](double f) { progress("advection", f); });
     R.collapsed = R.surface_skeleton;
@@ -148,7 +150,8 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
     Clock c;
     CurveSkeletonGraph graph;
     graph.setParameters(P.curve);
-    graph.extract(R.collapsed.mesh, local_surface, R.curve_skeleton);
+    graph.setSurface(surface);
+    graph.extract(R.collapsed.mesh, R.curve_skeleton);
     R.graph_stats = graph.getStats();
     done("skeleton graph", c,
          std::to_string(R.curve_skeleton.nodes.size()) + " nodes, " +
@@ -156,7 +159,5 @@ PipelineResult runPipeline(const TriangleMesh& surface, const PipelineParameters
   }
   return finish();
 }
-
-namespace {}  // namespace
 
 }  // namespace medskel

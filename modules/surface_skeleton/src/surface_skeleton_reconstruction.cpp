@@ -37,7 +37,7 @@ void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
     throw Error("SurfaceSkeletonReconstruction: importance threshold must be in [0, 1]");
   if (!initCompute()) throw Error("SurfaceSkeletonReconstruction: invalid input");
   const auto& cloud = *input_;
-  const int nv = static_cast<int>(surface_->vertices.size());
+  const int nv = static_cast<int>(surface_->numVertices());
   // Eqn 4: per vertex, the feature-sharing skeleton point of largest importance.
   std::vector<int> best(nv, -1);
   auto consider = [&](int v, int point) {
@@ -52,8 +52,8 @@ void SurfaceSkeletonReconstruction::reconstruct(SurfaceSkeletonMesh& out) {
     consider(p.f2, idx);
     max_rho = std::max(max_rho, double(p.importance));
   }
-  const MeshAdjacency adj = buildAdjacency(*surface_);
-  out.mesh.faces = surface_->faces;
+  const MeshAdjacency& adj = surface_->adjacency();
+  out.mesh.faces = surface_->faces();
   out.mesh.vertices.assign(nv, Eigen::Vector3d::Zero());
   out.mesh.normals.clear();
   out.source_point = best;

@@ -78,7 +78,7 @@ class CurveSkeletonAdvection {
   }
   /** The input surface the feature points index; optional: where the tangents cancel (short
    *  straight geodesics at the skeleton's rim) the direction falls back to s - (f1 + f2)/2. */
-  void setSurface(const std::shared_ptr<const TriangleMesh>& surface) { surface_ = surface; }
+  void setSurface(const Surface::ConstPtr& surface) { surface_ = surface; }
   using Parameters = CurveSkeletonAdvectionParameters;
   void setParameters(const Parameters& p) { params_ = p; }
   const Parameters& getParameters() const { return params_; }
@@ -124,7 +124,7 @@ class CurveSkeletonAdvection {
  private:
   pcl::PointCloud<MedialPoint>::ConstPtr cloud_;
   std::shared_ptr<const GeodesicTangents> tangents_;
-  std::shared_ptr<const TriangleMesh> surface_;
+  Surface::ConstPtr surface_;
   ProgressCallback progress_;
   Parameters params_;
   double scale_ = 0;

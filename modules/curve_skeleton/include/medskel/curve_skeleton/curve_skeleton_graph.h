@@ -10,6 +10,7 @@
 #include "medskel/common/curve_skeleton.h"
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/parameters.h"
+#include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
@@ -106,13 +107,16 @@ class CurveSkeletonGraph {
   void setNodeSpacing(double fraction) { params_.node_spacing = fraction; }
   double getNodeSpacing() const { return params_.node_spacing; }
 
-  /** `collapsed`: the advected M_S (same connectivity as `surface`); `surface`: the input mesh
-   *  (radii and genus). */
-  void extract(const TriangleMesh& collapsed, const TriangleMesh& surface, CurveSkeleton& out);
+  /** The input surface: its genus bounds the cycles kept, its distance gives the radii. */
+  void setSurface(const Surface::ConstPtr& surface) { surface_ = surface; }
+  /** `collapsed`: the advected M_S (the surface's connectivity). Throws medskel::Error without
+   *  a surface or when the connectivity differs. */
+  void extract(const TriangleMesh& collapsed, CurveSkeleton& out);
 
   const CurveSkeletonGraphStats& getStats() const { return stats_; }
 
  private:
+  Surface::ConstPtr surface_;
   Parameters params_;
   CurveSkeletonGraphStats stats_;
 };
@@ -121,12 +125,12 @@ class CurveSkeletonGraph {
  *  vertices (FLANN kd-tree, built once). */
 class SurfaceDistance {
  public:
-  explicit SurfaceDistance(const TriangleMesh& surface);
+  /** Refers to `surface`, which must outlive it. */
+  explicit SurfaceDistance(const Surface& surface);
   double operator()(const Eigen::Vector3d& p) const;
 
  private:
-  const TriangleMesh& surface_;
-  MeshAdjacency adjacency_;
+  const Surface& surface_;
   std::shared_ptr<const KdTree3f> tree_;
 };
 

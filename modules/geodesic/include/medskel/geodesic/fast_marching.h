@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
@@ -41,11 +42,16 @@ class FastMarchingMesh {
   using Ptr = std::shared_ptr<FastMarchingMesh>;
   using ConstPtr = std::shared_ptr<const FastMarchingMesh>;
 
-  /** `mesh` must have unit normals (they are used for the end tangents). */
+  /** Built on the surface's own mesh and adjacency, which it refers to: the surface must outlive
+   *  it (Surface::derived<FastMarchingMesh>() sees to that). */
+  explicit FastMarchingMesh(const Surface& surface, int max_unfold_steps = 12);
+  /** A standalone one over its own Surface made from `mesh` (normals computed if absent; they
+   *  are used for the end tangents). */
   explicit FastMarchingMesh(const TriangleMesh& mesh, int max_unfold_steps = 12);
 
-  const TriangleMesh& mesh() const { return mesh_; }
-  const MeshAdjacency& adjacency() const { return adjacency_; }
+  const Surface& surface() const { return *surface_; }
+  const TriangleMesh& mesh() const { return surface_->mesh(); }
+  const MeshAdjacency& adjacency() const { return surface_->adjacency(); }
   /** Number of obtuse corners that were split by unfolding / that could not be split. */
   std::size_t splitObtuseCorners() const { return split_obtuse_; }
   std::size_t unsplitObtuseCorners() const { return unsplit_obtuse_; }
@@ -70,9 +76,10 @@ class FastMarchingMesh {
   int faceAcross(int f, int k) const { return face_across_[3 * f + k]; }
 
  private:
+  FastMarchingMesh(Surface::ConstPtr owned, int max_unfold_steps);
   void buildCorners(int max_unfold_steps);
-  TriangleMesh mesh_;
-  MeshAdjacency adjacency_;
+  Surface::ConstPtr owned_;  // only when built from a TriangleMesh
+  const Surface* surface_;
   std::vector<int> face_across_;
   std::vector<int> corner_offsets_;
   std::vector<Corner> corners_;

@@ -70,9 +70,10 @@ class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
   using ConstPtr = std::shared_ptr<const GeodesicImportance>;
   using PointCloud = pcl::PointCloud<MedialPoint>;
 
-  /** The surface the feature points index (its vertices, with unit normals). */
-  void setSurface(const FastMarchingMesh::ConstPtr& surface) { surface_ = surface; }
-  FastMarchingMesh::ConstPtr getSurface() const { return surface_; }
+  /** The surface the feature points index (its vertices, with unit normals); its fast-marching
+   *  tables are built on the first compute() and kept by the surface for later ones. */
+  void setSurface(const Surface::ConstPtr& surface) { surface_ = surface; }
+  const Surface::ConstPtr& getSurface() const { return surface_; }
   using Parameters = GeodesicImportanceParameters;
   void setParameters(const Parameters& p) { params_ = p; }
   const Parameters& getParameters() const { return params_; }
@@ -103,7 +104,7 @@ class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
   const GeodesicImportanceStats& getStats() const { return stats_; }
 
  private:
-  FastMarchingMesh::ConstPtr surface_;
+  Surface::ConstPtr surface_;
   Parameters params_;
   unsigned threads_ = 0;
   ProgressCallback progress_;

@@ -1,15 +1,18 @@
 #pragma once
 #include <pcl/Vertices.h>
+#include <pcl/common/io.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/search/search.h>
 
 #include <memory>
+#include <type_traits>
 
 #include "medskel/common/geometry.h"
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
+#include "medskel/common/surface.h"
 
 namespace medskel {
 
@@ -102,6 +105,19 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     polygons_ = polygons;
   }
   SearchPtr getSearchMethod() const { return search_; }
+  /** The input as one Surface: its vertices and normals as the input cloud, its triangles as
+   *  the polygons, and its vertex-face incidence reused instead of built again. */
+  void setSurface(const Surface::ConstPtr& surface) {
+    if constexpr (std::is_same_v<PointNT, pcl::PointNormal>) {
+      this->setInputCloud(surface->cloud());
+    } else {
+      auto converted = pcl::make_shared<PointCloudIn>();
+      pcl::copyPointCloud(*surface->cloud(), *converted);
+      this->setInputCloud(converted);
+    }
+    polygons_ = surface->polygons();
+    surface_ = surface;
+  }
 
   /** All parameters at once (the pipeline's way); the setters below change one each. */
   void setParameters(const Parameters& p) {
@@ -158,7 +174,12 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
-  std::vector<int> face_offsets_, vertex_faces_;  // CSR vertex -> polygons, built in initCompute
+  Surface::ConstPtr surface_;  // set by setSurface(): its incidence serves polygons_
+  // CSR vertex -> polygons: the surface's when polygons_ are its triangles, else built here
+  // (own_*) in initCompute.
+  std::vector<int> own_face_offsets_, own_vertex_faces_;
+  const std::vector<int>* face_offsets_ = nullptr;
+  const std::vector<int>* vertex_faces_ = nullptr;
   Parameters params_;
   double denoise_planar_angle_ = 0, denoise_preserve_angle_ = 0;  // params_'s angles in radians
   unsigned threads_ = 0;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "medskel/common/point_types.h"
+#include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
@@ -50,13 +51,13 @@ struct PipelineParameters {
   int threads = 0;  ///< worker threads, 0 = all cores
 };
 
-/** All outputs of the four stages, for one mesh. */
 /** Anchor spacing used for large meshes when anchor_spacing is 0. */
 constexpr double kAutoAnchorSpacing = 0.02;
 
 /** The anchor spacing the pipeline uses (0 = exact) for an exact-work estimate in visits. */
 double effectiveAnchorSpacing(const PipelineParameters& params, double estimated_visits);
 
+/** All outputs of the four stages, for one mesh. */
 struct PipelineResult {
   std::vector<std::string> warnings;  ///< e.g. the automatic switch to anchors
   /// The stages run in a local frame whose origin is localFrameOrigin(surface.vertices): zero
@@ -88,8 +89,16 @@ struct PipelineResult {
 
 enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, CurveSkeleton = 4 };
 
-/** Runs stages 1..`last` on a cleaned mesh with unit normals. `on_stage` (optional) is called
- *  after each stage with its timing. Throws medskel::Error. */
+/** Runs stages 1..`last` on a cleaned surface (closed, outward unit normals). `on_stage`
+ *  (optional) is called after each stage with its timing. Throws medskel::Error. Every stage
+ *  shares `surface` (no copy, unless it lies far from the origin: see PipelineResult::origin). */
+PipelineResult runPipeline(
+    const Surface::ConstPtr& surface, const PipelineParameters& params,
+    PipelineStage last = PipelineStage::CurveSkeleton,
+    const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
+    const std::function<void(const std::string& stage, double fraction)>& progress = {});
+
+/** The same from a mesh, which must have unit vertex normals (it is copied into a Surface). */
 PipelineResult runPipeline(
     const TriangleMesh& surface, const PipelineParameters& params,
     PipelineStage last = PipelineStage::CurveSkeleton,

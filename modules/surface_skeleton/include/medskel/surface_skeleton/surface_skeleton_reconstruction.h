@@ -8,6 +8,7 @@
 
 #include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
+#include "medskel/common/surface.h"
 #include "medskel/common/surface_skeleton_mesh.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -42,7 +43,7 @@ class SurfaceSkeletonReconstruction : public pcl::PCLBase<MedialPoint> {
   using Ptr = std::shared_ptr<SurfaceSkeletonReconstruction>;
   using ConstPtr = std::shared_ptr<const SurfaceSkeletonReconstruction>;
 
-  void setSurface(const std::shared_ptr<const TriangleMesh>& surface) { surface_ = surface; }
+  void setSurface(const Surface::ConstPtr& surface) { surface_ = surface; }
   using Parameters = SurfaceSkeletonParameters;
   void setParameters(const Parameters& p) { params_ = p; }
   const Parameters& getParameters() const { return params_; }
@@ -60,7 +61,7 @@ class SurfaceSkeletonReconstruction : public pcl::PCLBase<MedialPoint> {
   std::size_t smoothedVertices() const { return smoothed_; }
 
  private:
-  std::shared_ptr<const TriangleMesh> surface_;
+  Surface::ConstPtr surface_;
   Parameters params_;
   std::size_t filled_ = 0, smoothed_ = 0;
 };

@@ -40,9 +40,15 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   scale_ = (hi - lo).cast<double>().norm();
   if (!(scale_ > 0.0)) throw Error("ShrinkingBallMedialAxis: the input has no extent");
   effective_initial_radius_ = params_.initial_radius > 0.0 ? params_.initial_radius : scale_;
-  face_offsets_.clear();
-  vertex_faces_.clear();
-  if (polygons_) {
+  own_face_offsets_.clear();
+  own_vertex_faces_.clear();
+  face_offsets_ = &own_face_offsets_;
+  vertex_faces_ = &own_vertex_faces_;
+  if (polygons_ && surface_ && polygons_ == surface_->polygons() &&
+      static_cast<const void*>(input_.get()) == surface_->cloud().get()) {
+    face_offsets_ = &surface_->adjacency().face_offsets;
+    vertex_faces_ = &surface_->adjacency().vertex_faces;
+  } else if (polygons_) {
     const std::size_t nv = input_->size();
     std::vector<std::pair<int, int>> vf;
     vf.reserve(3 * polygons_->size());
@@ -56,7 +62,7 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
         vf.emplace_back(static_cast<int>(v), static_cast<int>(f));
       }
     }
-    buildCsr(static_cast<int>(nv), vf, face_offsets_, vertex_faces_);
+    buildCsr(static_cast<int>(nv), vf, own_face_offsets_, own_vertex_faces_);
   }
   return true;
 }
@@ -289,8 +295,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
             } else {
               found = knnAt(c, 8, near, near_d2);
             }
-            const TriangleHit hit = nearestTriangleAround(c, near.data(), found, i, face_offsets_,
-                                                          vertex_faces_, *polygons_, point);
+            const TriangleHit hit = nearestTriangleAround(c, near.data(), found, i, *face_offsets_,
+                                                          *vertex_faces_, *polygons_, point);
             if (hit.face < 0 || hit.distance >= (1.0 - params_.contact_tolerance) * r - tol) break;
             const double r_next = shrinkingBallRadius(p, nrm, hit.point);
             if (!(r_next < r) || !(r_next > 0)) break;
