@@ -410,3 +410,34 @@ TEST(ImportanceKernels, CellCoverGroupsPairsByTheirCells) {
   // pairs 0 and 3, vertex 1 pairs 1 and 2).
   EXPECT_EQ(importance_kernels::coverPairsByCells(pairs, V, 1e-3).groups.size(), 2u);
 }
+
+// The trace's kernels on a flat grid (unsheared, 20 x 20 cells of 0.05): the geodesic between
+// two vertices is their segment. The face walk must reach the source (traced), stay within an
+// edge length of the segment, run from target to source, and both end tangents must
+// point along the chord (into the path).
+TEST(FastMarching, TraceOnAPlaneFollowsTheSegment) {
+  const TriangleMesh grid = shearedGrid(20, 0.0);
+  auto fm = std::make_shared<FastMarchingMesh>(grid);
+  FastMarchingQuery q(fm);
+  const int source = 2 * 21 + 3, target = 17 * 21 + 15;  // not along a grid line or diagonal
+  const GeodesicPath path = q.path(source, target);
+  ASSERT_TRUE(path.traced);
+  const Eigen::Vector3d a = grid.vertices[source], b = grid.vertices[target];
+  EXPECT_NEAR(path.length, (b - a).norm(), 0.02 * (b - a).norm());
+  ASSERT_GE(path.polyline.size(), 3u);
+  EXPECT_EQ(path.polyline.front(), b);
+  EXPECT_EQ(path.polyline.back(), a);
+  const Eigen::Vector3d u = (b - a).normalized();
+  double worst = 0;
+  for (const auto& p : path.polyline) {
+    const Eigen::Vector3d d = p - a;
+    worst = std::max(worst, (d - d.dot(u) * u).norm());
+  }
+  EXPECT_LT(worst, 0.05);  // one edge length (measured 0.027: first-order FMM)
+  EXPECT_GT(path.source_tangent.dot(u), 0.99);
+  EXPECT_GT(path.target_tangent.dot(-u), 0.99);
+  // The descent never climbs: the polyline's distance to the source shrinks along it (to the
+  // segment's projection, up to the walk's wobble across edges).
+  for (std::size_t i = 1; i < path.polyline.size(); ++i)
+    EXPECT_LE((path.polyline[i] - a).dot(u), (path.polyline[i - 1] - a).dot(u) + 0.01);
+}

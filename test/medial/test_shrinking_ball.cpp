@@ -262,3 +262,48 @@ TEST(ShrinkingBallKernels, NearestTriangleAroundSamples) {
   hit = nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 0, -1, offsets, vf, faces, at);
   EXPECT_EQ(hit.face, -1);
 }
+
+// The triangle kernel on a tiny exact input: a sample p at the origin facing down (inward +z)
+// under a large triangle at z = 1 whose vertices are far apart. Against the samples alone the
+// ball grows to r = 50.5 (it touches (0, 10, 1)); the triangle crosses that ball, and shrinking
+// against the triangle's nearest point (0, 0, 1) gives the exact answer r = 0.5, centre
+// (0, 0, 0.5), with the triangle's nearest vertex as the contact.
+TEST(ShrinkingBallKernels, TrianglesShrinkASampleEmptyBall) {
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  auto add = [&](double x, double y, double z, double nz) {
+    pcl::PointNormal q;
+    q.x = float(x), q.y = float(y), q.z = float(z);
+    q.normal_x = q.normal_y = 0.f, q.normal_z = float(nz);
+    cloud->push_back(q);
+  };
+  add(0, 0, 0, -1);  // the sample under test
+  add(-10, -10, 0, -1), add(10, -10, 0, -1), add(0, 10, 0, -1);
+  add(-10, -10, 1, 1), add(10, -10, 1, 1), add(0, 10, 1, 1);
+  auto polygons = std::make_shared<std::vector<pcl::Vertices>>(2);
+  (*polygons)[0].vertices = {1, 3, 2};
+  (*polygons)[1].vertices = {4, 5, 6};
+  for (bool triangles : {false, true}) {
+    ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+    sb.setInputCloud(cloud);
+    sb.setInitialRadius(200);
+    sb.setDenoisePlanarAngle(0);
+    sb.setDenoisePreserveAngle(0);
+    sb.setContactTolerance(0);
+    if (triangles) sb.setInputPolygons(polygons);
+    pcl::PointCloud<MedialPoint> out;
+    sb.compute(out);
+    const MedialPoint& m = out[0];
+    ASSERT_TRUE(m.isValid()) << triangles;
+    if (triangles) {
+      EXPECT_NEAR(m.radius, 0.5, 1e-6);
+      EXPECT_NEAR(m.z, 0.5, 1e-6);
+      EXPECT_NEAR(std::hypot(m.x, m.y), 0.0, 1e-6);
+      EXPECT_GE(sb.getStats().face_shrunk, 1u);
+      EXPECT_GE(m.f2, 4);  // a vertex of the upper triangle
+    } else {
+      EXPECT_NEAR(m.radius, 50.5, 1e-4);
+      EXPECT_EQ(m.f2, 6);
+      EXPECT_EQ(sb.getStats().face_shrunk, 0u);
+    }
+  }
+}

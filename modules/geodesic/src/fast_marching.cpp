@@ -489,167 +489,178 @@ void FastMarchingQuery::tangents(int source, int target, GeodesicPath& out) cons
   out.source_tangent = tangent(source, mesh.vertices[source], false);
 }
 
-void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
-  const auto& mesh = fm_->mesh();
-  const auto& V = mesh.vertices;
-  const auto& F = mesh.faces;
+// Where the descent is: at a vertex (vertex >= 0), or on edge (ea, eb) at parameter lambda,
+// having entered it from face from_face.
+struct FastMarchingQuery::TraceState {
+  int vertex = -1, ea = -1, eb = -1, from_face = -1;
+  double lambda = 0;
+  Eigen::Vector3d point(const std::vector<Eigen::Vector3d>& V) const {
+    return vertex >= 0 ? V[vertex] : Eigen::Vector3d((1 - lambda) * V[ea] + lambda * V[eb]);
+  }
+};
+
+bool FastMarchingQuery::fieldGradient(int f, Eigen::Vector3d& g) const {
+  const auto& V = fm_->mesh().vertices;
+  const Face& F = fm_->mesh().faces[f];
+  const double t0 = distance(F[0]), t1 = distance(F[1]), t2 = distance(F[2]);
+  if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(t2)) return false;
+  const Eigen::Vector3d e1 = V[F[1]] - V[F[0]], e2 = V[F[2]] - V[F[0]];
+  const double a = e1.dot(e1), b = e1.dot(e2), c = e2.dot(e2), det = a * c - b * b;
+  if (!(det > 0)) return false;
+  const double d1 = t1 - t0, d2 = t2 - t0;
+  g = ((c * d1 - b * d2) / det) * e1 + ((a * d2 - b * d1) / det) * e2;
+  return true;
+}
+
+bool FastMarchingQuery::stepFromVertex(TraceState& s) const {
+  const auto& V = fm_->mesh().vertices;
+  const auto& F = fm_->mesh().faces;
   const auto& adj = fm_->adjacency();
-  auto T = [&](int v) { return distance(v); };
-  auto gradient = [&](int f, Eigen::Vector3d& g) {
-    const double t0 = T(F[f][0]), t1 = T(F[f][1]), t2 = T(F[f][2]);
-    if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(t2)) return false;
-    const Eigen::Vector3d e1 = V[F[f][1]] - V[F[f][0]], e2 = V[F[f][2]] - V[F[f][0]];
-    const double a = e1.dot(e1), b = e1.dot(e2), c = e2.dot(e2), det = a * c - b * b;
-    if (!(det > 0)) return false;
-    const double d1 = t1 - t0, d2 = t2 - t0;
-    g = ((c * d1 - b * d2) / det) * e1 + ((a * d2 - b * d1) / det) * e2;
+  const int vertex = s.vertex;
+  const Eigen::Vector3d& pv = V[vertex];
+  const double tv = distance(vertex);
+  // The steepest way down: along an edge, or into a face whose gradient points inside it.
+  double best_rate = 0;
+  int best_vertex = -1, best_face = -1, fb = -1, fc = -1;
+  double best_lambda = 0;
+  for (int k = adj.neighbour_offsets[vertex]; k < adj.neighbour_offsets[vertex + 1]; ++k) {
+    const int w = adj.neighbours[k];
+    const double rate = (tv - distance(w)) / fm_->edgeLengths()[k];
+    if (std::isfinite(rate) && rate > best_rate) {
+      best_rate = rate;
+      best_vertex = w;
+      best_face = -1;
+    }
+  }
+  for (int k = adj.face_offsets[vertex]; k < adj.face_offsets[vertex + 1]; ++k) {
+    const int f = adj.vertex_faces[k];
+    Eigen::Vector3d g;
+    if (!fieldGradient(f, g)) continue;
+    int j = 0;
+    while (F[f][j] != vertex) ++j;
+    const int b = F[f][(j + 1) % 3], c = F[f][(j + 2) % 3];
+    const Eigen::Vector3d e1 = V[b] - pv, e2 = V[c] - pv, d = -g;
+    const double a11 = e1.dot(e1), a12 = e1.dot(e2), a22 = e2.dot(e2), det = a11 * a22 - a12 * a12;
+    if (!(det > 0)) continue;
+    const double r1 = e1.dot(d), r2 = e2.dot(d);
+    const double alpha = (a22 * r1 - a12 * r2) / det, beta = (a11 * r2 - a12 * r1) / det;
+    if (alpha < 0 || beta < 0 || alpha + beta <= 0) continue;
+    const double rate = g.norm();
+    if (rate > best_rate) {
+      best_rate = rate;
+      best_face = f;
+      best_vertex = -1;
+      fb = b;
+      fc = c;
+      best_lambda = beta / (alpha + beta);
+    }
+  }
+  if (best_face >= 0) {
+    s.ea = fb;
+    s.eb = fc;
+    s.lambda = best_lambda;
+    s.from_face = best_face;
+    s.vertex = -1;
     return true;
-  };
+  }
+  if (best_vertex >= 0) {
+    s.vertex = best_vertex;
+    return true;
+  }
+  return false;  // a local minimum other than the source
+}
+
+void FastMarchingQuery::stepFromEdge(int source, TraceState& s) const {
+  const auto& V = fm_->mesh().vertices;
+  const auto& F = fm_->mesh().faces;
+  const int ea = s.ea, eb = s.eb;
+  if (ea == source || eb == source || s.lambda <= 1e-12 || s.lambda >= 1 - 1e-12) {
+    s.vertex = ea == source ? ea : eb == source ? eb : s.lambda <= 1e-12 ? ea : eb;
+    return;
+  }
+  // Slide to the edge's lower end when the field cannot carry the path across the next face.
+  auto slide = [&]() { s.vertex = distance(ea) <= distance(eb) ? ea : eb; };
+  int k = 0;
+  while (!((F[s.from_face][k] == ea && F[s.from_face][(k + 1) % 3] == eb) ||
+           (F[s.from_face][k] == eb && F[s.from_face][(k + 1) % 3] == ea)))
+    ++k;
+  const int g_face = fm_->faceAcross(s.from_face, k);
+  Eigen::Vector3d g;
+  if (g_face < 0 || !fieldGradient(g_face, g)) return slide();
+  int c = -1;
+  for (int j = 0; j < 3; ++j)
+    if (F[g_face][j] != ea && F[g_face][j] != eb) c = F[g_face][j];
+  if (c == source) {
+    s.vertex = source;
+    return;
+  }
+  const Eigen::Vector3d x = s.point(V);
+  const Eigen::Vector3d d = -g, ab = V[eb] - V[ea];
+  Eigen::Vector3d inward = V[c] - V[ea];
+  inward -= inward.dot(ab) / ab.squaredNorm() * ab;
+  if (d.dot(inward) <= 0) return slide();
+  // The ray x + t d leaves face g_face through edge (ea, c) or (eb, c).
+  const Eigen::Vector3d N = ab.cross(V[c] - V[ea]);
+  for (const auto& [p, q] : {std::make_pair(ea, c), std::make_pair(eb, c)}) {
+    const Eigen::Vector3d pq = V[q] - V[p];
+    const double denom = d.cross(pq).dot(N);
+    if (std::abs(denom) < 1e-300) continue;
+    const double t = (V[p] - x).cross(pq).dot(N) / denom;
+    const double u = (V[p] - x).cross(d).dot(N) / denom;
+    if (t > 0 && u >= -1e-9 && u <= 1 + 1e-9) {
+      s.ea = p;
+      s.eb = q;
+      s.lambda = std::clamp(u, 0.0, 1.0);
+      s.from_face = g_face;
+      return;
+    }
+  }
+  slide();
+}
+
+void FastMarchingQuery::descendOverVertices(int source, const TraceState& s,
+                                            GeodesicPath& out) const {
+  const auto& V = fm_->mesh().vertices;
+  const auto& adj = fm_->adjacency();
+  int v = s.vertex >= 0 ? s.vertex : (distance(s.ea) <= distance(s.eb) ? s.ea : s.eb);
+  if (s.vertex < 0) out.polyline.push_back(V[v]);
+  for (std::size_t guard = 0; v != source && guard < visited_ + 10; ++guard) {
+    int next = -1;
+    double tn = distance(v);
+    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
+      if (distance(adj.neighbours[k]) < tn) {
+        tn = distance(adj.neighbours[k]);
+        next = adj.neighbours[k];
+      }
+    if (next < 0) break;
+    v = next;
+    out.polyline.push_back(V[v]);
+  }
+  if (v != source) out.polyline.push_back(V[source]);
+}
+
+void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
+  const auto& V = fm_->mesh().vertices;
   out.polyline.clear();
   out.polyline.push_back(V[target]);
-  // State: at a vertex (vertex >= 0), or on edge (ea, eb) at parameter lambda, entered from face.
-  int vertex = target, ea = -1, eb = -1, from_face = -1;
-  double lambda = 0;
+  TraceState s;
+  s.vertex = target;
   const std::size_t max_steps = 4 * visited_ + 1000;
   bool ok = false;
   for (std::size_t step = 0; step < max_steps; ++step) {
-    if (vertex == source) {
+    if (s.vertex == source) {
       ok = true;
       break;
     }
-    if (vertex >= 0) {
-      const Eigen::Vector3d& pv = V[vertex];
-      const double tv = T(vertex);
-      double best_rate = 0;
-      int best_vertex = -1, best_face = -1, fb = -1, fc = -1;
-      double best_lambda = 0;
-      for (int k = adj.neighbour_offsets[vertex]; k < adj.neighbour_offsets[vertex + 1]; ++k) {
-        const int w = adj.neighbours[k];
-        const double rate = (tv - T(w)) / fm_->edgeLengths()[k];
-        if (std::isfinite(rate) && rate > best_rate) {
-          best_rate = rate;
-          best_vertex = w;
-          best_face = -1;
-        }
-      }
-      for (int k = adj.face_offsets[vertex]; k < adj.face_offsets[vertex + 1]; ++k) {
-        const int f = adj.vertex_faces[k];
-        Eigen::Vector3d g;
-        if (!gradient(f, g)) continue;
-        int j = 0;
-        while (F[f][j] != vertex) ++j;
-        const int b = F[f][(j + 1) % 3], c = F[f][(j + 2) % 3];
-        const Eigen::Vector3d e1 = V[b] - pv, e2 = V[c] - pv, d = -g;
-        const double a11 = e1.dot(e1), a12 = e1.dot(e2), a22 = e2.dot(e2),
-                     det = a11 * a22 - a12 * a12;
-        if (!(det > 0)) continue;
-        const double r1 = e1.dot(d), r2 = e2.dot(d);
-        const double alpha = (a22 * r1 - a12 * r2) / det, beta = (a11 * r2 - a12 * r1) / det;
-        if (alpha < 0 || beta < 0 || alpha + beta <= 0) continue;
-        const double rate = g.norm();
-        if (rate > best_rate) {
-          best_rate = rate;
-          best_face = f;
-          best_vertex = -1;
-          fb = b;
-          fc = c;
-          best_lambda = beta / (alpha + beta);
-        }
-      }
-      if (best_face >= 0) {
-        ea = fb;
-        eb = fc;
-        lambda = best_lambda;
-        from_face = best_face;
-        vertex = -1;
-        out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
-      } else if (best_vertex >= 0) {
-        vertex = best_vertex;
-        out.polyline.push_back(V[vertex]);
-      } else {
-        break;  // a local minimum other than the source: give up on the face walk
-      }
-      continue;
+    if (s.vertex >= 0) {
+      if (!stepFromVertex(s)) break;  // give up on the face walk
+    } else {
+      stepFromEdge(source, s);
     }
-    // On edge (ea, eb), entered from from_face.
-    if (ea == source || eb == source || lambda <= 1e-12 || lambda >= 1 - 1e-12) {
-      if (ea == source)
-        vertex = ea;
-      else if (eb == source)
-        vertex = eb;
-      else
-        vertex = lambda <= 1e-12 ? ea : eb;
-      out.polyline.push_back(V[vertex]);
-      continue;
-    }
-    int k = 0;
-    while (!((F[from_face][k] == ea && F[from_face][(k + 1) % 3] == eb) ||
-             (F[from_face][k] == eb && F[from_face][(k + 1) % 3] == ea)))
-      ++k;
-    const int g_face = fm_->faceAcross(from_face, k);
-    const Eigen::Vector3d x = (1 - lambda) * V[ea] + lambda * V[eb];
-    auto slide = [&]() {
-      vertex = T(ea) <= T(eb) ? ea : eb;
-      out.polyline.push_back(V[vertex]);
-    };
-    Eigen::Vector3d g;
-    if (g_face < 0 || !gradient(g_face, g)) {
-      slide();
-      continue;
-    }
-    int c = -1;
-    for (int j = 0; j < 3; ++j)
-      if (F[g_face][j] != ea && F[g_face][j] != eb) c = F[g_face][j];
-    if (c == source) {
-      vertex = source;
-      out.polyline.push_back(V[source]);
-      continue;
-    }
-    const Eigen::Vector3d d = -g, ab = V[eb] - V[ea];
-    Eigen::Vector3d inward = V[c] - V[ea];
-    inward -= inward.dot(ab) / ab.squaredNorm() * ab;
-    if (d.dot(inward) <= 0) {
-      slide();
-      continue;
-    }
-    const Eigen::Vector3d N = ab.cross(V[c] - V[ea]);
-    bool moved = false;
-    for (const auto& [p, q] : {std::make_pair(ea, c), std::make_pair(eb, c)}) {
-      const Eigen::Vector3d pq = V[q] - V[p];
-      const double denom = d.cross(pq).dot(N);
-      if (std::abs(denom) < 1e-300) continue;
-      const double s = (V[p] - x).cross(pq).dot(N) / denom;
-      const double u = (V[p] - x).cross(d).dot(N) / denom;
-      if (s > 0 && u >= -1e-9 && u <= 1 + 1e-9) {
-        ea = p;
-        eb = q;
-        lambda = std::clamp(u, 0.0, 1.0);
-        from_face = g_face;
-        out.polyline.push_back((1 - lambda) * V[ea] + lambda * V[eb]);
-        moved = true;
-        break;
-      }
-    }
-    if (!moved) slide();
+    out.polyline.push_back(s.point(V));
   }
-  if (!ok) {
-    // Fallback: steepest descent over vertices from where the walk stopped.
-    int v = vertex >= 0 ? vertex : (T(ea) <= T(eb) ? ea : eb);
-    if (vertex < 0) out.polyline.push_back(V[v]);
-    for (std::size_t guard = 0; v != source && guard < visited_ + 10; ++guard) {
-      int next = -1;
-      double tn = T(v);
-      for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-        if (T(adj.neighbours[k]) < tn) {
-          tn = T(adj.neighbours[k]);
-          next = adj.neighbours[k];
-        }
-      if (next < 0) break;
-      v = next;
-      out.polyline.push_back(V[v]);
-    }
-    if (v != source) out.polyline.push_back(V[source]);
-  }
+  // Fallback: steepest descent over vertices from where the walk stopped.
+  if (!ok) descendOverVertices(source, s, out);
   out.traced = ok;
 }
 

@@ -89,12 +89,12 @@ class CurveSkeletonAdvection {
   void setSmoothingWeight(double w) { params_.smoothing_weight = w; }
   double getSmoothingWeight() const { return params_.smoothing_weight; }
   void setConvergenceTolerance(double fraction_of_scale) { params_.tolerance = fraction_of_scale; }
-  /** Block on area only where the direction field is singular: among the `neighbours` original
-   *  points nearest to the vertex, two point against each other (dot < -0.2). Off: the paper's
-   *  area rule alone. */
   /** A fan also counts as collapsed when its area is below `ratio` times the sum of its squared
    *  spoke lengths (0.43 for a regular fan, 0 on a line); 0 = off. */
   void setThinness(double ratio) { params_.thinness = ratio; }
+  /** Block on area only where the direction field is singular: among the `neighbours` original
+   *  points nearest to the vertex, two point against each other (dot below `cosine`). Off: the
+   *  paper's area rule alone. */
   void setBlockOnlyWhereSingular(bool on, int neighbours = 8, double cosine = 0.0) {
     params_.singular_only = on;
     params_.singular_neighbours = neighbours;

@@ -64,12 +64,12 @@ class FastMarchingMesh {
   const std::vector<int>& cornerOffsets() const { return corner_offsets_; }
   const std::vector<Corner>& corners() const { return corners_; }
   const std::vector<double>& edgeLengths() const { return edge_lengths_; }  ///< per CSR neighbour
-  /** Vertices whose split corners use v as their virtual (non-adjacent) vertex: they must be
-   *  updated when v is accepted, like its neighbours. CSR like the adjacency. */
   /** For the CSR neighbour slot k of v (w = neighbours[k]): the corners of w that use v,
    *  edgeCorners()[edgeCornerOffsets()[k] .. edgeCornerOffsets()[k+1]) (indices into corners()). */
   const std::vector<int>& edgeCornerOffsets() const { return edge_corner_offsets_; }
   const std::vector<int>& edgeCorners() const { return edge_corners_; }
+  /** Vertices whose split corners use v as their virtual (non-adjacent) vertex: they must be
+   *  updated when v is accepted, like its neighbours. CSR like the adjacency. */
   const std::vector<int>& dependentOffsets() const { return dependent_offsets_; }
   const std::vector<int>& dependents() const { return dependents_; }
   /** Face across edge k (vertices f[k], f[k+1]) of face f, or -1 on a boundary. */
@@ -96,21 +96,21 @@ class FastMarchingQuery {
  public:
   explicit FastMarchingQuery(FastMarchingMesh::ConstPtr mesh);
 
-  /** Marches from `source` until `target` is accepted (target < 0: the whole component)
-   *  `bound` (with a target) prunes the march: a vertex whose distance plus its Euclidean
-   *  distance to the target exceeds `bound` is never accepted. It lies off every path shorter
-   *  than `bound`, so with bound >= (the target's distance + a few edge lengths) the target's
-   *  distance does not change; a too small bound leaves the target unreached (infinity). (exact FMM
-   * order by distance), or, with `euclidean_guidance`, in A* order by distance + |x - target| (an
-   * approximation: the result can differ, measured in the tests). Returns the distance at target.
-   */
+  /** Marches from `source` until `target` is accepted (target < 0: the whole component), in
+   *  exact FMM order (by distance) or, with `euclidean_guidance`, in A* order by distance +
+   *  |x - target| (an approximation: the result can differ, measured in the tests). `bound`
+   *  (with a target) prunes the march: a vertex whose distance plus its Euclidean distance to the
+   *  target exceeds `bound` is never accepted. It lies off every path shorter than `bound`, so
+   *  with bound >= (the target's distance + a few edge lengths) the target's distance does not
+   *  change; a too small bound leaves the target unreached (infinity). Returns the distance at
+   *  target. */
   double march(int source, int target, bool euclidean_guidance = false,
                double bound = std::numeric_limits<double>::infinity());
 
   /** Marches from `source` until every vertex of `targets` is accepted, transporting along
    *  every characteristic the unit direction in which it leaves the source (tangent at the
    *  source). Afterwards distance(v) and initialDirection(v) hold for accepted vertices.
-   *  `bound` prunes as in marchToTargets(). */
+   *  `bound` prunes as in march(). */
   void marchToAll(int source, const std::vector<int>& targets, double bound = kInf);
   /** An upper bound on the distance from `source` to every target: the edge path to the target
    *  nearest the targets' centroid plus the longest edge path from it to another target. */
@@ -143,7 +143,14 @@ class FastMarchingQuery {
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   bool alive(int v) const { return state_[v].stamp == current_ && state_[v].alive; }
+  /** The descent from target to source across faces (Kimmel & Sethian's back-tracing, walked
+   *  face by face), with the vertex fallback when the field has a spurious minimum. */
+  struct TraceState;
   void trace(int source, int target, GeodesicPath& out) const;
+  bool fieldGradient(int face, Eigen::Vector3d& g) const;  ///< gradient of distance() in a face
+  bool stepFromVertex(TraceState& s) const;                ///< false at a local minimum
+  void stepFromEdge(int source, TraceState& s) const;
+  void descendOverVertices(int source, const TraceState& s, GeodesicPath& out) const;
   void tangents(int source, int target, GeodesicPath& out) const;
   double run(int source, int target, const std::vector<int>* targets, bool guided, double bound);
   /** Starts a query: a new stamp (every state reset once in 4 billion queries). */

@@ -164,6 +164,40 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   bool initCompute();
 
  private:
+  enum Outcome : unsigned char { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
+  /** One thread's query buffers. */
+  struct Workspace {
+    pcl::Indices nn = pcl::Indices(8), shell, near = pcl::Indices(8);
+    std::vector<float> nn_d2 = std::vector<float>(8), shell_d2, near_d2 = std::vector<float>(8);
+    PointNT query;
+  };
+  /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
+  struct Ball {
+    double r = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int contact = -1;
+    Outcome outcome = kMaxIter;
+    int iterations = 0;
+    int last_found = 0;            // neighbours found by the last query (Workspace::nn)
+    bool query_at_centre = false;  // that query was made at the final centre
+    bool warm_restarted = false;   // a warm start met a denoising rule and was redone
+    bool face_shrunk = false;      // a triangle shrank the ball further
+  };
+  /** Distances are compared in double from float coordinates: this absorbs the float noise. */
+  double tolerance() const { return 1e-6 * scale_; }
+  /** The k nearest samples to x by increasing distance (the kd-tree, or the user's search). */
+  int knnAt(const Eigen::Vector3d& x, int k, pcl::Indices& idx, std::vector<float>& d2,
+            PointNT& query) const;
+  /** Shrinks point i's ball (at p, inward normal -nrm) against the samples, from the initial
+   *  radius or, warm, from 1.5 x `hint` (the previous point's radius; 0 = none). */
+  Ball shrinkAgainstSamples(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& nrm,
+                            double hint, Workspace& ws) const;
+  /** Shrinks a sample-empty ball further while a triangle near its centre crosses it. */
+  void shrinkAgainstTriangles(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& nrm,
+                              Ball& ball, Workspace& ws) const;
+  void tallyStats(const PointCloudOut& output, const std::vector<unsigned char>& outcome,
+                  const std::vector<int>& iterations, const std::vector<char>& moved,
+                  const std::vector<char>& face_shrunk, const std::vector<char>& warm_restarts);
   virtual void computeImpl(PointCloudOut& output);
   /** The contact f2 of point i's ball (centre c, stored as `result`): the sample farthest from p
    *  within `shell_r` of the centre, starting from q_idx. */

@@ -9,7 +9,7 @@
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/geodesic/geodesic_importance.h"
-#include "medskel/io/skeleton_io.h"  // the savers of the outputs (they were declared here)
+#include "medskel/io/skeleton_io.h"  // saving and loading the outputs
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
 

@@ -139,19 +139,152 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
 }
 
 template <typename PointNT>
-void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
+int ShrinkingBallMedialAxis<PointNT>::knnAt(const Eigen::Vector3d& x, int k, pcl::Indices& idx,
+                                            std::vector<float>& d2, PointNT& query) const {
+  idx.resize(k);
+  d2.resize(k);
+  if (tree_) {
+    const float qf[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()),
+                         static_cast<float>(x.z())};
+    return tree_->knn(qf, k, idx.data(), d2.data());
+  }
+  query.x = static_cast<float>(x.x());
+  query.y = static_cast<float>(x.y());
+  query.z = static_cast<float>(x.z());
+  return search_->nearestKSearch(query, k, idx, d2);
+}
+
+template <typename PointNT>
+typename ShrinkingBallMedialAxis<PointNT>::Ball
+ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vector3d& p,
+                                                       const Eigen::Vector3d& nrm, double hint,
+                                                       Workspace& ws) const {
   const auto& cloud = *input_;
-  const int n = static_cast<int>(indices_->size());
-  // Distances are compared in double from float coordinates: the tolerance absorbs float noise.
-  const double tol = 1e-6 * scale_;
-  const double coincident2 = (1e-9 * scale_) * (1e-9 * scale_);
-  enum Outcome { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
-  std::vector<unsigned char> outcome(n);
-  std::vector<int> iterations(n, 0);
-  std::vector<char> moved(n, 0), face_shrunk(n, 0), warm_restarts(n, 0);
   const auto point = [&](int idx) {
     return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
   };
+  const double tol = tolerance();
+  const double coincident2 = (1e-9 * scale_) * (1e-9 * scale_);
+  // Warm start: the maximal ball is r* = min over samples q of r(q), whatever the start radius
+  // r0 >= r*; a start ball found empty means r0 <= r*, so it grows until it holds a sample. A
+  // warm run that meets a denoising rule is redone from the initial radius, so that the rules
+  // (which depend on the path of the shrinking) act exactly as without a warm start.
+  Ball ball;
+  // With triangles, the last query (at the final centre) also serves the triangle check.
+  const int k_query = polygons_ ? 8 : 4;
+  constexpr double kWarm = 1.5;  // start radius / previous radius
+  bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+  for (bool again = true; again;) {
+    again = false;
+    const bool started_warm = warm;
+    double r = warm ? kWarm * hint : effective_initial_radius_;
+    Eigen::Vector3d c = p - r * nrm;
+    ball.contact = -1;
+    ball.outcome = kMaxIter;
+    int it = 0;
+    for (it = 0; it < params_.max_iterations; ++it) {
+      const int found = ball.last_found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
+      ball.query_at_centre = true;
+      int cand = -1;
+      for (int j = 0; j < found; ++j)
+        if (ws.nn[j] != i && (point(ws.nn[j]) - p).squaredNorm() > coincident2) {
+          cand = ws.nn[j];
+          break;
+        }
+      if (cand < 0) {
+        ball.outcome = kNeverShrank;
+        break;
+      }
+      const Eigen::Vector3d q = point(cand);
+      if (warm && ball.contact < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
+        r = std::min(effective_initial_radius_, 4.0 * r);
+        warm = r < effective_initial_radius_;
+        c = p - r * nrm;
+        --it;
+        continue;
+      }
+      if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
+        ball.outcome = ball.contact >= 0 ? kValid : kNeverShrank;
+        break;
+      }
+      const double r_next = shrinkingBallRadius(p, nrm, q);
+      if (!std::isfinite(r_next)) {
+        ball.outcome = ball.contact >= 0 ? kValid : kNeverShrank;
+        break;
+      }
+      const Eigen::Vector3d c_next = p - r_next * nrm;
+      const double angle = separationAngle(c_next, p, q);
+      // The planar rule judges the first shrink from the initial radius, so a warm run skips it;
+      // every warm shrink is a later one, and one that meets the preserve rule is redone.
+      const bool close = denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
+                         r_next > (q - p).norm();
+      const bool planar =
+          !started_warm && it == 0 && denoise_planar_angle_ > 0.0 && angle < denoise_planar_angle_;
+      const bool preserve = it > 0 && close;
+      if (started_warm && close) {
+        again = true;  // redo from the initial radius
+        warm = false;
+        ball.warm_restarted = true;
+        break;
+      }
+      if (planar) {
+        ball.outcome = kDenoised;
+        break;
+      }
+      if (preserve) {
+        ball.outcome = ball.contact >= 0 ? kDenoised : kNeverShrank;
+        break;
+      }
+      r = r_next;
+      c = c_next;
+      ball.contact = cand;
+      ball.query_at_centre = false;
+    }
+    ball.r = r;
+    ball.c = c;
+    ball.iterations = it;
+  }
+  if (ball.outcome == kDenoised && ball.iterations > 0 && ball.contact >= 0)
+    ball.outcome = kValid;  // kept the previous ball
+  return ball;
+}
+
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::shrinkAgainstTriangles(int i, const Eigen::Vector3d& p,
+                                                              const Eigen::Vector3d& nrm,
+                                                              Ball& ball, Workspace& ws) const {
+  const auto& cloud = *input_;
+  const auto point = [&](int idx) {
+    return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
+  };
+  const double tol = tolerance();
+  for (int refine = 0; refine < params_.max_iterations; ++refine) {
+    int found;
+    if (refine == 0 && ball.query_at_centre) {
+      ws.near = ws.nn;
+      found = ball.last_found;
+    } else {
+      found = knnAt(ball.c, 8, ws.near, ws.near_d2, ws.query);
+    }
+    const TriangleHit hit = nearestTriangleAround(ball.c, ws.near.data(), found, i, *face_offsets_,
+                                                  *vertex_faces_, *polygons_, point);
+    if (hit.face < 0 || hit.distance >= (1.0 - params_.contact_tolerance) * ball.r - tol) break;
+    const double r_next = shrinkingBallRadius(p, nrm, hit.point);
+    if (!(r_next < ball.r) || !(r_next > 0)) break;
+    ball.r = r_next;
+    ball.c = p - ball.r * nrm;
+    ball.contact = hit.vertex;
+    ball.face_shrunk = true;
+  }
+}
+
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
+  const auto& cloud = *input_;
+  const int n = static_cast<int>(indices_->size());
+  std::vector<unsigned char> outcome(n);
+  std::vector<int> iterations(n, 0);
+  std::vector<char> moved(n, 0), face_shrunk(n, 0), warm_restarts(n, 0);
 
   // Visit order: Morton order of the points, in fixed blocks, so that a warm start can take the
   // previous point's radius and the result does not depend on the number of threads.
@@ -159,7 +292,10 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   for (int k = 0; k < n; ++k) order[k] = k;
   if (params_.warm_start) {
     std::vector<Eigen::Vector3d> at(n);
-    for (int k = 0; k < n; ++k) at[k] = point((*indices_)[k]);
+    for (int k = 0; k < n; ++k) {
+      const PointNT& q = cloud[(*indices_)[k]];
+      at[k] = Eigen::Vector3d(q.x, q.y, q.z);
+    }
     order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
@@ -167,24 +303,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
   {
-    pcl::Indices nn(8), shell, near(8);
-    std::vector<float> nn_d2(8), shell_d2, near_d2(8);
-    PointNT query;
-    // k nearest samples to x, increasing distance (the kd-tree directly, or the user's search).
-    const auto knnAt = [&](const Eigen::Vector3d& x, int k, pcl::Indices& idx,
-                           std::vector<float>& d2) {
-      idx.resize(k);
-      d2.resize(k);
-      if (tree_) {
-        const float qf[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()),
-                             static_cast<float>(x.z())};
-        return tree_->knn(qf, k, idx.data(), d2.data());
-      }
-      query.x = static_cast<float>(x.x());
-      query.y = static_cast<float>(x.y());
-      query.z = static_cast<float>(x.z());
-      return search_->nearestKSearch(query, k, idx, d2);
-    };
+    Workspace ws;
 #pragma omp for schedule(dynamic, 1)
     for (int b = 0; b < blocks; ++b) {
       double hint = 0.0;  // final radius of the previous point of this block, 0 = none
@@ -194,129 +313,33 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         const PointNT& src = cloud[i];
         MedialPoint result = MedialPoint::invalid(i);
         Eigen::Vector3d nrm(src.normal_x, src.normal_y, src.normal_z);
-        const Eigen::Vector3d p = point(i);
+        const Eigen::Vector3d p(src.x, src.y, src.z);
         if (!p.allFinite() || !nrm.allFinite() || nrm.norm() < 1e-12) {
           outcome[k] = kNoNormal;
           output[k] = result;
           continue;
         }
         nrm.normalize();
-        // Warm start: the maximal ball is r* = min over samples q of r(q), whatever the start
-        // radius r0 >= r*; a start ball found empty means r0 <= r*, so it grows until it holds a
-        // sample. A warm run that meets a denoising rule is redone from the initial radius, so that
-        // the rules (which depend on the path of the shrinking) act exactly as without a warm
-        // start.
-        double r = 0.0;
-        Eigen::Vector3d c;
-        int q_idx = -1;
-        Outcome out = kMaxIter;
-        int it = 0;
-        // With triangles, the last query (at the final centre) also serves the triangle check.
-        const int k_query = polygons_ ? 8 : 4;
-        int last_found = 0;
-        bool query_at_centre = false;
-        constexpr double kWarm = 1.5;  // start radius / previous radius
-        bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
-        for (bool again = true; again;) {
-          again = false;
-          const bool started_warm = warm;
-          r = warm ? kWarm * hint : effective_initial_radius_;
-          c = p - r * nrm;
-          q_idx = -1;
-          out = kMaxIter;
-          for (it = 0; it < params_.max_iterations; ++it) {
-            const int found = last_found = knnAt(c, k_query, nn, nn_d2);
-            query_at_centre = true;
-            int cand = -1;
-            for (int j = 0; j < found; ++j)
-              if (nn[j] != i && (point(nn[j]) - p).squaredNorm() > coincident2) {
-                cand = nn[j];
-                break;
-              }
-            if (cand < 0) {
-              out = kNeverShrank;
-              break;
-            }
-            const Eigen::Vector3d q = point(cand);
-            if (warm && q_idx < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
-              r = std::min(effective_initial_radius_, 4.0 * r);
-              warm = r < effective_initial_radius_;
-              c = p - r * nrm;
-              --it;
-              continue;
-            }
-            if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
-              out = q_idx >= 0 ? kValid : kNeverShrank;
-              break;
-            }
-            const double r_next = shrinkingBallRadius(p, nrm, q);
-            if (!std::isfinite(r_next)) {
-              out = q_idx >= 0 ? kValid : kNeverShrank;
-              break;
-            }
-            const Eigen::Vector3d c_next = p - r_next * nrm;
-            const double angle = separationAngle(c_next, p, q);
-            // The planar rule judges the first shrink from the initial radius, so a warm run skips
-            // it; every warm shrink is a later one, and one that meets the preserve rule is redone.
-            const bool close = denoise_preserve_angle_ > 0.0 && angle < denoise_preserve_angle_ &&
-                               r_next > (q - p).norm();
-            const bool planar = !started_warm && it == 0 && denoise_planar_angle_ > 0.0 &&
-                                angle < denoise_planar_angle_;
-            const bool preserve = it > 0 && close;
-            if (started_warm && close) {
-              again = true;  // redo from the initial radius
-              warm = false;
-              ++warm_restarts[k];
-              break;
-            }
-            if (planar) {
-              out = kDenoised;
-              break;
-            }
-            if (preserve) {
-              out = q_idx >= 0 ? kDenoised : kNeverShrank;
-              break;
-            }
-            r = r_next;
-            c = c_next;
-            q_idx = cand;
-            query_at_centre = false;
-          }
-        }
-        iterations[k] = it;
-        if (out == kDenoised && it > 0 && q_idx >= 0) out = kValid;  // kept the previous ball
+        Ball ball = shrinkAgainstSamples(i, p, nrm, hint, ws);
+        iterations[k] = ball.iterations;
+        warm_restarts[k] = ball.warm_restarted;
+        Outcome& out = ball.outcome;
         // Shrink further against triangles that cross the sample-empty ball.
-        if (polygons_ && (out == kValid || out == kMaxIter) && q_idx >= 0) {
-          for (int refine = 0; refine < params_.max_iterations; ++refine) {
-            int found;
-            if (refine == 0 && query_at_centre) {
-              near = nn;
-              found = last_found;
-            } else {
-              found = knnAt(c, 8, near, near_d2);
-            }
-            const TriangleHit hit = nearestTriangleAround(c, near.data(), found, i, *face_offsets_,
-                                                          *vertex_faces_, *polygons_, point);
-            if (hit.face < 0 || hit.distance >= (1.0 - params_.contact_tolerance) * r - tol) break;
-            const double r_next = shrinkingBallRadius(p, nrm, hit.point);
-            if (!(r_next < r) || !(r_next > 0)) break;
-            r = r_next;
-            c = p - r * nrm;
-            q_idx = hit.vertex;
-            face_shrunk[k] = 1;
-          }
-        }
-        if ((out == kValid || out == kMaxIter) && r < params_.min_radius) out = kTooSmall;
-        if ((out == kValid || out == kMaxIter) && q_idx >= 0) {
-          result.x = static_cast<float>(c.x());
-          result.y = static_cast<float>(c.y());
-          result.z = static_cast<float>(c.z());
-          result.radius = static_cast<float>(r);
-          result.f2 = q_idx;
+        if (polygons_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
+          shrinkAgainstTriangles(i, p, nrm, ball, ws);
+        face_shrunk[k] = ball.face_shrunk;
+        if ((out == kValid || out == kMaxIter) && ball.r < params_.min_radius) out = kTooSmall;
+        if ((out == kValid || out == kMaxIter) && ball.contact >= 0) {
+          result.x = static_cast<float>(ball.c.x());
+          result.y = static_cast<float>(ball.c.y());
+          result.z = static_cast<float>(ball.c.z());
+          result.radius = static_cast<float>(ball.r);
+          result.f2 = ball.contact;
           if (params_.contact_tolerance > 0.0) {
-            const double shell_r = (1.0 + params_.contact_tolerance) * r + tol;
-            result.f2 = farthestContact(i, p, c, result, shell_r, q_idx, shell, shell_d2, query);
-            moved[k] = result.f2 != q_idx;
+            const double shell_r = (1.0 + params_.contact_tolerance) * ball.r + tolerance();
+            result.f2 = farthestContact(i, p, ball.c, result, shell_r, ball.contact, ws.shell,
+                                        ws.shell_d2, ws.query);
+            moved[k] = result.f2 != ball.contact;
           }
         }
         outcome[k] = static_cast<unsigned char>(out);
@@ -325,11 +348,22 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       }
     }
   }
+  tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts);
+  output.is_dense = stats_.valid == stats_.points;
+}
 
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::tallyStats(const PointCloudOut& output,
+                                                  const std::vector<unsigned char>& outcome,
+                                                  const std::vector<int>& iterations,
+                                                  const std::vector<char>& moved,
+                                                  const std::vector<char>& face_shrunk,
+                                                  const std::vector<char>& warm_restarts) {
+  const std::size_t n = outcome.size();
   stats_ = ShrinkingBallStats();
-  stats_.points = static_cast<std::size_t>(n);
+  stats_.points = n;
   double iter_sum = 0;
-  for (int k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     iter_sum += iterations[k];
     stats_.contact_moved += moved[k];
     stats_.face_shrunk += face_shrunk[k];
@@ -356,8 +390,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         break;
     }
   }
-  stats_.mean_iterations = n ? iter_sum / n : 0.0;
-  output.is_dense = stats_.valid == stats_.points;
+  stats_.mean_iterations = n ? iter_sum / static_cast<double>(n) : 0.0;
 }
 
 }  // namespace medskel
