@@ -30,6 +30,11 @@ endif()
 
 # Only the components we use: PCL's io would drag VTK's configuration into every configure.
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search)
+# PCL's io, filters, features and surface libraries are linked by name: their CMake components
+# would look for all of VTK (and MPI), which medskel does not use; their headers need neither.
+foreach(lib io filters features surface octree sample_consensus)
+  find_library(MEDSKEL_PCL_${lib} pcl_${lib} REQUIRED)
+endforeach()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # FLANN's headers (queried directly by medskel::common) reference LZ4 in its index serialisation.
@@ -40,6 +45,7 @@ include(cmake/MedskelModule.cmake)
 
 add_subdirectory(modules/common)
 add_subdirectory(modules/io)
+add_subdirectory(modules/cloud)
 add_subdirectory(modules/medial)
 add_subdirectory(modules/geodesic)
 add_subdirectory(modules/surface_skeleton)

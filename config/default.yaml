@@ -31,6 +31,17 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
   min_branch_length: 0.03     # prune leaf branches shorter than this x diagonal ...
   branch_radius_factor: 1.0   # ... or shorter than this x the radius at their junction
   node_spacing: 0.01          # spacing of the graph's nodes along branches, x diagonal
+cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how they become a closed surface
+  voxel_size: 0.002           # voxel-grid downsampling, cell x diagonal; 0 = off
+  outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off
+  outlier_stddev: 3.0         # ... drop a point whose mean neighbour distance is this many deviations above the mean
+  normal_neighbours: 16       # normals (when the cloud has none): principal axes of this many nearest points
+  orientation_neighbours: 10  # ... oriented along a minimum spanning tree of this k-nearest graph, then outward
+  poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
+  poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)
+  min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
+  coverage_distance: 0.02     # surface farther than this x diagonal from every point counts as uncovered ...
+  max_uncovered: 0.25         # ... above this share the cloud does not enclose a volume (warning)
 run:
   threads: 0                  # worker threads; 0 = all cores
   render: true                # write the PNG pictures

@@ -76,3 +76,4 @@ endif()
 add_test(NAME configure_without_tools COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
          -B ${CMAKE_CURRENT_BINARY_DIR}/configure_without_tools -DMEDSKEL_BUILD_TOOLS=OFF -DMEDSKEL_BUILD_TESTS=ON)
 set_tests_properties(configure_without_tools PROPERTIES TIMEOUT 300)
+medskel_add_test(test_cloud cloud/test_cloud.cpp medskel::pipeline)

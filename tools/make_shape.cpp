@@ -4,6 +4,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
+#include "medskel/io/cloud_io.h"
 #include "medskel/io/mesh_io.h"
 #include "tool_support.h"
 
@@ -26,7 +27,15 @@ int main(int argc, char** argv) {
          {"h", "H", "capsule/cylinder half length", "1"},
          {"resolution", "N", "detail level (see above)", "4"},
          {"uv", "SEGMENTS", "ellipsoid as a revolution grid with this many segments (any size)",
-          ""}});
+          ""},
+         {"cloud", "POINTS", "write a point cloud of this many points instead (.pcd, .ply, .xyz)",
+          ""},
+         {"no-normals", "", "cloud: leave the normals out", ""},
+         {"noise", "F", "cloud: Gaussian position noise, F x diagonal", "0"},
+         {"dense", "F", "cloud: the half x < centre F times denser", "1"},
+         {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
+         {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
+         {"seed", "N", "cloud: random seed", "1"}});
     if (!args.parse(argc, argv)) return 0;
     const std::string shape = args.positional(0), out = args.positional(1);
     const double a = args.getDouble("a"), b = args.getDouble("b"), c = args.getDouble("c");
@@ -55,6 +64,25 @@ int main(int argc, char** argv) {
     else
       throw tools::UsageError("unknown shape '" + shape +
                               "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus)");
+    if (args.has("cloud")) {
+      shapes::CloudSampling cs;
+      cs.points = args.getInt("cloud");
+      if (cs.points < 1) throw tools::UsageError("--cloud must be >= 1");
+      cs.normals = !args.has("no-normals");
+      cs.noise = args.getDouble("noise");
+      cs.dense_factor = args.getDouble("dense");
+      cs.hole_fraction = args.getDouble("holes");
+      cs.seed = static_cast<unsigned>(args.getInt("seed"));
+      const std::string offset = args.get("offset");
+      if (std::sscanf(offset.c_str(), "%lf,%lf,%lf", &cs.offset.x(), &cs.offset.y(),
+                      &cs.offset.z()) != 3)
+        throw tools::UsageError("--offset must be X,Y,Z");
+      const PointSet cloud = shapes::sampleCloud(mesh, cs);
+      savePointCloud(out, cloud);
+      std::printf("%s: %zu points%s\n", out.c_str(), cloud.points.size(),
+                  cloud.hasNormals() ? " with normals" : "");
+      return 0;
+    }
     saveMesh(out, mesh);
     const MeshStatistics s = computeStatistics(mesh);
     std::printf("%s: %s\n", out.c_str(), s.toString().c_str());

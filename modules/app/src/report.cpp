@@ -122,6 +122,26 @@ std::string RunReport::toJson() const {
     << ", \"dropped_duplicate_faces\": " << c.dropped_duplicate_faces
     << ", \"dropped_unused_vertices\": " << c.dropped_unused_vertices
     << ", \"flipped_faces\": " << c.flipped_faces << "},\n";
+  if (cloud.present) {
+    const Cloud& k = cloud;
+    o << "  \"cloud\": {\"format\": " << jsonString(k.format)
+      << ", \"points_read\": " << k.points_read
+      << ", \"non_finite_dropped\": " << k.non_finite_dropped << ", \"points\": " << k.points
+      << ", \"after_voxel_grid\": " << k.after_voxel_grid
+      << ", \"outliers_removed\": " << k.outliers_removed
+      << ", \"normals\": " << jsonString(k.normals_given ? "given" : "estimated")
+      << ", \"without_normal\": " << k.without_normal
+      << ", \"normals_flipped\": " << k.normals_flipped
+      << ", \"orientation_parts\": " << k.orientation_parts
+      << ", \"surface\": " << jsonString(k.surface)
+      << ", \"surface_vertices\": " << k.surface_vertices
+      << ", \"surface_faces\": " << k.surface_faces
+      << ", \"surface_components\": " << k.surface_components
+      << ", \"surface_genus\": " << k.surface_genus
+      << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
+      << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
+      << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false") << "},\n";
+  }
   o << "  \"parameters\": {";
   std::string section;
   for (const Parameter& p : parameters) {
@@ -261,6 +281,28 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.dropped_duplicate_faces = cl["dropped_duplicate_faces"].as<long>(0);
       c.dropped_unused_vertices = cl["dropped_unused_vertices"].as<long>(0);
       c.flipped_faces = cl["flipped_faces"].as<long>(0);
+    }
+    if (const YAML::Node k = j["cloud"]) {
+      Cloud& c = r.cloud;
+      c.present = true;
+      c.format = k["format"].as<std::string>("");
+      c.points_read = k["points_read"].as<long>(0);
+      c.non_finite_dropped = k["non_finite_dropped"].as<long>(0);
+      c.points = k["points"].as<long>(0);
+      c.after_voxel_grid = k["after_voxel_grid"].as<long>(0);
+      c.outliers_removed = k["outliers_removed"].as<long>(0);
+      c.normals_given = k["normals"].as<std::string>("") == "given";
+      c.without_normal = k["without_normal"].as<long>(0);
+      c.normals_flipped = k["normals_flipped"].as<long>(0);
+      c.orientation_parts = k["orientation_parts"].as<int>(0);
+      c.surface = k["surface"].as<std::string>("");
+      c.surface_vertices = k["surface_vertices"].as<long>(0);
+      c.surface_faces = k["surface_faces"].as<long>(0);
+      c.surface_components = k["surface_components"].as<long>(0);
+      c.surface_genus = k["surface_genus"].as<long>(-1);
+      c.dropped_component_vertices = k["dropped_component_vertices"].as<long>(0);
+      c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
+      c.encloses_volume = k["encloses_volume"].as<bool>(true);
     }
     for (const auto& section : j["parameters"])
       for (const auto& kv : section.second) {

@@ -25,6 +25,7 @@
 #include "medskel/common/error.h"
 #include "medskel/common/file_input.h"
 #include "medskel/common/sha256.h"
+#include "medskel/io/cloud_io.h"
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/ply.h"
@@ -106,8 +107,9 @@ const std::vector<std::string>& outputFiles() {
     std::vector<std::string> f = {"report.json",          "error.txt",
                                   "surface.ply",          "medial_points.ply",
                                   "surface_skeleton.ply", "curve_skeleton_mesh.ply",
-                                  "curve_skeleton.ply",   "surface_skeleton.png",
-                                  "medial_points.png",    "curve_skeleton.png"};
+                                  "curve_skeleton.ply",   "cloud.ply",
+                                  "surface_skeleton.png", "medial_points.png",
+                                  "curve_skeleton.png"};
     for (const auto& format : exportFormats())
       for (const auto& name : exportFiles(format)) f.push_back(name);
     return f;
@@ -308,28 +310,47 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
   MeshCleaningReport cleaning;
   std::string input_sha256;
   std::size_t input_bytes = 0;
+  // A point cloud (.pcd, .xyz, .txt, a .ply without faces) becomes a surface first.
+  const bool is_cloud = isPointCloudFile(input);
+  PointSet cloud;
+  CloudReadReport cloud_read;
   Surface::ConstPtr surface;
   {
     std::string bytes;
-    surface = Surface::create(loadSurfaceMesh(input, &cleaning, &bytes));
+    if (is_cloud)
+      cloud = loadPointCloud(input, &cloud_read, &bytes);
+    else
+      surface = Surface::create(loadSurfaceMesh(input, &cleaning, &bytes));
     input_bytes = bytes.size();
     input_sha256 = sha256Hex(bytes);
   }
-  const TriangleMesh& mesh = surface->mesh();
-  const MeshStatistics stats = computeStatistics(mesh);
-  say("load", t_load.seconds(), cleaning.toString());
-  std::vector<std::string> warnings = cleaning.warnings;
+  std::vector<std::string> warnings = is_cloud ? cloud_read.warnings : cleaning.warnings;
+  if (is_cloud) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%ld points, %ld non-finite dropped, normals %s",
+                  cloud_read.points_read, cloud_read.non_finite_dropped,
+                  cloud_read.normals_given ? "given" : "to estimate");
+    say("load", t_load.seconds(), text);
+  } else {
+    say("load", t_load.seconds(), cleaning.toString());
+  }
   for (const auto& w : warnings)
     std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
   PipelineResult r;
+  CloudPipelineResult cloud_run;
   try {
-    r = runPipeline(
-        surface, config.params, last,
-        [&](const PipelineResult::Timing& t) {
-          progress.finish();
-          say(t.stage, t.seconds, t.detail);
-        },
-        [&](const std::string& stage, double f) { progress.update(stage, f); });
+    const auto on_stage = [&](const PipelineResult::Timing& t) {
+      progress.finish();
+      say(t.stage, t.seconds, t.detail);
+    };
+    const auto on_progress = [&](const std::string& stage, double f) { progress.update(stage, f); };
+    if (is_cloud) {
+      cloud_run = runCloudPipeline(cloud, config.params, last, on_stage, on_progress);
+      r = std::move(cloud_run.result);
+      surface = Surface::create(std::move(cloud_run.surface));
+    } else {
+      r = runPipeline(surface, config.params, last, on_stage, on_progress);
+    }
   } catch (const Error& e) {
     progress.finish();
     throw Error(input + ": " + e.what());  // name the file the stage could not handle
@@ -338,6 +359,8 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
     throw Error(input + ": out of memory while computing the skeleton");
   }
   progress.finish();
+  const TriangleMesh& mesh = surface->mesh();
+  const MeshStatistics stats = computeStatistics(mesh);
   for (const auto& w : r.warnings) {
     std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
     warnings.push_back(w);
@@ -369,6 +392,19 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
       saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
       written.insert(written.end(),
                      {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
+      if (is_cloud) {
+        // Every input point with its normal (given, or the surface's at its nearest vertex)
+        // and its skeleton node.
+        if (!cloud.hasNormals()) {
+          cloud.normals.resize(cloud.points.size());
+          for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+            const int v = cloud_run.point_vertex[i];
+            cloud.normals[i] = v >= 0 ? mesh.normals[v] : Eigen::Vector3d::Zero();
+          }
+        }
+        savePointCloud(out_dir + "/cloud.ply", cloud, &cloud_run.point_node);
+        written.push_back("cloud.ply");
+      }
     }
     say("save", t_save.seconds(), out_dir);
   }
@@ -444,6 +480,31 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
   rep.last_stage = stage_names[static_cast<int>(last)];
   rep.command_line = settings.command_line;
   recordInput(rep, input, input_bytes, input_sha256, mesh, cleaning, stats);
+  if (is_cloud) {
+    const CloudSurfaceReport& c = cloud_run.cloud;
+    RunReport::Cloud& k = rep.cloud;
+    k.present = true;
+    k.format = cloud_read.format;
+    k.points_read = cloud_read.points_read;
+    k.non_finite_dropped = cloud_read.non_finite_dropped;
+    k.normals_given = cloud_read.normals_given;
+    k.points = c.points;
+    k.after_voxel_grid = c.after_voxel_grid;
+    k.outliers_removed = c.outliers_removed;
+    k.without_normal = c.without_normal;
+    k.normals_flipped = c.normals_flipped;
+    k.orientation_parts = c.orientation_parts;
+    k.surface = "poisson depth " + std::to_string(config.params.cloud.poisson_depth);
+    k.surface_vertices = c.surface_vertices;
+    k.surface_faces = c.surface_faces;
+    k.surface_components = c.surface_components;
+    k.surface_genus = c.surface_genus;
+    k.dropped_component_vertices = c.dropped_component_vertices;
+    k.uncovered_fraction = c.uncovered_fraction;
+    k.encloses_volume = c.encloses_volume;
+    rep.input.file_vertices = cloud_read.points_read;
+    rep.input.file_faces = 0;
+  }
   forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
     rep.parameters.push_back({s, k, v});
   });

@@ -1,8 +1,10 @@
 #include "medskel/common/shapes.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <unordered_map>
 
 #include "medskel/common/geometry.h"
@@ -396,6 +398,67 @@ TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double dupl
   if (inserted) *inserted = done;
   if (!m.normals.empty()) computeVertexNormals(m);
   return m;
+}
+
+PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
+  std::mt19937_64 rng(s.seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  const auto& V = mesh.vertices;
+  std::vector<double> cumulative;
+  cumulative.reserve(mesh.faces.size());
+  double area = 0;
+  for (const Face& f : mesh.faces) {
+    area += 0.5 * (V[f[1]] - V[f[0]]).cross(V[f[2]] - V[f[0]]).norm();
+    cumulative.push_back(area);
+  }
+  Eigen::Vector3d lo = V[0], hi = V[0];
+  for (const auto& v : V) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const double diag = (hi - lo).norm(), centre_x = 0.5 * (lo.x() + hi.x());
+  // Non-uniform density: draw from the whole surface, keep a point of the sparse half with
+  // probability 1 / dense_factor, until `points` are kept.
+  PointSet out;
+  const long target = std::max<long>(0, s.points);
+  while (static_cast<long>(out.points.size()) < target && area > 0) {
+    const double pick = U(rng) * area;
+    const std::size_t f = std::min<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
+        mesh.faces.size() - 1);
+    double a = U(rng), b = U(rng);
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    const Face& F = mesh.faces[f];
+    const Eigen::Vector3d p = V[F[0]] + a * (V[F[1]] - V[F[0]]) + b * (V[F[2]] - V[F[0]]);
+    if (s.dense_factor > 1 && p.x() >= centre_x && U(rng) * s.dense_factor > 1) continue;
+    out.points.push_back(p);
+    out.normals.push_back((V[F[1]] - V[F[0]]).cross(V[F[2]] - V[F[0]]).normalized());
+  }
+  // Holes: around `holes` random points, remove the nearest points until the share is gone.
+  if (s.hole_fraction > 0 && s.holes > 0 && !out.points.empty()) {
+    const std::size_t n = out.points.size();
+    const std::size_t per_hole = static_cast<std::size_t>(s.hole_fraction * n / s.holes);
+    std::vector<char> removed(n, 0);
+    std::vector<std::pair<double, std::size_t>> by_distance(n);
+    for (int h = 0; h < s.holes; ++h) {
+      const Eigen::Vector3d c = out.points[static_cast<std::size_t>(U(rng) * n) % n];
+      for (std::size_t i = 0; i < n; ++i) by_distance[i] = {(out.points[i] - c).squaredNorm(), i};
+      std::nth_element(by_distance.begin(), by_distance.begin() + std::min(n - 1, per_hole),
+                       by_distance.end());
+      for (std::size_t k = 0; k < std::min(n, per_hole); ++k) removed[by_distance[k].second] = 1;
+    }
+    PointSet kept;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!removed[i]) {
+        kept.points.push_back(out.points[i]);
+        kept.normals.push_back(out.normals[i]);
+      }
+    out = std::move(kept);
+  }
+  if (s.noise > 0) {
+    std::normal_distribution<double> G(0, s.noise * diag);
+    for (auto& p : out.points) p += Eigen::Vector3d(G(rng), G(rng), G(rng));
+  }
+  for (auto& p : out.points) p += s.offset;
+  if (!s.normals) out.normals.clear();
+  return out;
 }
 
 }  // namespace shapes

@@ -10,6 +10,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/file_input.h"
+#include "medskel/io/mesh_io.h"
 
 namespace medskel {
 
@@ -21,13 +22,15 @@ std::string folderOf(const std::string& path) {
 std::string resolve(const std::string& base, const std::string& path) {
   return !path.empty() && path[0] == '/' ? path : base + "/" + path;
 }
-bool hasMeshExtension(const std::string& name) {
+// Meshes, and the clouds a scanner writes (.txt is left to manifests: folders hold notes too).
+bool isBatchInput(const std::string& name) {
+  if (isMeshFileName(name)) return true;
   const auto dot = name.find_last_of('.');
   if (dot == std::string::npos) return false;
   std::string ext = name.substr(dot + 1);
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  return ext == "ply" || ext == "obj" || ext == "off" || ext == "stl";
+  return ext == "pcd" || ext == "xyz";
 }
 std::string at(const std::string& path, const YAML::Node& n) {
   return path + ":" + std::to_string(n.Mark().line + 1);
@@ -98,8 +101,7 @@ std::vector<BatchItem> scanMeshDirectory(const std::string& dir) {
   while (dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
     struct stat st;
-    if (hasMeshExtension(name) && ::stat((dir + "/" + name).c_str(), &st) == 0 &&
-        S_ISREG(st.st_mode))
+    if (isBatchInput(name) && ::stat((dir + "/" + name).c_str(), &st) == 0 && S_ISREG(st.st_mode))
       names.push_back(name);
   }
   ::closedir(d);

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
@@ -158,6 +160,77 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
              std::to_string(R.curve_skeleton.cycles()) + " cycles");
   }
   return finish();
+}
+
+CloudPipelineResult runCloudPipeline(
+    const PointSet& cloud, const PipelineParameters& P, PipelineStage last,
+    const std::function<void(const PipelineResult::Timing&)>& on_stage,
+    const std::function<void(const std::string&, double)>& progress) {
+  CloudPipelineResult out;
+  out.surface = reconstructCloudSurface(cloud, P.cloud, &out.cloud, P.threads);
+  const CloudSurfaceReport& c = out.cloud;
+  struct rusage usage;
+  ::getrusage(RUSAGE_SELF, &usage);
+  const double rss = usage.ru_maxrss / 1024.0;
+  std::vector<PipelineResult::Timing> cloud_steps = {
+      {"cloud clean-up", c.seconds_cleanup,
+       std::to_string(c.points) + " points, " + std::to_string(c.after_voxel_grid) +
+           " after the voxel grid, " + std::to_string(c.outliers_removed) + " outliers removed",
+       rss},
+      {"cloud normals", c.seconds_normals,
+       c.normals_estimated ? "estimated, " + std::to_string(c.normals_flipped) + " flipped, " +
+                                 std::to_string(c.orientation_parts) + " part(s)"
+                           : std::string("given"),
+       rss},
+      {"surface reconstruction", c.seconds_surface,
+       std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus),
+       rss}};
+  if (on_stage)
+    for (const auto& t : cloud_steps) on_stage(t);
+  out.result = runPipeline(Surface::create(out.surface), P, last, on_stage, progress);
+  out.result.timings.insert(out.result.timings.begin(), cloud_steps.begin(), cloud_steps.end());
+  for (const auto& w : c.warnings) out.result.warnings.insert(out.result.warnings.begin(), w);
+  out.point_node.assign(cloud.points.size(), -1);
+  out.point_vertex = nearestVertices(out.surface, cloud.points);
+  const auto& map = out.result.curve_skeleton.vertex_to_node;
+  if (map.size() == out.surface.vertices.size())
+    for (std::size_t i = 0; i < out.point_vertex.size(); ++i)
+      if (out.point_vertex[i] >= 0) out.point_node[i] = map[out.point_vertex[i]];
+  return out;
+}
+
+namespace {
+template <class PointT>
+PointSet toPointSet(const pcl::PointCloud<PointT>& cloud, bool normals) {
+  PointSet s;
+  for (const auto& p : cloud) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    s.points.emplace_back(p.x, p.y, p.z);
+    if constexpr (std::is_same_v<PointT, pcl::PointNormal>)
+      if (normals) s.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+  }
+  if (normals) {
+    bool ok = s.normals.size() == s.points.size();
+    for (auto& n : s.normals) {
+      if (!n.allFinite() || !(n.norm() > 1e-12))
+        ok = false;
+      else
+        n.normalize();
+    }
+    if (!ok) s.normals.clear();
+  }
+  return s;
+}
+}  // namespace
+
+CloudPipelineResult runCloudPipeline(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                     const PipelineParameters& P, PipelineStage last) {
+  return runCloudPipeline(toPointSet(cloud, false), P, last);
+}
+
+CloudPipelineResult runCloudPipeline(const pcl::PointCloud<pcl::PointNormal>& cloud,
+                                     const PipelineParameters& P, PipelineStage last) {
+  return runCloudPipeline(toPointSet(cloud, true), P, last);
 }
 
 }  // namespace medskel

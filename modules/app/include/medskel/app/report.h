@@ -31,6 +31,19 @@ struct RunReport {
     long flipped_faces = 0;
   } cleaning;
 
+  /// Point-cloud inputs only: what was read, cleaned, estimated and reconstructed.
+  struct Cloud {
+    bool present = false;
+    std::string format;
+    long points_read = 0, non_finite_dropped = 0, points = 0, after_voxel_grid = 0;
+    long outliers_removed = 0, without_normal = 0, normals_flipped = 0;
+    bool normals_given = false, encloses_volume = true;
+    int orientation_parts = 0;
+    std::string surface;  ///< how the surface was made, e.g. "poisson depth 7"
+    long surface_vertices = 0, surface_faces = 0, dropped_component_vertices = 0;
+    long surface_components = 0, surface_genus = -1;
+    double uncovered_fraction = 0;
+  } cloud;
   /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list
   /// "[a, b]" of words).
   struct Parameter {

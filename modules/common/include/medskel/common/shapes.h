@@ -1,6 +1,7 @@
 #pragma once
 #include <functional>
 
+#include "medskel/common/point_set.h"
 #include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
@@ -53,6 +54,22 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
  *  `seed`; `inserted` receives how many were placed (edits never share a face). */
 TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction,
                                unsigned seed, int* inserted = nullptr);
+
+/** How sampleCloud draws a point cloud from a closed mesh (the failure classes of scans). */
+struct CloudSampling {
+  long points = 20000;
+  bool normals = true;       ///< exact normals (of the triangle each point lies on)
+  double noise = 0;          ///< Gaussian position noise, standard deviation x diagonal
+  double dense_factor = 1;   ///< the half x < centre is sampled this many times denser
+  double hole_fraction = 0;  ///< this share of the points removed in `holes` round holes
+  int holes = 3;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< added to every point (map frames)
+  unsigned seed = 1;
+};
+
+/** Points drawn uniformly by area from `mesh`'s triangles (then thinned, perforated, noised and
+ *  offset as `s` says), in double precision. */
+PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s);
 
 }  // namespace shapes
 }  // namespace medskel

@@ -19,7 +19,8 @@ constexpr std::size_t kMaxManifestBytes = std::size_t(1) << 24;
  *  manifest's folder. Throws medskel::Error naming the file and line of a bad entry. */
 std::vector<BatchItem> loadBatchManifest(const std::string& path);
 
-/** The mesh files (.ply .obj .off .stl) directly inside `dir`, sorted by name. */
+/** The input files directly inside `dir` (meshes .ply .obj .off .stl, clouds .pcd .xyz; a
+ *  .ply without faces is a cloud), sorted by name. */
 std::vector<BatchItem> scanMeshDirectory(const std::string& dir);
 
 }  // namespace medskel

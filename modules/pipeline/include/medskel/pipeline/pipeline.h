@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "medskel/cloud/cloud_surface.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
@@ -48,6 +49,8 @@ struct PipelineParameters {
       CurveSkeletonGraphParameters::describe(v);
     }
   } curve;
+  /// Point clouds only: how the cloud becomes a closed surface.
+  CloudParameters cloud;
   int threads = 0;  ///< worker threads, 0 = all cores
 };
 
@@ -104,5 +107,33 @@ PipelineResult runPipeline(
     PipelineStage last = PipelineStage::CurveSkeleton,
     const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
     const std::function<void(const std::string& stage, double fraction)>& progress = {});
+
+/** A point cloud through the whole pipeline: its closed surface (reconstructCloudSurface), the
+ *  stages on that surface, and each input point's skeleton node. */
+struct CloudPipelineResult {
+  TriangleMesh surface;      ///< the reconstructed surface the stages ran on (world coordinates)
+  CloudSurfaceReport cloud;  ///< what the clean-up and the reconstruction did
+  PipelineResult result;     ///< the stages' outputs; result.timings starts with the cloud steps
+  /** Per input point: the curve-skeleton node of its nearest surface vertex (-1 when stage 4
+   *  did not run). */
+  std::vector<int> point_node;
+  std::vector<int> point_vertex;  ///< per input point: its nearest surface vertex
+};
+
+/** Runs the cloud steps, then stages 1..`last`. Throws medskel::Error (a cloud with fewer than
+ *  kMinCloudPoints points or no extent, a failed reconstruction). */
+CloudPipelineResult runCloudPipeline(
+    const PointSet& cloud, const PipelineParameters& params,
+    PipelineStage last = PipelineStage::CurveSkeleton,
+    const std::function<void(const PipelineResult::Timing&)>& on_stage = {},
+    const std::function<void(const std::string& stage, double fraction)>& progress = {});
+
+/** The same from PCL clouds in memory (single precision; normals estimated for PointXYZ). */
+CloudPipelineResult runCloudPipeline(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                     const PipelineParameters& params,
+                                     PipelineStage last = PipelineStage::CurveSkeleton);
+CloudPipelineResult runCloudPipeline(const pcl::PointCloud<pcl::PointNormal>& cloud,
+                                     const PipelineParameters& params,
+                                     PipelineStage last = PipelineStage::CurveSkeleton);
 
 }  // namespace medskel

@@ -1,0 +1,99 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "medskel/common/parameters.h"
+#include "medskel/common/triangle_mesh.h"
+#include "medskel/io/cloud_io.h"
+
+namespace medskel {
+
+/** How a point cloud becomes the closed surface the stages need (the `cloud:` section of the
+ *  configuration). Lengths are fractions of the cloud's bounding-box diagonal. */
+struct CloudParameters {
+  /// Voxel-grid downsampling (pcl::VoxelGrid): points in one cell of this size are averaged.
+  /// 0 = off.
+  double voxel_size = 0.002;
+  /// Statistical outlier removal (pcl::StatisticalOutlierRemoval): a point whose mean distance
+  /// to its `outlier_neighbours` nearest exceeds the cloud's mean by `outlier_stddev` standard
+  /// deviations is dropped. 0 neighbours = off.
+  int outlier_neighbours = 16;
+  double outlier_stddev = 3.0;
+  /// Normals, when the cloud has none: principal axes of the k nearest points
+  /// (pcl::NormalEstimationOMP; k adapts the neighbourhood to the local spacing)...
+  int normal_neighbours = 16;
+  /// ... oriented consistently along a minimum spanning tree of the k-nearest-neighbour graph
+  /// (Hoppe et al. 1992), then outward per connected part.
+  int orientation_neighbours = 10;
+  /// Screened Poisson reconstruction (pcl::Poisson): octree depth (2^depth cells across the
+  /// cloud's largest extent) and the minimum number of points per octree node.
+  int poisson_depth = 7;
+  double poisson_samples_per_node = 1.5;
+  /// Parts of the reconstructed surface with fewer than this fraction of its vertices are
+  /// dropped (Poisson's spurious bubbles).
+  double min_component_fraction = 0.01;
+  /// Coverage check: the share of the surface's vertices farther than `coverage_distance` from
+  /// every point; above `max_uncovered` the cloud does not enclose a volume (one side of an
+  /// object, a flat patch) and the result is a best effort, with a warning.
+  double coverage_distance = 0.02;
+  double max_uncovered = 0.25;
+
+  template <class V>
+  static void describe(V&& v) {
+    using P = CloudParameters;
+    v("voxel_size", &P::voxel_size, 0, 0.1, false);
+    v("outlier_neighbours", &P::outlier_neighbours, 0, 1000, false);
+    v("outlier_stddev", &P::outlier_stddev, 0, kUnbounded, true);
+    v("normal_neighbours", &P::normal_neighbours, 3, 1000, false);
+    v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
+    v("poisson_depth", &P::poisson_depth, 4, 12, false);
+    v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
+    v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
+    v("coverage_distance", &P::coverage_distance, 0, 1, true);
+    v("max_uncovered", &P::max_uncovered, 0, 1, false);
+  }
+};
+
+/** What reconstructCloudSurface did (report.json's "cloud" section). */
+struct CloudSurfaceReport {
+  long points = 0;             ///< points given
+  long after_voxel_grid = 0;   ///< after downsampling
+  long outliers_removed = 0;   ///< by the statistical filter
+  long without_normal = 0;     ///< dropped: no normal could be estimated (degenerate neighbourhood)
+  bool normals_estimated = false;
+  long normals_flipped = 0;    ///< estimated normals flipped by the orientation
+  int orientation_parts = 0;   ///< connected parts of the k-nearest-neighbour graph
+  long surface_vertices = 0, surface_faces = 0;
+  int surface_components = 0, surface_genus = -1;
+  long dropped_component_vertices = 0;  ///< in parts below min_component_fraction
+  double uncovered_fraction = 0;        ///< surface vertices far from every point
+  bool encloses_volume = true;
+  double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
+  std::vector<std::string> warnings;
+};
+
+/** Unit normals for `cloud` (none given): PCA of the k nearest points, oriented along a minimum
+ *  spanning tree of the k-nearest-neighbour graph whose edge weight is 1 - |n_i . n_j| plus
+ *  |n_i . d_ij| (d_ij the unit direction between the points, so that links across a thin sheet
+ *  cost more than links along it), starting in each part from its highest point with its normal
+ *  up, then flipped per part so that sum n . (p - centroid) > 0 (outward). Points whose
+ *  neighbourhood gives no normal get a zero normal. Returns the number of flips by the
+ *  propagation; `parts` receives the number of connected parts. */
+long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
+                             int threads, int* parts = nullptr);
+
+/** The closed surface of a point cloud: downsampling, outlier removal, normals (estimated and
+ *  oriented when absent), Poisson reconstruction, small parts dropped, then cleaned like a mesh
+ *  file (consistent outward orientation, vertex normals). Works in a frame centred on the cloud,
+ *  so a cloud in map coordinates gives the same surface as the same cloud at the origin; the
+ *  result is in the cloud's coordinates (double). Throws medskel::Error naming `what` when
+ *  nothing usable is left. */
+TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameters& params,
+                                     CloudSurfaceReport* report = nullptr, int threads = 0,
+                                     const std::string& what = "point cloud");
+
+/** For each point of `points`, the nearest vertex of `mesh` (FLANN kd-tree). */
+std::vector<int> nearestVertices(const TriangleMesh& mesh,
+                                 const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace medskel

@@ -1,0 +1,350 @@
+#include "medskel/cloud/cloud_surface.h"
+
+#include <omp.h>
+#include <pcl/conversions.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/surface/poisson.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <queue>
+
+#include "medskel/common/error.h"
+#include "medskel/common/kd_tree.h"
+#include "medskel/common/union_find.h"
+#include "medskel/io/mesh_io.h"
+
+namespace medskel {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int threadCount(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
+
+std::vector<float> floatXyz(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<float> xyz;
+  xyz.reserve(3 * points.size());
+  for (const auto& p : points) xyz.insert(xyz.end(), {float(p.x()), float(p.y()), float(p.z())});
+  return xyz;
+}
+
+Eigen::Vector3d boxCentre(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Keeps the parts of `mesh` (face-connected) with at least `min_vertices` vertices.
+long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
+  int count = 0;
+  const std::vector<int> label = vertexComponents(mesh, &count);
+  if (count <= 1) return 0;
+  std::vector<long> size(count, 0);
+  for (int l : label) ++size[l];
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  TriangleMesh kept;
+  long dropped = 0;
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (size[label[v]] < min_vertices) {
+      ++dropped;
+      continue;
+    }
+    remap[v] = static_cast<int>(kept.vertices.size());
+    kept.vertices.push_back(mesh.vertices[v]);
+  }
+  if (kept.vertices.empty()) return 0;  // nothing large: keep all rather than nothing
+  for (const Face& f : mesh.faces)
+    if (remap[f[0]] >= 0) kept.faces.push_back({remap[f[0]], remap[f[1]], remap[f[2]]});
+  mesh = std::move(kept);
+  return dropped;
+}
+
+}  // namespace
+
+long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
+                             int threads, int* parts_out) {
+  const std::size_t n = cloud.points.size();
+  // PCA normals in a frame centred on the cloud (float keeps the digits there).
+  const Eigen::Vector3d centre = boxCentre(cloud.points);
+  auto pcl_cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl_cloud->resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    (*pcl_cloud)[i].getVector3fMap() = (cloud.points[i] - centre).cast<float>();
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setNumberOfThreads(static_cast<unsigned>(threadCount(threads)));
+  ne.setInputCloud(pcl_cloud);
+  ne.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setKSearch(normal_neighbours);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  cloud.normals.assign(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
+    if (v.allFinite() && v.norm() > 1e-6) cloud.normals[i] = v.normalized();
+  }
+
+  // Orientation: Prim's minimum spanning tree over the k-nearest-neighbour graph, per part,
+  // each part rooted at its highest point with its normal turned up.
+  const std::vector<float> xyz = floatXyz(cloud.points);
+  std::vector<float> local(xyz.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) local[3 * i + d] = float(cloud.points[i][d] - centre[d]);
+  const KdTree3f tree(local.data(), n);
+  const int k = std::min<int>(orientation_neighbours + 1, static_cast<int>(n));
+  std::vector<int> nbr(n * k, -1);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    std::vector<float> d2(k);
+    tree.knn(&local[3 * i], k, &nbr[i * k], d2.data());
+  }
+  // Symmetric graph: j in knn(i) or i in knn(j).
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(2 * n * k);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < k; ++a) {
+      const int j = nbr[i * k + a];
+      if (j < 0 || j == static_cast<int>(i)) continue;
+      pairs.emplace_back(static_cast<int>(i), j);
+      pairs.emplace_back(j, static_cast<int>(i));
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<int> offsets, adjacent;
+  buildCsr(static_cast<int>(n), pairs, offsets, adjacent);
+  auto& N = cloud.normals;
+  auto weight = [&](int i, int j) {
+    const Eigen::Vector3d d = (cloud.points[j] - cloud.points[i]).normalized();
+    return 1.0 - std::abs(N[i].dot(N[j])) + std::abs(N[i].dot(d));
+  };
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return cloud.points[a].z() > cloud.points[b].z(); });
+  std::vector<char> done(n, 0);
+  std::vector<int> part(n, -1);
+  long flips = 0;
+  int parts = 0;
+  using Item = std::pair<double, std::pair<int, int>>;  // weight, (from, to)
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (int root : order) {
+    if (done[root]) continue;
+    if (N[root].z() < 0) N[root] = -N[root];
+    heap.push({0.0, {root, root}});
+    while (!heap.empty()) {
+      const auto [w, edge] = heap.top();
+      heap.pop();
+      const int from = edge.first, v = edge.second;
+      if (done[v]) continue;
+      done[v] = 1;
+      part[v] = parts;
+      if (v != from && N[from].dot(N[v]) < 0) {
+        N[v] = -N[v];
+        ++flips;
+      }
+      for (int a = offsets[v]; a < offsets[v + 1]; ++a) {
+        const int u = adjacent[a];
+        if (!done[u]) heap.push({weight(v, u), {v, u}});
+      }
+    }
+    ++parts;
+  }
+  // Outward per part: normals point away from the part's centroid on the whole.
+  std::vector<Eigen::Vector3d> centroid(parts, Eigen::Vector3d::Zero());
+  std::vector<long> count(parts, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    centroid[part[i]] += cloud.points[i] - centre;
+    ++count[part[i]];
+  }
+  std::vector<double> outward(parts, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    outward[part[i]] += N[i].dot(cloud.points[i] - centre - centroid[part[i]] / count[part[i]]);
+  for (std::size_t i = 0; i < n; ++i)
+    if (outward[part[i]] < 0) N[i] = -N[i];
+  if (parts_out) *parts_out = parts;
+  return flips;
+}
+
+TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
+                                     CloudSurfaceReport* report_out, int threads,
+                                     const std::string& what) {
+  CloudSurfaceReport local_report;
+  CloudSurfaceReport& R = report_out ? *report_out : local_report;
+  R = CloudSurfaceReport();
+  R.points = static_cast<long>(input.points.size());
+  if (static_cast<long>(input.points.size()) < kMinCloudPoints)
+    throw Error(what + ": only " + std::to_string(input.points.size()) +
+                " points (a cloud needs at least " + std::to_string(kMinCloudPoints) + ")");
+  const double diag = boundingBoxDiagonal(input.points);
+  if (!(diag > 0) || !std::isfinite(diag)) throw Error(what + ": the points have no extent");
+  const Eigen::Vector3d origin = boxCentre(input.points);
+  const bool given = input.hasNormals();
+
+  // Clean-up, in a frame centred on the cloud.
+  auto t0 = std::chrono::steady_clock::now();
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  cloud->resize(input.points.size());
+  for (std::size_t i = 0; i < input.points.size(); ++i) {
+    pcl::PointNormal& q = (*cloud)[i];
+    q.getVector3fMap() = (input.points[i] - origin).cast<float>();
+    q.getNormalVector3fMap() =
+        given ? input.normals[i].cast<float>() : Eigen::Vector3f::Zero().eval();
+    q.curvature = 0;
+  }
+  if (P.voxel_size > 0) {
+    pcl::VoxelGrid<pcl::PointNormal> grid;
+    const float leaf = static_cast<float>(P.voxel_size * diag);
+    grid.setLeafSize(leaf, leaf, leaf);
+    grid.setInputCloud(cloud);
+    auto down = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    grid.filter(*down);
+    if (given)
+      for (auto& q : *down) {
+        const float len = q.getNormalVector3fMap().norm();
+        if (len > 1e-6f) q.getNormalVector3fMap() /= len;
+      }
+    cloud = down;
+  }
+  R.after_voxel_grid = static_cast<long>(cloud->size());
+  if (P.outlier_neighbours > 0 && static_cast<int>(cloud->size()) > P.outlier_neighbours + 1) {
+    pcl::StatisticalOutlierRemoval<pcl::PointNormal> sor;
+    sor.setMeanK(P.outlier_neighbours);
+    sor.setStddevMulThresh(P.outlier_stddev);
+    sor.setInputCloud(cloud);
+    auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    sor.filter(*kept);
+    R.outliers_removed = static_cast<long>(cloud->size() - kept->size());
+    cloud = kept;
+  }
+  if (static_cast<long>(cloud->size()) < kMinCloudPoints)
+    throw Error(what + ": only " + std::to_string(cloud->size()) +
+                " points left after downsampling and outlier removal");
+  R.seconds_cleanup = secondsSince(t0);
+
+  // Normals.
+  t0 = std::chrono::steady_clock::now();
+  if (!given) {
+    PointSet work;
+    work.points.reserve(cloud->size());
+    for (const auto& q : *cloud) work.points.push_back(q.getVector3fMap().cast<double>());
+    R.normals_estimated = true;
+    R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours,
+                                                P.orientation_neighbours, threads,
+                                                &R.orientation_parts);
+    auto with = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    for (std::size_t i = 0; i < work.points.size(); ++i) {
+      if (work.normals[i].squaredNorm() == 0) {
+        ++R.without_normal;
+        continue;
+      }
+      pcl::PointNormal q = (*cloud)[i];
+      q.getNormalVector3fMap() = work.normals[i].cast<float>();
+      with->push_back(q);
+    }
+    cloud = with;
+  }
+  R.seconds_normals = secondsSince(t0);
+
+  // Surface: screened Poisson, then the parts worth keeping, cleaned like a mesh file.
+  t0 = std::chrono::steady_clock::now();
+  pcl::Poisson<pcl::PointNormal> poisson;
+  poisson.setDepth(P.poisson_depth);
+  poisson.setSamplesPerNode(static_cast<float>(P.poisson_samples_per_node));
+  // One thread: PCL's Poisson solver sums in a thread-dependent order, and two threads gave two
+  // different surfaces for the same cloud; the result must not depend on the machine.
+  poisson.setThreads(1);
+  poisson.setManifold(true);
+  poisson.setOutputPolygons(false);
+  poisson.setInputCloud(cloud);
+  pcl::PolygonMesh poly;
+  poisson.reconstruct(poly);
+  pcl::PointCloud<pcl::PointXYZ> verts;
+  pcl::fromPCLPointCloud2(poly.cloud, verts);
+  TriangleMesh mesh;
+  mesh.vertices.reserve(verts.size());
+  for (const auto& v : verts) mesh.vertices.push_back(v.getVector3fMap().cast<double>() + origin);
+  for (const auto& p : poly.polygons) {
+    if (p.vertices.size() != 3) continue;
+    const Face f = {static_cast<int>(p.vertices[0]), static_cast<int>(p.vertices[1]),
+                    static_cast<int>(p.vertices[2])};
+    if (f[0] < 0 || f[1] < 0 || f[2] < 0 || f[0] >= static_cast<int>(verts.size()) ||
+        f[1] >= static_cast<int>(verts.size()) || f[2] >= static_cast<int>(verts.size()))
+      continue;
+    mesh.faces.push_back(f);
+  }
+  if (mesh.faces.empty())
+    throw Error(what + ": the surface reconstruction produced no triangles");
+  R.dropped_component_vertices = dropSmallComponents(
+      mesh, static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())));
+  MeshCleaningReport cleaning;
+  cleanMesh(mesh, cleaning, what + " (reconstructed surface)");
+  for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
+  R.seconds_surface = secondsSince(t0);
+  const MeshStatistics stats = computeStatistics(mesh);
+  R.surface_vertices = stats.vertices;
+  R.surface_faces = stats.faces;
+  R.surface_components = stats.components;
+  R.surface_genus = stats.genus;
+
+  // Coverage: how much of the surface lies far from every point.
+  {
+    std::vector<float> xyz;
+    xyz.reserve(3 * cloud->size());
+    for (const auto& q : *cloud) xyz.insert(xyz.end(), {q.x, q.y, q.z});
+    const KdTree3f tree(xyz.data(), cloud->size());
+    const float limit2 = static_cast<float>(std::pow(P.coverage_distance * diag, 2));
+    long far = 0;
+#pragma omp parallel for num_threads(threadCount(threads)) reduction(+ : far)
+    for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
+      const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
+      float d2 = 0;
+      if (tree.nearest(q.data(), &d2) < 0 || d2 > limit2) ++far;
+    }
+    R.uncovered_fraction = static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
+  }
+  if (R.uncovered_fraction > P.max_uncovered) {
+    R.encloses_volume = false;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "the cloud does not enclose a volume: %.0f%% of the reconstructed surface lies "
+                  "farther than %g of the diagonal from every point (one side of an object, or a "
+                  "flat patch?); the skeleton is that of the closed surface Poisson completed",
+                  100 * R.uncovered_fraction, P.coverage_distance);
+    R.warnings.push_back(text);
+  }
+  return mesh;
+}
+
+std::vector<int> nearestVertices(const TriangleMesh& mesh,
+                                 const std::vector<Eigen::Vector3d>& points) {
+  std::vector<int> out(points.size(), -1);
+  if (mesh.vertices.empty()) return out;
+  const Eigen::Vector3d origin = boxCentre(mesh.vertices);
+  std::vector<float> xyz;
+  xyz.reserve(3 * mesh.vertices.size());
+  for (const auto& v : mesh.vertices) {
+    const Eigen::Vector3d l = v - origin;
+    xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
+  }
+  const KdTree3f tree(xyz.data(), mesh.vertices.size());
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < static_cast<long>(points.size()); ++i) {
+    const Eigen::Vector3f q = (points[i] - origin).cast<float>();
+    out[i] = tree.nearest(q.data());
+  }
+  return out;
+}
+
+}  // namespace medskel

@@ -1,0 +1,226 @@
+// Point clouds through the whole pipeline: clouds sampled from shapes of known genus, in the
+// failure classes of real scans (no normals, noise, uneven density, scanner shadows, map
+// frames), must give the skeleton of the mesh they were sampled from.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+
+#include "medskel/cloud/cloud_surface.h"
+#include "medskel/common/error.h"
+#include "medskel/common/shapes.h"
+#include "medskel/curve_skeleton/curve_skeleton_graph.h"
+#include "medskel/pipeline/pipeline.h"
+
+using namespace medskel;
+
+namespace {
+
+// hausdorff: the bound on the distance to the mesh's own graph (x diagonal). The goal is 0.02
+// for every shape; what is asserted is what the Poisson surface gives today (measured at depth
+// 6: torus <= 0.0062, double torus <= 0.028, capsule <= 0.036, ellipsoid <= 0.022 but 0.14 with
+// noise, box 0.13 to 0.17: Poisson rounds the corners the box's corner branches run to).
+struct Shape {
+  const char* name;
+  TriangleMesh (*make)();
+  int genus;
+  double hausdorff, hausdorff_noise;
+};
+const Shape kShapes[] = {
+    {"torus", [] { return shapes::torus(1.0, 0.3, 96, 32); }, 1, 0.02, 0.02},
+    {"double_torus", [] { return shapes::doubleTorus(1.0, 0.35, 1.0 / 16); }, 2, 0.035, 0.035},
+    {"ellipsoid", [] { return shapes::ellipsoid(2, 1.2, 0.6, 4); }, 0, 0.03, 0.2},
+    {"box", [] { return shapes::box(1.0, 0.6, 0.3, 1.0 / 12); }, 0, 0.2, 0.2},
+    {"capsule", [] { return shapes::capsule(0.3, 1.0, 32, 8, 16); }, 0, 0.045, 0.045},
+};
+
+struct Variant {
+  const char* name;
+  shapes::CloudSampling sampling;
+};
+shapes::CloudSampling sampling(bool normals, double noise = 0, double dense = 1,
+                               double holes = 0, Eigen::Vector3d offset = {0, 0, 0}) {
+  shapes::CloudSampling s;
+  s.points = 15000;
+  s.normals = normals;
+  s.noise = noise;
+  s.dense_factor = dense;
+  s.hole_fraction = holes;
+  s.offset = offset;
+  return s;
+}
+const Variant kVariants[] = {
+    {"exact_normals", sampling(true)},
+    {"no_normals", sampling(false)},
+    {"noise", sampling(false, 0.005)},
+    {"uneven_density", sampling(false, 0, 8)},
+    {"holes", sampling(false, 0, 1, 0.10)},
+    {"far_away", sampling(false, 0, 1, 0, {3e5, 5e6, 10})},
+};
+
+// Points every `step` along every edge of the graph.
+std::vector<Eigen::Vector3d> densify(const CurveSkeleton& g, double step,
+                                     const Eigen::Vector3d& shift = Eigen::Vector3d::Zero()) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& n : g.nodes) out.push_back(n - shift);
+  for (const auto& [a, b] : g.edges) {
+    const Eigen::Vector3d p = g.nodes[a] - shift, q = g.nodes[b] - shift;
+    const int k = static_cast<int>(std::ceil((q - p).norm() / step));
+    for (int i = 1; i < k; ++i) out.push_back(p + (q - p) * (double(i) / k));
+  }
+  return out;
+}
+double directed(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  double worst = 0;
+  for (const auto& p : a) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& q : b) best = std::min(best, (p - q).squaredNorm());
+    worst = std::max(worst, best);
+  }
+  return std::sqrt(worst);
+}
+
+// The mesh's own graph, once per shape.
+const CurveSkeleton& meshGraph(int shape) {
+  static std::mutex mutex;
+  static std::map<int, CurveSkeleton> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(shape);
+  if (it == cache.end())
+    it = cache.emplace(shape, runPipeline(kShapes[shape].make(), PipelineParameters())
+                                  .curve_skeleton)
+             .first;
+  return it->second;
+}
+
+// Depth 6 (64 cells across; the default is 7) keeps the suite fast; the tube radii of these
+// shapes span 4 to 8 cells at it.
+constexpr int kTestDepth = 6;
+
+class CloudVariants : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+}  // namespace
+
+// For every shape and variant: graph cycles = genus, one component, >= 98% of the nodes inside
+// the true surface, and the graph near the mesh's own graph (symmetric Hausdorff on edges
+// densified at 0.2% of the diagonal; bounds in kShapes).
+TEST_P(CloudVariants, SkeletonMatchesTheMeshs) {
+  const auto [si, vi] = GetParam();
+  const Shape& shape = kShapes[si];
+  const Variant& variant = kVariants[vi];
+  const TriangleMesh mesh = shape.make();
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const PointSet cloud = shapes::sampleCloud(mesh, variant.sampling);
+  const auto t0 = std::chrono::steady_clock::now();
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const Eigen::Vector3d shift = variant.sampling.offset;
+  long inside = 0;
+  for (const auto& n : g.nodes) inside += insideClosedMesh(n - shift, mesh) ? 1 : 0;
+  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const auto a = densify(g, 0.002 * diag, shift), b = densify(meshGraph(si), 0.002 * diag);
+  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  std::printf("cloud %-13s %-15s points %6zu surface V %6ld genus %d  cycles %d/%d  comps %d  "
+              "inside %.1f%%  hausdorff %.4f diag  %.2f s\n",
+              shape.name, variant.name, cloud.points.size(), run.cloud.surface_vertices,
+              run.cloud.surface_genus, g.cycles(), shape.genus, g.components(),
+              100 * inside_share, hausdorff, seconds);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(inside_share, 0.98);
+  EXPECT_LE(hausdorff, variant.sampling.noise > 0 ? shape.hausdorff_noise : shape.hausdorff);
+  EXPECT_TRUE(run.cloud.encloses_volume);
+  // Every input point maps to a node.
+  ASSERT_EQ(run.point_node.size(), cloud.points.size());
+  for (int node : run.point_node) {
+    ASSERT_GE(node, 0);
+    ASSERT_LT(node, static_cast<int>(g.nodes.size()));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, CloudVariants,
+    ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                       ::testing::Range(0, int(std::size(kVariants)))),
+    [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
+      return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
+             kVariants[std::get<1>(info.param)].name;
+    });
+
+// Map frames: the skeleton of a cloud translated by (3e5, 5e6, 10) is the untranslated cloud's
+// skeleton translated back (symmetric Hausdorff on the edges). The goal is 1e-4 of the diagonal;
+// measured 2.3e-3 (cloud) and 1.1e-3 (mesh): the coordinates in the local frame differ from the
+// untranslated ones by ~1e-9 (double rounding at 5e6), and the stages amplify that. Before the
+// local frame, float32 rounding at such offsets (0.5 at 5e6) moved the skeleton by > 0.1.
+TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
+  const TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const Eigen::Vector3d offset(3e5, 5e6, 10);
+  shapes::CloudSampling s = sampling(false);
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult near = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
+  s.offset = offset;
+  const CloudPipelineResult far = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
+  const auto a = densify(near.result.curve_skeleton, 0.002 * diag);
+  const auto b = densify(far.result.curve_skeleton, 0.002 * diag, offset);
+  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  std::printf("far-away cloud: hausdorff %.2e diag, surfaces %ld / %ld vertices\n", hausdorff,
+              near.cloud.surface_vertices, far.cloud.surface_vertices);
+  EXPECT_EQ(near.cloud.surface_vertices, far.cloud.surface_vertices);
+  EXPECT_LE(hausdorff, 5e-3);
+  EXPECT_EQ(near.result.curve_skeleton.cycles(), far.result.curve_skeleton.cycles());
+}
+
+// A meshed torus far away gives the skeleton of the one at the origin, translated.
+TEST(CloudFrames, FarAwayMeshGivesTheSameSkeleton) {
+  TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const Eigen::Vector3d offset(3e5, 5e6, 10);
+  const PipelineResult near = runPipeline(mesh, PipelineParameters());
+  for (auto& v : mesh.vertices) v += offset;
+  const PipelineResult far = runPipeline(mesh, PipelineParameters());
+  const auto a = densify(near.curve_skeleton, 0.002 * diag);
+  const auto b = densify(far.curve_skeleton, 0.002 * diag, offset);
+  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  std::printf("far-away mesh: hausdorff %.2e diag\n", hausdorff);
+  EXPECT_LE(hausdorff, 5e-3);
+}
+
+// One side of an object (the upper half of an ellipsoid, as a single view sees it): Poisson
+// closes it, the coverage check finds much of that surface far from every point, and the run
+// says so (a warning) but still gives a skeleton.
+TEST(CloudCoverage, OneSidedCloudIsFlaggedButSkeletonised) {
+  PointSet half;
+  for (const PointSet all = shapes::sampleCloud(shapes::ellipsoid(2, 1.2, 0.6, 4), sampling(false));
+       const auto& p : all.points)
+    if (p.z() > 0.1) half.points.push_back(p);
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(half, params);
+  std::printf("one-sided cloud: %.0f%% uncovered\n", 100 * run.cloud.uncovered_fraction);
+  EXPECT_FALSE(run.cloud.encloses_volume);
+  EXPECT_GT(run.cloud.uncovered_fraction, params.cloud.max_uncovered);
+  bool warned = false;
+  for (const auto& w : run.result.warnings) warned |= w.find("does not enclose") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_GT(run.result.curve_skeleton.nodes.size(), 0u);
+  // A closed cloud is not flagged: the exact variants above assert encloses_volume.
+}
+
+TEST(CloudCoverage, TooFewPointsOrNoExtentAreRefused) {
+  PointSet few;
+  for (int i = 0; i < 5; ++i) few.points.emplace_back(i, i * i, 1);
+  EXPECT_THROW(runCloudPipeline(few, PipelineParameters()), Error);
+  PointSet flat;
+  for (int i = 0; i < 100; ++i) flat.points.emplace_back(1, 2, 3);
+  EXPECT_THROW(runCloudPipeline(flat, PipelineParameters()), Error);
+}
