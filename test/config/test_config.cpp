@@ -51,7 +51,8 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
                      EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
                      ++count;
                    });
-  EXPECT_EQ(count, 29);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*
+  EXPECT_EQ(count, 39);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
+                         // and the ten cloud.* keys
 }
 
 // Each stage class's defaults are the pipeline's and config/default.yaml's: the class

@@ -240,9 +240,8 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     work.points.reserve(cloud->size());
     for (const auto& q : *cloud) work.points.push_back(q.getVector3fMap().cast<double>());
     R.normals_estimated = true;
-    R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours,
-                                                P.orientation_neighbours, threads,
-                                                &R.orientation_parts);
+    R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours, P.orientation_neighbours,
+                                                threads, &R.orientation_parts);
     auto with = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
     for (std::size_t i = 0; i < work.points.size(); ++i) {
       if (work.normals[i].squaredNorm() == 0) {
@@ -284,8 +283,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
       continue;
     mesh.faces.push_back(f);
   }
-  if (mesh.faces.empty())
-    throw Error(what + ": the surface reconstruction produced no triangles");
+  if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
   R.dropped_component_vertices = dropSmallComponents(
       mesh, static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())));
   MeshCleaningReport cleaning;
@@ -312,7 +310,8 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
       float d2 = 0;
       if (tree.nearest(q.data(), &d2) < 0 || d2 > limit2) ++far;
     }
-    R.uncovered_fraction = static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
+    R.uncovered_fraction =
+        static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
   }
   if (R.uncovered_fraction > P.max_uncovered) {
     R.encloses_volume = false;

@@ -103,8 +103,8 @@ PointSet readPcd(const std::string& path, CloudReadReport& report) {
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (n == 0) throw Error(path + ": the PCD file has no points");
   if (blob.point_step == 0 || blob.data.size() < n * blob.point_step)
-    throw Error(path + ": truncated PCD data (" + std::to_string(blob.data.size()) +
-                " bytes for " + std::to_string(n) + " points)");
+    throw Error(path + ": truncated PCD data (" + std::to_string(blob.data.size()) + " bytes for " +
+                std::to_string(n) + " points)");
   auto field = [&](const char* name) -> const pcl::PCLPointField* {
     for (const auto& f : blob.fields)
       if (f.name == name) return &f;
@@ -258,11 +258,10 @@ void savePointCloud(const std::string& path, const PointSet& cloud,
     writeFileAtomically(path, [&](std::ostream& out) {
       out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z"
           << (normals ? " normal_x normal_y normal_z" : "") << (nodes ? " skeleton_node" : "")
-          << "\nSIZE 8 8 8" << (normals ? " 4 4 4" : "") << (nodes ? " 4" : "")
-          << "\nTYPE F F F" << (normals ? " F F F" : "") << (nodes ? " I" : "")
-          << "\nCOUNT 1 1 1" << (normals ? " 1 1 1" : "") << (nodes ? " 1" : "")
-          << "\nWIDTH " << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n
-          << "\nDATA binary\n";
+          << "\nSIZE 8 8 8" << (normals ? " 4 4 4" : "") << (nodes ? " 4" : "") << "\nTYPE F F F"
+          << (normals ? " F F F" : "") << (nodes ? " I" : "") << "\nCOUNT 1 1 1"
+          << (normals ? " 1 1 1" : "") << (nodes ? " 1" : "") << "\nWIDTH " << n
+          << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
       for (std::size_t i = 0; i < n; ++i) {
         out.write(reinterpret_cast<const char*>(cloud.points[i].data()), 3 * sizeof(double));
         if (normals) {

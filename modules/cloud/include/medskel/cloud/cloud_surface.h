@@ -56,13 +56,13 @@ struct CloudParameters {
 
 /** What reconstructCloudSurface did (report.json's "cloud" section). */
 struct CloudSurfaceReport {
-  long points = 0;             ///< points given
-  long after_voxel_grid = 0;   ///< after downsampling
-  long outliers_removed = 0;   ///< by the statistical filter
-  long without_normal = 0;     ///< dropped: no normal could be estimated (degenerate neighbourhood)
+  long points = 0;            ///< points given
+  long after_voxel_grid = 0;  ///< after downsampling
+  long outliers_removed = 0;  ///< by the statistical filter
+  long without_normal = 0;    ///< dropped: no normal could be estimated (degenerate neighbourhood)
   bool normals_estimated = false;
-  long normals_flipped = 0;    ///< estimated normals flipped by the orientation
-  int orientation_parts = 0;   ///< connected parts of the k-nearest-neighbour graph
+  long normals_flipped = 0;   ///< estimated normals flipped by the orientation
+  int orientation_parts = 0;  ///< connected parts of the k-nearest-neighbour graph
   long surface_vertices = 0, surface_faces = 0;
   int surface_components = 0, surface_genus = -1;
   long dropped_component_vertices = 0;  ///< in parts below min_component_fraction

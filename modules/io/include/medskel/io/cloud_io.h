@@ -9,10 +9,10 @@ namespace medskel {
 
 /** What loadPointCloud read. */
 struct CloudReadReport {
-  std::string format;          ///< "pcd", "ply", "xyz"
-  long points_read = 0;        ///< points in the file (width x height for PCD)
-  long non_finite_dropped = 0; ///< points with a NaN or infinite coordinate (organised clouds)
-  bool normals_given = false;  ///< every kept point had a finite, non-zero normal
+  std::string format;           ///< "pcd", "ply", "xyz"
+  long points_read = 0;         ///< points in the file (width x height for PCD)
+  long non_finite_dropped = 0;  ///< points with a NaN or infinite coordinate (organised clouds)
+  bool normals_given = false;   ///< every kept point had a finite, non-zero normal
   std::vector<std::string> warnings;
 };
 
