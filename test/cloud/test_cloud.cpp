@@ -22,8 +22,8 @@ namespace {
 
 // hausdorff: the bound on the distance to the mesh's own graph (x diagonal). The goal is 0.02
 // for every shape; what is asserted is what the Poisson surface gives today (measured at depth
-// 6: torus <= 0.0062, double torus <= 0.028, capsule <= 0.031 but 0.069 with noise, ellipsoid
-// <= 0.022 but 0.14 with noise, box 0.13 to 0.17: Poisson rounds the corners the box's corner
+// 6: torus <= 0.0047, double torus <= 0.028, capsule <= 0.028 but 0.069 with noise, ellipsoid
+// <= 0.016 but 0.14 with noise, box 0.03 to 0.18: Poisson rounds the corners the box's corner
 // branches run to; noise grows spurious branches).
 struct Shape {
   const char* name;
@@ -156,7 +156,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CloudVariants,
 
 // Map frames: the skeleton of a cloud translated by (3e5, 5e6, 10) is the untranslated cloud's
 // skeleton translated back (symmetric Hausdorff on the edges). The goal is 1e-4 of the diagonal;
-// measured 2.3e-3 (cloud) and 1.1e-3 (mesh): the coordinates in the local frame differ from the
+// measured 1.9e-3 (cloud) and 1.1e-3 (mesh): the coordinates in the local frame differ from the
 // untranslated ones by ~1e-9 (double rounding at 5e6), and the stages amplify that. Before the
 // local frame, float32 rounding at such offsets (0.5 at 5e6) moved the skeleton by > 0.1.
 TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
