@@ -106,6 +106,33 @@ if len(series) >= 2:
     big = series[-1]
     lines.append("- peak memory at %d vertices: %.0f MiB = %.2f KiB per vertex" % (
         big["vertices"], big["peak_mib"], big["peak_mib"] * 1024 / big["vertices"]))
+# Point clouds: a genus-2 shape sampled without normals, end to end (clean-up, normals and the
+# surface included). MEDSKEL_BENCH_CLOUDS sets the sizes.
+clouds = [int(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUDS", "100000 1000000").split()]
+cloud_steps = ["cloud clean-up", "cloud normals", "surface reconstruction"] + names
+if clouds:
+    lines += ["", "Point clouds (double torus R 1, r 0.35, no normals; seconds per step from report.json):", "",
+              "| points | " + " | ".join(cloud_steps) + " | total s | wall s | peak MiB | KiB/point | surface V | genus | cycles |",
+              "|---:|" + "---:|" * (len(cloud_steps) + 7)]
+for n in clouds:
+    path = os.path.join(work, "cloud_double_torus_%d.pcd" % n)
+    if not os.path.exists(path):
+        run([os.path.join(tools, "medskel_make_shape"), "double_torus", path, "--resolution", "16",
+             "--cloud", str(n), "--no-normals"])
+    out = os.path.join(work, "cloud_%d" % n)
+    p, wall = run([os.path.join(tools, "medskel_pipeline"), path, out, "--no-render", "--quiet"] +
+                  sum((["--set", e] for e in extra), []))
+    if p.returncode != 0:
+        print("medskel failed on the %d-point cloud: %s" % (n, p.stderr.strip()), file=sys.stderr)
+        continue
+    rep = json.load(open(os.path.join(out, "report.json")))
+    st = {x["name"]: x["seconds"] for x in rep["stages"]}
+    peak = max(x["peak_rss_mib"] for x in rep["stages"])
+    lines.append("| %d | " % n + " | ".join("%.2f" % st.get(k, 0) for k in cloud_steps) +
+                 " | %.2f | %.2f | %.0f | %.2f | %d | %d | %d |" % (
+                     sum(st.values()), wall, peak, peak * 1024 / n, rep["cloud"]["surface_vertices"],
+                     rep["cloud"]["surface_genus"], rep["outputs"]["graph_cycles"]))
+    print("cloud %8d points  medskel %8.2f s" % (n, sum(st.values())), flush=True)
 lines += ["", "centredness: mean distance from the graph's nodes to the nearest medial point, / diagonal;",
           "inside: share of nodes inside the surface (winding number)."]
 text = "\n".join(lines) + "\n"
