@@ -290,211 +290,209 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
 
 }  // namespace
 
-ReportSummary runItem(const std::string& input, const std::string& out_dir,
-                      const PipelineConfig& config, const RunSettings& settings) {
-  const bool quiet = settings.quiet;
-  const PipelineStage last = settings.last_stage;
-  const bool curve = last == PipelineStage::CurveSkeleton,
-             single_file = !settings.medial_points_path.empty();
-  const std::vector<std::string> exports = curve ? settings.exports : std::vector<std::string>();
-  const char* tool = settings.tool.c_str();
-  const std::string report_path = single_file ? settings.report_path : out_dir + "/report.json";
-  if (single_file && report_path.empty())
-    throw Error("runItem: a single-file run needs a report path");
-  Timer total;
-  ProgressReporter progress(quiet);
-  auto say = [&](const std::string& stage, double s, const std::string& detail) {
-    if (!quiet) printStage(stage, s, detail);
-  };
-  Timer t_load;
-  MeshCleaningReport cleaning;
-  std::string input_sha256;
-  std::size_t input_bytes = 0;
-  // A point cloud (.pcd, .xyz, .txt, a .ply without faces) becomes a surface first.
-  const bool is_cloud = isPointCloudFile(input);
-  PointSet cloud;
-  CloudReadReport cloud_read;
-  Surface::ConstPtr surface;
-  {
-    std::string bytes;
-    if (is_cloud)
-      cloud = loadPointCloud(input, &cloud_read, &bytes);
-    else
-      surface = Surface::create(loadSurfaceMesh(input, &cleaning, &bytes));
-    input_bytes = bytes.size();
-    input_sha256 = sha256Hex(bytes);
-  }
-  std::vector<std::string> warnings = is_cloud ? cloud_read.warnings : cleaning.warnings;
-  if (is_cloud) {
-    char text[160];
-    std::snprintf(text, sizeof text, "%ld points, %ld non-finite dropped, normals %s",
-                  cloud_read.points_read, cloud_read.non_finite_dropped,
-                  cloud_read.normals_given ? "given" : "to estimate");
-    say("load", t_load.seconds(), text);
-  } else {
-    say("load", t_load.seconds(), cleaning.toString());
-  }
-  for (const auto& w : warnings)
-    std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
-  PipelineResult r;
-  CloudPipelineResult cloud_run;
-  try {
-    const auto on_stage = [&](const PipelineResult::Timing& t) {
-      progress.finish();
-      say(t.stage, t.seconds, t.detail);
-    };
-    const auto on_progress = [&](const std::string& stage, double f) { progress.update(stage, f); };
-    if (is_cloud) {
-      cloud_run = runCloudPipeline(cloud, config.params, last, on_stage, on_progress);
-      r = std::move(cloud_run.result);
-      surface = Surface::create(std::move(cloud_run.surface));
-    } else {
-      r = runPipeline(surface, config.params, last, on_stage, on_progress);
-    }
-  } catch (const Error& e) {
-    progress.finish();
-    throw Error(input + ": " + e.what());  // name the file the stage could not handle
-  } catch (const std::bad_alloc&) {
-    progress.finish();
-    throw Error(input + ": out of memory while computing the skeleton");
-  }
-  progress.finish();
-  const TriangleMesh& mesh = surface->mesh();
-  const MeshStatistics stats = computeStatistics(mesh);
-  for (const auto& w : r.warnings) {
-    std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), w.c_str());
-    warnings.push_back(w);
+namespace {
+
+// One item's run, step by step: load, compute, save, export and render, check, report.
+class ItemRun {
+ public:
+  ItemRun(const std::string& input, const std::string& out_dir, const PipelineConfig& config,
+          const RunSettings& settings)
+      : input_(input),
+        out_dir_(out_dir),
+        config_(config),
+        settings_(settings),
+        last_(settings.last_stage),
+        curve_(last_ == PipelineStage::CurveSkeleton),
+        single_file_(!settings.medial_points_path.empty()),
+        exports_(curve_ ? settings.exports : std::vector<std::string>()),
+        tool_(settings.tool.c_str()),
+        report_path_(single_file_ ? settings.report_path : out_dir + "/report.json"),
+        progress_(settings.quiet) {
+    if (single_file_ && report_path_.empty())
+      throw Error("runItem: a single-file run needs a report path");
   }
 
-  Timer t_save;
-  std::vector<std::string> written;  // output files, relative to out_dir (single file: as given)
-  if (single_file) {
-    // Only this run's two files are touched: the report first, so none claims a complete run.
-    for (const std::string& path : {report_path, settings.medial_points_path})
-      if (std::remove(path.c_str()) != 0 && errno != ENOENT)
-        throw Error(path + ": cannot remove the previous run's file: " + std::strerror(errno));
-    saveMedialPoints(settings.medial_points_path, *r.medial, r.origin);
-    written.push_back(settings.medial_points_path);
-    say("save", t_save.seconds(), settings.medial_points_path);
-  } else {
-    // The folder is made only now: a run that fails before leaves nothing behind.
-    makeDirectories(out_dir);
-    clearOutputs(out_dir);
-    saveMedialPoints(out_dir + "/medial_points.ply", *r.medial, r.origin);
-    written.push_back("medial_points.ply");
-    if (last >= PipelineStage::SurfaceSkeleton) {
-      saveSurfaceSkeleton(out_dir + "/surface_skeleton.ply", r.surface_skeleton);
-      written.push_back("surface_skeleton.ply");
+  ReportSummary run() {
+    load();
+    compute();
+    save();
+    exportAndRender();
+    check();
+    return report();
+  }
+
+ private:
+  void say(const std::string& stage, double s, const std::string& detail) const {
+    if (!settings_.quiet) printStage(stage, s, detail);
+  }
+  void warn(const std::string& text) {
+    std::fprintf(stderr, "%s: warning: %s: %s\n", tool_, input_.c_str(), text.c_str());
+    warnings_.push_back(text);
+  }
+
+  // A mesh file becomes the Surface; a point cloud (.pcd, .xyz, .txt, a .ply without faces)
+  // is read here and becomes a surface in compute().
+  void load() {
+    Timer t_load;
+    is_cloud_ = isPointCloudFile(input_);
+    std::string bytes;
+    if (is_cloud_)
+      cloud_ = loadPointCloud(input_, &cloud_read_, &bytes);
+    else
+      surface_ = Surface::create(loadSurfaceMesh(input_, &cleaning_, &bytes));
+    input_bytes_ = bytes.size();
+    input_sha256_ = sha256Hex(bytes);
+    if (is_cloud_) {
+      char text[160];
+      std::snprintf(text, sizeof text, "%ld points, %ld non-finite dropped, normals %s",
+                    cloud_read_.points_read, cloud_read_.non_finite_dropped,
+                    cloud_read_.normals_given ? "given" : "to estimate");
+      say("load", t_load.seconds(), text);
+    } else {
+      say("load", t_load.seconds(), cleaning_.toString());
     }
-    if (curve) {
-      saveSurfaceWithMapping(out_dir + "/surface.ply", mesh, &r.curve_skeleton.vertex_to_node);
-      saveSurfaceSkeleton(out_dir + "/curve_skeleton_mesh.ply", r.collapsed);
-      saveCurveSkeleton(out_dir + "/curve_skeleton.ply", r.curve_skeleton);
-      written.insert(written.end(),
-                     {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
-      if (is_cloud) {
+    for (const auto& w : is_cloud_ ? cloud_read_.warnings : cleaning_.warnings) warn(w);
+  }
+
+  void compute() {
+    try {
+      const auto on_stage = [&](const PipelineResult::Timing& t) {
+        progress_.finish();
+        say(t.stage, t.seconds, t.detail);
+      };
+      const auto on_progress = [&](const std::string& stage, double f) {
+        progress_.update(stage, f);
+      };
+      if (is_cloud_) {
+        cloud_run_ = runCloudPipeline(cloud_, config_.params, last_, on_stage, on_progress);
+        r_ = std::move(cloud_run_.result);
+        surface_ = Surface::create(std::move(cloud_run_.surface));
+      } else {
+        r_ = runPipeline(surface_, config_.params, last_, on_stage, on_progress);
+      }
+    } catch (const Error& e) {
+      progress_.finish();
+      throw Error(input_ + ": " + e.what());  // name the file the stage could not handle
+    } catch (const std::bad_alloc&) {
+      progress_.finish();
+      throw Error(input_ + ": out of memory while computing the skeleton");
+    }
+    progress_.finish();
+    stats_ = computeStatistics(surface_->mesh());
+    for (const auto& w : r_.warnings) warn(w);
+  }
+
+  void save() {
+    Timer t_save;
+    const TriangleMesh& mesh = surface_->mesh();
+    if (single_file_) {
+      // Only this run's two files are touched: the report first, so none claims a complete run.
+      for (const std::string& path : {report_path_, settings_.medial_points_path})
+        if (std::remove(path.c_str()) != 0 && errno != ENOENT)
+          throw Error(path + ": cannot remove the previous run's file: " + std::strerror(errno));
+      saveMedialPoints(settings_.medial_points_path, *r_.medial, r_.origin);
+      written_.push_back(settings_.medial_points_path);
+      say("save", t_save.seconds(), settings_.medial_points_path);
+      return;
+    }
+    // The folder is made only now: a run that fails before leaves nothing behind.
+    makeDirectories(out_dir_);
+    clearOutputs(out_dir_);
+    saveMedialPoints(out_dir_ + "/medial_points.ply", *r_.medial, r_.origin);
+    written_.push_back("medial_points.ply");
+    if (last_ >= PipelineStage::SurfaceSkeleton) {
+      saveSurfaceSkeleton(out_dir_ + "/surface_skeleton.ply", r_.surface_skeleton);
+      written_.push_back("surface_skeleton.ply");
+    }
+    if (curve_) {
+      saveSurfaceWithMapping(out_dir_ + "/surface.ply", mesh, &r_.curve_skeleton.vertex_to_node);
+      saveSurfaceSkeleton(out_dir_ + "/curve_skeleton_mesh.ply", r_.collapsed);
+      saveCurveSkeleton(out_dir_ + "/curve_skeleton.ply", r_.curve_skeleton);
+      written_.insert(written_.end(),
+                      {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
+      if (is_cloud_) {
         // Every input point with its normal (given, or the surface's at its nearest vertex)
         // and its skeleton node.
-        if (!cloud.hasNormals()) {
-          cloud.normals.resize(cloud.points.size());
-          for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-            const int v = cloud_run.point_vertex[i];
-            cloud.normals[i] = v >= 0 ? mesh.normals[v] : Eigen::Vector3d::Zero();
+        if (!cloud_.hasNormals()) {
+          cloud_.normals.resize(cloud_.points.size());
+          for (std::size_t i = 0; i < cloud_.points.size(); ++i) {
+            const int v = cloud_run_.point_vertex[i];
+            cloud_.normals[i] = v >= 0 ? mesh.normals[v] : Eigen::Vector3d::Zero();
           }
         }
-        savePointCloud(out_dir + "/cloud.ply", cloud, &cloud_run.point_node);
-        written.push_back("cloud.ply");
+        savePointCloud(out_dir_ + "/cloud.ply", cloud_, &cloud_run_.point_node);
+        written_.push_back("cloud.ply");
       }
     }
-    say("save", t_save.seconds(), out_dir);
-  }
-  std::vector<std::string> exported;
-  std::vector<std::pair<int, int>> swc_cut_edges;
-  if (!exports.empty()) {
-    Timer t_export;
-    for (const auto& format : exports) {
-      const ExportResult e = exportOutputs(out_dir, format);
-      exported.insert(exported.end(), e.files.begin(), e.files.end());
-      if (format == "swc") swc_cut_edges = e.swc_cut_edges;
-    }
-    if (!swc_cut_edges.empty())
-      warnings.push_back(
-          "curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges.size()) +
-          " edge(s) closing the graph's cycles are left out (listed in report.json)");
-    say("export", t_export.seconds(), std::to_string(exported.size()) + " file(s)");
+    say("save", t_save.seconds(), out_dir_);
   }
 
-  std::vector<std::string> pictures;
-  double render_seconds = 0;
-  if (config.render && curve) {
+  void exportAndRender() {
+    if (!exports_.empty()) {
+      Timer t_export;
+      for (const auto& format : exports_) {
+        const ExportResult e = exportOutputs(out_dir_, format);
+        exported_.insert(exported_.end(), e.files.begin(), e.files.end());
+        if (format == "swc") swc_cut_edges_ = e.swc_cut_edges;
+      }
+      if (!swc_cut_edges_.empty())
+        warnings_.push_back(
+            "curve_skeleton.swc: SWC holds trees; " + std::to_string(swc_cut_edges_.size()) +
+            " edge(s) closing the graph's cycles are left out (listed in report.json)");
+      say("export", t_export.seconds(), std::to_string(exported_.size()) + " file(s)");
+    }
+    if (!config_.render || !curve_) return;
     Timer t_render;
     try {
-      pcl::PointCloud<MedialPoint>
-          medial_world;  // world positions: pictures need no more than float
-      if (!r.origin.isZero()) {
-        medial_world = *r.medial;
-        for (auto& p : medial_world) p.getVector3fMap() += r.origin.cast<float>();
+      pcl::PointCloud<MedialPoint> medial_world;  // world positions: pictures need no more
+      if (!r_.origin.isZero()) {                  // than float
+        medial_world = *r_.medial;
+        for (auto& p : medial_world) p.getVector3fMap() += r_.origin.cast<float>();
       }
-      pictures = renderPictures(out_dir, mesh, r.surface_skeleton,
-                                r.origin.isZero() ? *r.medial : medial_world, r.curve_skeleton);
+      pictures_ = renderPictures(out_dir_, surface_->mesh(), r_.surface_skeleton,
+                                 r_.origin.isZero() ? *r_.medial : medial_world, r_.curve_skeleton);
     } catch (const Error& e) {
-      warnings.push_back(std::string("no pictures: ") + e.what());
-      std::fprintf(stderr, "%s: warning: no pictures: %s\n", tool, e.what());
+      warnings_.push_back(std::string("no pictures: ") + e.what());
+      std::fprintf(stderr, "%s: warning: no pictures: %s\n", tool_, e.what());
     }
-    render_seconds = t_render.seconds();
-    say("render", render_seconds, std::to_string(pictures.size()) + " picture(s)");
-  }
-  const CurveSkeleton& cs = r.curve_skeleton;
-  if (curve && stats.genus >= 0 && cs.cycles() != stats.genus)
-    warnings.push_back("the curve skeleton has " + std::to_string(cs.cycles()) +
-                       " cycle(s) but the surface has genus " + std::to_string(stats.genus));
-  long valid = 0;
-  for (const auto& p : *r.medial) valid += p.isValid() ? 1 : 0;
-  // Most vertices of a closed, outward-oriented mesh give a ball; many that do not point at
-  // inverted normals, holes or a surface sampled far too coarsely.
-  const long points = static_cast<long>(r.medial->size());
-  if (points > 0 && valid < 0.95 * points) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
-                  points - valid, points, 100.0 * (points - valid) / points);
-    warnings.push_back(text);
-    std::fprintf(stderr, "%s: warning: %s: %s\n", tool, input.c_str(), text);
+    render_seconds_ = t_render.seconds();
+    say("render", render_seconds_, std::to_string(pictures_.size()) + " picture(s)");
   }
 
-  ReportSummary summary;
-  summary.ok = true;
-  summary.vertices = stats.vertices;
-  summary.faces = stats.faces;
-  summary.genus = stats.genus;
-  summary.medial_points = valid;
-  summary.graph_nodes = static_cast<long>(cs.nodes.size());
-  summary.graph_cycles = cs.cycles();
-  summary.seconds = total.seconds();
+  // Plausibility of the result: the graph's cycles against the genus, the share of balls.
+  void check() {
+    const CurveSkeleton& cs = r_.curve_skeleton;
+    if (curve_ && stats_.genus >= 0 && cs.cycles() != stats_.genus)
+      warnings_.push_back("the curve skeleton has " + std::to_string(cs.cycles()) +
+                          " cycle(s) but the surface has genus " + std::to_string(stats_.genus));
+    for (const auto& p : *r_.medial) valid_ += p.isValid() ? 1 : 0;
+    // Most vertices of a closed, outward-oriented mesh give a ball; many that do not point at
+    // inverted normals, holes or a surface sampled far too coarsely.
+    const long points = static_cast<long>(r_.medial->size());
+    if (points > 0 && valid_ < 0.95 * points) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "%ld of %ld shrinking balls (%.1f%%) are invalid (no empty ball found)",
+                    points - valid_, points, 100.0 * (points - valid_) / points);
+      warn(text);
+    }
+  }
 
-  static const char* const stage_names[] = {"", "medial", "importance", "surface_skeleton",
-                                            "curve_skeleton"};
-  RunReport rep;
-  rep.tool = settings.tool;
-  rep.version = settings.version;
-  rep.last_stage = stage_names[static_cast<int>(last)];
-  rep.command_line = settings.command_line;
-  recordInput(rep, input, input_bytes, input_sha256, mesh, cleaning, stats);
-  if (is_cloud) {
-    const CloudSurfaceReport& c = cloud_run.cloud;
+  void recordCloud(RunReport& rep) const {
+    const CloudSurfaceReport& c = cloud_run_.cloud;
     RunReport::Cloud& k = rep.cloud;
     k.present = true;
-    k.format = cloud_read.format;
-    k.points_read = cloud_read.points_read;
-    k.non_finite_dropped = cloud_read.non_finite_dropped;
-    k.normals_given = cloud_read.normals_given;
+    k.format = cloud_read_.format;
+    k.points_read = cloud_read_.points_read;
+    k.non_finite_dropped = cloud_read_.non_finite_dropped;
+    k.normals_given = cloud_read_.normals_given;
     k.points = c.points;
     k.after_voxel_grid = c.after_voxel_grid;
     k.outliers_removed = c.outliers_removed;
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;
     k.orientation_parts = c.orientation_parts;
-    k.surface = "poisson depth " + std::to_string(config.params.cloud.poisson_depth);
+    k.surface = "poisson depth " + std::to_string(config_.params.cloud.poisson_depth);
     k.surface_vertices = c.surface_vertices;
     k.surface_faces = c.surface_faces;
     k.surface_components = c.surface_components;
@@ -502,27 +500,87 @@ ReportSummary runItem(const std::string& input, const std::string& out_dir,
     k.dropped_component_vertices = c.dropped_component_vertices;
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
-    rep.input.file_vertices = cloud_read.points_read;
+    rep.input.file_vertices = cloud_read_.points_read;
     rep.input.file_faces = 0;
   }
-  forEachParameter(config, [&](const std::string& s, const std::string& k, const std::string& v) {
-    rep.parameters.push_back({s, k, v});
-  });
-  rep.config_sha256 = configSha256(config, exports);
-  recordResult(rep, r, last, valid);
-  rep.render_seconds = render_seconds;
-  RunReport::Outputs& ro = rep.outputs;
-  ro.files = written;
-  for (const auto& p : pictures) ro.pictures.push_back(p.substr(out_dir.size() + 1));
-  if (curve) {
-    rep.exported = exported;
-    rep.swc_cut_edges = swc_cut_edges;
+
+  ReportSummary report() const {
+    const CurveSkeleton& cs = r_.curve_skeleton;
+    ReportSummary summary;
+    summary.ok = true;
+    summary.vertices = stats_.vertices;
+    summary.faces = stats_.faces;
+    summary.genus = stats_.genus;
+    summary.medial_points = valid_;
+    summary.graph_nodes = static_cast<long>(cs.nodes.size());
+    summary.graph_cycles = cs.cycles();
+    summary.seconds = total_.seconds();
+
+    static const char* const stage_names[] = {"", "medial", "importance", "surface_skeleton",
+                                              "curve_skeleton"};
+    RunReport rep;
+    rep.tool = settings_.tool;
+    rep.version = settings_.version;
+    rep.last_stage = stage_names[static_cast<int>(last_)];
+    rep.command_line = settings_.command_line;
+    recordInput(rep, input_, input_bytes_, input_sha256_, surface_->mesh(), cleaning_, stats_);
+    if (is_cloud_) recordCloud(rep);
+    forEachParameter(config_,
+                     [&](const std::string& s, const std::string& k, const std::string& v) {
+                       rep.parameters.push_back({s, k, v});
+                     });
+    rep.config_sha256 = configSha256(config_, exports_);
+    recordResult(rep, r_, last_, valid_);
+    rep.render_seconds = render_seconds_;
+    RunReport::Outputs& ro = rep.outputs;
+    ro.files = written_;
+    for (const auto& p : pictures_) ro.pictures.push_back(p.substr(out_dir_.size() + 1));
+    if (curve_) {
+      rep.exported = exported_;
+      rep.swc_cut_edges = swc_cut_edges_;
+    }
+    rep.warnings = warnings_;
+    rep.total_seconds = summary.seconds;
+    const std::string text = rep.toJson();
+    writeFileAtomically(report_path_, [&](std::ostream& out) { out << text; });
+    return summary;
   }
-  rep.warnings = warnings;
-  rep.total_seconds = summary.seconds;
-  const std::string text = rep.toJson();
-  writeFileAtomically(report_path, [&](std::ostream& out) { out << text; });
-  return summary;
+
+  const std::string& input_;
+  const std::string& out_dir_;
+  const PipelineConfig& config_;
+  const RunSettings& settings_;
+  const PipelineStage last_;
+  const bool curve_, single_file_;
+  const std::vector<std::string> exports_;
+  const char* tool_;
+  const std::string report_path_;
+  Timer total_;
+  ProgressReporter progress_;
+  // load()
+  bool is_cloud_ = false;
+  PointSet cloud_;
+  CloudReadReport cloud_read_;
+  MeshCleaningReport cleaning_;
+  Surface::ConstPtr surface_;
+  std::size_t input_bytes_ = 0;
+  std::string input_sha256_;
+  // compute()
+  PipelineResult r_;
+  CloudPipelineResult cloud_run_;
+  MeshStatistics stats_;
+  // save() .. check()
+  std::vector<std::string> warnings_, written_, exported_, pictures_;
+  std::vector<std::pair<int, int>> swc_cut_edges_;
+  double render_seconds_ = 0;
+  long valid_ = 0;
+};
+
+}  // namespace
+
+ReportSummary runItem(const std::string& input, const std::string& out_dir,
+                      const PipelineConfig& config, const RunSettings& settings) {
+  return ItemRun(input, out_dir, config, settings).run();
 }
 
 int runBatch(const std::string& source, const std::string& root, const PipelineConfig& base,
