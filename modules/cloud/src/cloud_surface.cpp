@@ -177,40 +177,21 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
   return flips;
 }
 
-TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
-                                     CloudSurfaceReport* report_out, int threads,
-                                     const std::string& what) {
-  CloudSurfaceReport local_report;
-  CloudSurfaceReport& R = report_out ? *report_out : local_report;
-  R = CloudSurfaceReport();
-  R.points = static_cast<long>(input.points.size());
-  if (static_cast<long>(input.points.size()) < kMinCloudPoints)
-    throw Error(what + ": only " + std::to_string(input.points.size()) +
-                " points (a cloud needs at least " + std::to_string(kMinCloudPoints) + ")");
-  const double diag = boundingBoxDiagonal(input.points);
-  if (!(diag > 0) || !std::isfinite(diag)) throw Error(what + ": the points have no extent");
-  const Eigen::Vector3d origin = boxCentre(input.points);
-  const bool given = input.hasNormals();
+namespace {
 
-  // Clean-up, in a frame centred on the cloud.
-  auto t0 = std::chrono::steady_clock::now();
-  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-  cloud->resize(input.points.size());
-  for (std::size_t i = 0; i < input.points.size(); ++i) {
-    pcl::PointNormal& q = (*cloud)[i];
-    q.getVector3fMap() = (input.points[i] - origin).cast<float>();
-    q.getNormalVector3fMap() =
-        given ? input.normals[i].cast<float>() : Eigen::Vector3f::Zero().eval();
-    q.curvature = 0;
-  }
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+
+// Voxel grid, then statistical outlier removal; `cloud` is replaced.
+void cleanUp(Cloud::Ptr& cloud, const CloudParameters& P, double diag, bool given,
+             CloudSurfaceReport& R) {
   if (P.voxel_size > 0) {
     pcl::VoxelGrid<pcl::PointNormal> grid;
     const float leaf = static_cast<float>(P.voxel_size * diag);
     grid.setLeafSize(leaf, leaf, leaf);
     grid.setInputCloud(cloud);
-    auto down = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    auto down = pcl::make_shared<Cloud>();
     grid.filter(*down);
-    if (given)
+    if (given)  // averaged normals, made unit again
       for (auto& q : *down) {
         const float len = q.getNormalVector3fMap().norm();
         if (len > 1e-6f) q.getNormalVector3fMap() /= len;
@@ -223,41 +204,37 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     sor.setMeanK(P.outlier_neighbours);
     sor.setStddevMulThresh(P.outlier_stddev);
     sor.setInputCloud(cloud);
-    auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    auto kept = pcl::make_shared<Cloud>();
     sor.filter(*kept);
     R.outliers_removed = static_cast<long>(cloud->size() - kept->size());
     cloud = kept;
   }
-  if (static_cast<long>(cloud->size()) < kMinCloudPoints)
-    throw Error(what + ": only " + std::to_string(cloud->size()) +
-                " points left after downsampling and outlier removal");
-  R.seconds_cleanup = secondsSince(t0);
+}
 
-  // Normals.
-  t0 = std::chrono::steady_clock::now();
-  if (!given) {
-    PointSet work;
-    work.points.reserve(cloud->size());
-    for (const auto& q : *cloud) work.points.push_back(q.getVector3fMap().cast<double>());
-    R.normals_estimated = true;
-    R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours, P.orientation_neighbours,
-                                                threads, &R.orientation_parts);
-    auto with = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-    for (std::size_t i = 0; i < work.points.size(); ++i) {
-      if (work.normals[i].squaredNorm() == 0) {
-        ++R.without_normal;
-        continue;
-      }
-      pcl::PointNormal q = (*cloud)[i];
-      q.getNormalVector3fMap() = work.normals[i].cast<float>();
-      with->push_back(q);
+// Estimated, oriented normals; points without one are dropped.
+void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudSurfaceReport& R) {
+  PointSet work;
+  work.points.reserve(cloud->size());
+  for (const auto& q : *cloud) work.points.push_back(q.getVector3fMap().cast<double>());
+  R.normals_estimated = true;
+  R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours, P.orientation_neighbours,
+                                              threads, &R.orientation_parts);
+  auto with = pcl::make_shared<Cloud>();
+  for (std::size_t i = 0; i < work.points.size(); ++i) {
+    if (work.normals[i].squaredNorm() == 0) {
+      ++R.without_normal;
+      continue;
     }
-    cloud = with;
+    pcl::PointNormal q = (*cloud)[i];
+    q.getNormalVector3fMap() = work.normals[i].cast<float>();
+    with->push_back(q);
   }
-  R.seconds_normals = secondsSince(t0);
+  cloud = with;
+}
 
-  // Surface: screened Poisson, then the parts worth keeping, cleaned like a mesh file.
-  t0 = std::chrono::steady_clock::now();
+// Screened Poisson on the cloud (local frame), back in the cloud's frame (origin added).
+TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P,
+                            const Eigen::Vector3d& origin) {
   pcl::Poisson<pcl::PointNormal> poisson;
   poisson.setDepth(P.poisson_depth);
   poisson.setSamplesPerNode(static_cast<float>(P.poisson_samples_per_node));
@@ -274,15 +251,76 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   TriangleMesh mesh;
   mesh.vertices.reserve(verts.size());
   for (const auto& v : verts) mesh.vertices.push_back(v.getVector3fMap().cast<double>() + origin);
+  const int nv = static_cast<int>(verts.size());
   for (const auto& p : poly.polygons) {
     if (p.vertices.size() != 3) continue;
     const Face f = {static_cast<int>(p.vertices[0]), static_cast<int>(p.vertices[1]),
                     static_cast<int>(p.vertices[2])};
-    if (f[0] < 0 || f[1] < 0 || f[2] < 0 || f[0] >= static_cast<int>(verts.size()) ||
-        f[1] >= static_cast<int>(verts.size()) || f[2] >= static_cast<int>(verts.size()))
-      continue;
-    mesh.faces.push_back(f);
+    if (f[0] >= 0 && f[1] >= 0 && f[2] >= 0 && f[0] < nv && f[1] < nv && f[2] < nv)
+      mesh.faces.push_back(f);
   }
+  return mesh;
+}
+
+// The share of the surface's vertices farther than coverage_distance from every point.
+double uncoveredFraction(const TriangleMesh& mesh, const Cloud& cloud, double distance,
+                         const Eigen::Vector3d& origin, int threads) {
+  std::vector<float> xyz;
+  xyz.reserve(3 * cloud.size());
+  for (const auto& q : cloud) xyz.insert(xyz.end(), {q.x, q.y, q.z});
+  const KdTree3f tree(xyz.data(), cloud.size());
+  const float limit2 = static_cast<float>(distance * distance);
+  long far = 0;
+#pragma omp parallel for num_threads(threadCount(threads)) reduction(+ : far)
+  for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
+    const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
+    float d2 = 0;
+    if (tree.nearest(q.data(), &d2) < 0 || d2 > limit2) ++far;
+  }
+  return static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
+}
+
+}  // namespace
+
+TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
+                                     CloudSurfaceReport* report_out, int threads,
+                                     const std::string& what) {
+  CloudSurfaceReport local_report;
+  CloudSurfaceReport& R = report_out ? *report_out : local_report;
+  R = CloudSurfaceReport();
+  R.points = static_cast<long>(input.points.size());
+  if (static_cast<long>(input.points.size()) < kMinCloudPoints)
+    throw Error(what + ": only " + std::to_string(input.points.size()) +
+                " points (a cloud needs at least " + std::to_string(kMinCloudPoints) + ")");
+  const double diag = boundingBoxDiagonal(input.points);
+  if (!(diag > 0) || !std::isfinite(diag)) throw Error(what + ": the points have no extent");
+  const Eigen::Vector3d origin = boxCentre(input.points);
+  const bool given = input.hasNormals();
+
+  // Everything runs in a frame centred on the cloud: float keeps the digits there.
+  auto t0 = std::chrono::steady_clock::now();
+  auto cloud = pcl::make_shared<Cloud>();
+  cloud->resize(input.points.size());
+  for (std::size_t i = 0; i < input.points.size(); ++i) {
+    pcl::PointNormal& q = (*cloud)[i];
+    q.getVector3fMap() = (input.points[i] - origin).cast<float>();
+    q.getNormalVector3fMap() =
+        given ? input.normals[i].cast<float>() : Eigen::Vector3f::Zero().eval();
+    q.curvature = 0;
+  }
+  cleanUp(cloud, P, diag, given, R);
+  if (static_cast<long>(cloud->size()) < kMinCloudPoints)
+    throw Error(what + ": only " + std::to_string(cloud->size()) +
+                " points left after downsampling and outlier removal");
+  R.seconds_cleanup = secondsSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  if (!given) addNormals(cloud, P, threads, R);
+  R.seconds_normals = secondsSince(t0);
+
+  // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
+  t0 = std::chrono::steady_clock::now();
+  TriangleMesh mesh = poissonSurface(cloud, P, origin);
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
   R.dropped_component_vertices = dropSmallComponents(
       mesh, static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())));
@@ -296,23 +334,8 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   R.surface_components = stats.components;
   R.surface_genus = stats.genus;
 
-  // Coverage: how much of the surface lies far from every point.
-  {
-    std::vector<float> xyz;
-    xyz.reserve(3 * cloud->size());
-    for (const auto& q : *cloud) xyz.insert(xyz.end(), {q.x, q.y, q.z});
-    const KdTree3f tree(xyz.data(), cloud->size());
-    const float limit2 = static_cast<float>(std::pow(P.coverage_distance * diag, 2));
-    long far = 0;
-#pragma omp parallel for num_threads(threadCount(threads)) reduction(+ : far)
-    for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
-      const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
-      float d2 = 0;
-      if (tree.nearest(q.data(), &d2) < 0 || d2 > limit2) ++far;
-    }
-    R.uncovered_fraction =
-        static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
-  }
+  R.uncovered_fraction =
+      uncoveredFraction(mesh, *cloud, P.coverage_distance * diag, origin, threads);
   if (R.uncovered_fraction > P.max_uncovered) {
     R.encloses_volume = false;
     char text[320];
