@@ -1,5 +1,5 @@
-# Installs medskel into a private prefix, then configures, builds and runs samples/consumer and
-# samples/embed against it: find_package(medskel) works for another project.
+# Installs medskel into a private prefix, then configures, builds and runs samples/consumer,
+# samples/embed and samples/embed_cloud against it: find_package(medskel) works for another project.
 file(REMOVE_RECURSE ${WORK})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix
                 RESULT_VARIABLE rc OUTPUT_QUIET)
@@ -10,7 +10,8 @@ endif()
 # without yaml-cpp and VTK, the private dependencies of config, render and app.
 set(hide_consumer -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON -DCMAKE_DISABLE_FIND_PACKAGE_VTK=ON)
 set(hide_embed "")
-foreach(sample consumer embed)
+set(hide_embed_cloud "")
+foreach(sample consumer embed embed_cloud)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE}/samples/${sample} -B ${WORK}/${sample}
                   -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release ${hide_${sample}}
                   "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${FLAGS}"
