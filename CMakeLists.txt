@@ -17,7 +17,12 @@ option(MEDSKEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBeh
 
 if(MEDSKEL_SANITIZE)
   # float-cast-overflow is not part of -fsanitize=undefined; no recovery: the first report fails.
-  set(MEDSKEL_SANITIZE_FLAGS "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g1")
+  # EIGEN_MALLOC_ALREADY_ALIGNED: under ASan Eigen switches to its own aligned allocator (it
+  # does not trust ASan's malloc), while the system's PCL libraries use plain malloc; a point
+  # cloud that pcl::VoxelGrid (in libpcl_filters) fills and medskel frees would then be freed
+  # with the wrong routine. glibc's and ASan's malloc both align to 16 bytes, which is all
+  # Eigen needs here.
+  set(MEDSKEL_SANITIZE_FLAGS "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g1 -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
   string(APPEND CMAKE_CXX_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")
   string(APPEND CMAKE_EXE_LINKER_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")
   string(APPEND CMAKE_SHARED_LINKER_FLAGS " ${MEDSKEL_SANITIZE_FLAGS}")

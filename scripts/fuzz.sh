@@ -18,7 +18,7 @@ cmake --build "$FUZZ_DIR" -j "$JOBS"
 mkdir -p "$FUZZ_DIR/crashes"
 status=0
 summary=()
-for fuzzer in ply obj off stl config; do
+for fuzzer in ply obj off stl xyz plycloud config; do
   corpus="$FUZZ_DIR/corpus/$fuzzer"
   mkdir -p "$corpus"
   log="$FUZZ_DIR/$fuzzer.log"

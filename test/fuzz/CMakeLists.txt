@@ -17,11 +17,21 @@ add_library(fuzz_readers STATIC
   ${ROOT}/modules/common/src/triangle_mesh.cpp ${ROOT}/modules/common/src/geometry.cpp
   ${ROOT}/modules/common/src/file_input.cpp ${ROOT}/modules/common/src/curve_skeleton.cpp
   ${ROOT}/modules/io/src/mesh_io.cpp ${ROOT}/modules/io/src/ply.cpp ${ROOT}/modules/io/src/skeleton_export.cpp
-  ${ROOT}/modules/io/src/skeleton_io.cpp)
+  ${ROOT}/modules/io/src/skeleton_io.cpp ${ROOT}/modules/io/src/cloud_io.cpp)
 target_include_directories(fuzz_readers PUBLIC ${ROOT}/modules/common/include ${ROOT}/modules/io/include)
-target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen)
+target_include_directories(fuzz_readers PUBLIC ${PCL_INCLUDE_DIRS})  # cloud_io.cpp: PCD reader
+target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen pcl_io pcl_common)
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
                        -fno-sanitize-recover=all -g -O1)
+
+# The cloud formats medskel parses itself (PCD goes through PCL's reader).
+foreach(format xyz plycloud)
+  add_executable(fuzz_${format} fuzz_cloud.cpp)
+  target_compile_definitions(fuzz_${format} PRIVATE MEDSKEL_FUZZ_FORMAT="${format}")
+  target_compile_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
+  target_link_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
+  target_link_libraries(fuzz_${format} PRIVATE fuzz_readers)
+endforeach()
 
 foreach(format ply obj off stl)
   add_executable(fuzz_${format} fuzz_mesh.cpp)
@@ -39,7 +49,7 @@ add_executable(fuzz_config fuzz_config.cpp ${ROOT}/modules/config/src/config.cpp
                ${CMAKE_CURRENT_BINARY_DIR}/default_yaml.cpp)
 target_include_directories(fuzz_config PRIVATE ${ROOT}/modules/config/include ${ROOT}/modules/pipeline/include
   ${ROOT}/modules/medial/include ${ROOT}/modules/geodesic/include ${ROOT}/modules/surface_skeleton/include
-  ${ROOT}/modules/curve_skeleton/include ${PCL_INCLUDE_DIRS})
+  ${ROOT}/modules/curve_skeleton/include ${ROOT}/modules/cloud/include ${PCL_INCLUDE_DIRS})
 target_compile_options(fuzz_config PRIVATE ${FUZZ_FLAGS})
 target_link_options(fuzz_config PRIVATE ${FUZZ_FLAGS})
 target_link_libraries(fuzz_config PRIVATE fuzz_readers yaml-cpp)

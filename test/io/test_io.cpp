@@ -9,6 +9,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
+#include "medskel/io/cloud_io.h"
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/ply.h"
@@ -484,6 +485,38 @@ TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
     ::closedir(d);
   }
   EXPECT_GE(files, 11);
+}
+
+// The cloud fuzzers' corpora: every seed parses to at least kMinCloudPoints points with finite
+// coordinates (and unit normals when it has normals); a saved crash input is refused cleanly.
+TEST(FuzzCorpus, EveryCloudFileIsReadOrRefusedCleanly) {
+  int files = 0;
+  for (const char* fuzzer : {"xyz", "plycloud"}) {
+    const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/" + fuzzer;
+    DIR* d = ::opendir(dir.c_str());
+    ASSERT_NE(d, nullptr) << dir;
+    while (dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      if (name[0] == '.') continue;
+      SCOPED_TRACE(name);
+      std::ifstream in(dir + "/" + name, std::ios::binary);
+      const std::string data((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      const bool seed = name.compare(0, 5, "crash") != 0;
+      try {
+        const PointSet c =
+            parsePointCloudData(data, std::string(fuzzer) == "xyz" ? "xyz" : "ply", name);
+        EXPECT_GE(static_cast<long>(c.points.size()), kMinCloudPoints);
+        for (const auto& p : c.points) EXPECT_TRUE(p.allFinite());
+        for (const auto& n : c.normals) EXPECT_NEAR(n.norm(), 1.0, 1e-9);
+      } catch (const Error& err) {
+        EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
+      }
+      ++files;
+    }
+    ::closedir(d);
+  }
+  EXPECT_GE(files, 5);
 }
 
 // Zero-area faces once were dropped, which opens the surface (a closed genus-38 lattice with 638

@@ -203,6 +203,17 @@ PointSet readXyz(const std::string& path, const std::string& data, CloudReadRepo
 
 }  // namespace
 
+PointSet parsePointCloudData(const std::string& data, const std::string& format,
+                             const std::string& name, CloudReadReport* report_out) {
+  CloudReadReport local_report;
+  CloudReadReport& report = report_out ? *report_out : local_report;
+  report = CloudReadReport();
+  report.format = format == "txt" ? "xyz" : format;
+  if (format == "ply") return readPlyCloud(name, data, report);
+  if (format == "xyz" || format == "txt") return readXyz(name, data, report);
+  throw Error(name + ": unknown point cloud format '" + format + "' (expected xyz or ply)");
+}
+
 bool isPointCloudFile(const std::string& path) {
   const std::string ext = lowerExt(path);
   if (ext == "pcd" || ext == "xyz" || ext == "txt") return true;
@@ -222,14 +233,8 @@ PointSet loadPointCloud(const std::string& path, CloudReadReport* report_out,
     report.format = "pcd";
     return readPcd(path, report);
   }
-  if (ext == "ply") {
-    report.format = "ply";
-    return readPlyCloud(path, data, report);
-  }
-  if (ext == "xyz" || ext == "txt") {
-    report.format = "xyz";
-    return readXyz(path, data, report);
-  }
+  if (ext == "ply" || ext == "xyz" || ext == "txt")
+    return parsePointCloudData(data, ext, path, &report);
   throw Error(path + ": unknown point cloud extension '" + ext +
               "' (expected .pcd, .ply, .xyz or .txt)");
 }

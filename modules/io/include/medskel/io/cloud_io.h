@@ -30,6 +30,11 @@ bool isPointCloudFile(const std::string& path);
 PointSet loadPointCloud(const std::string& path, CloudReadReport* report = nullptr,
                         std::string* file_bytes = nullptr);
 
+/** loadPointCloud() on a file's bytes in memory, for the formats medskel parses itself: `format`
+ *  is "xyz" (also .txt) or "ply"; `name` stands for the path in messages. */
+PointSet parsePointCloudData(const std::string& data, const std::string& format,
+                             const std::string& name, CloudReadReport* report = nullptr);
+
 /** The fewest points a cloud may have (fewer cannot bound a volume worth skeletonising). */
 constexpr long kMinCloudPoints = 16;
 
