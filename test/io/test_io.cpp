@@ -1,11 +1,14 @@
 #include <dirent.h>
 #include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
@@ -653,4 +656,54 @@ TEST(SkeletonIo, EveryOutputReadsBackAsWritten) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("importance"), std::string::npos) << e.what();
   }
+}
+
+// PCD through PCL's reader in its three encodings, from an organised 8 x 4 cloud with three NaN
+// points (a depth image's holes): 29 points kept, 3 counted as dropped, normals given and unit.
+TEST(CloudIo, OrganisedPcdInEveryEncodingDropsTheNaNs) {
+  pcl::PointCloud<pcl::PointNormal> organised(8, 4);
+  for (std::uint32_t r = 0; r < 4; ++r)
+    for (std::uint32_t c = 0; c < 8; ++c) {
+      pcl::PointNormal& p = organised.at(c, r);
+      p.x = 0.1f * c, p.y = 0.2f * r, p.z = 0.01f * c * r;
+      p.normal_x = 0, p.normal_y = 0, p.normal_z = 2;  // not unit: the reader normalises
+    }
+  for (int k : {3, 12, 30}) organised[k].x = std::numeric_limits<float>::quiet_NaN();
+  for (int encoding = 0; encoding < 3; ++encoding) {
+    const std::string path = test::tempDir() + "/organised" + std::to_string(encoding) + ".pcd";
+    pcl::PCDWriter writer;
+    if (encoding == 2)
+      writer.writeBinaryCompressed(path, organised);
+    else
+      writer.write(path, organised, encoding == 1);
+    CloudReadReport report;
+    const PointSet c = loadPointCloud(path, &report);
+    SCOPED_TRACE(encoding);
+    EXPECT_EQ(report.points_read, 32);
+    EXPECT_EQ(report.non_finite_dropped, 3);
+    ASSERT_EQ(c.points.size(), 29u);
+    ASSERT_TRUE(report.normals_given);
+    EXPECT_NEAR(c.normals[0].z(), 1.0, 1e-12);
+    EXPECT_NEAR(c.points[28].x(), 0.7, 1e-6);  // the last point, (7, 3)
+    EXPECT_NEAR(c.points[28].z(), 0.21, 1e-6);
+  }
+}
+
+// Clouds written by medskel (PCD with double x y z, PLY, text) read back exactly, far from the
+// origin too; a .ply with faces is a mesh, not a cloud.
+TEST(CloudIo, DoublePrecisionRoundTripInEveryFormat) {
+  PointSet s = shapes::sampleCloud(shapes::sphere(1.0, 2), shapes::CloudSampling());
+  for (auto& p : s.points) p += Eigen::Vector3d(3e5, 5e6, 10);
+  for (const char* ext : {"pcd", "ply", "xyz"}) {
+    const std::string path = test::tempDir() + "/far." + ext;
+    savePointCloud(path, s);
+    EXPECT_TRUE(isPointCloudFile(path)) << ext;
+    const PointSet r = loadPointCloud(path);
+    ASSERT_EQ(r.points.size(), s.points.size()) << ext;
+    ASSERT_TRUE(r.hasNormals()) << ext;
+    for (std::size_t i = 0; i < s.points.size(); ++i) ASSERT_EQ(r.points[i], s.points[i]) << ext;
+  }
+  const std::string mesh = test::tempDir() + "/mesh.ply";
+  saveMesh(mesh, shapes::sphere(1.0, 1));
+  EXPECT_FALSE(isPointCloudFile(mesh));
 }
