@@ -31,13 +31,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 int threadCount(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
 
-std::vector<float> floatXyz(const std::vector<Eigen::Vector3d>& points) {
-  std::vector<float> xyz;
-  xyz.reserve(3 * points.size());
-  for (const auto& p : points) xyz.insert(xyz.end(), {float(p.x()), float(p.y()), float(p.z())});
-  return xyz;
-}
-
 Eigen::Vector3d boxCentre(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d lo = points[0], hi = points[0];
   for (const auto& p : points) {
@@ -98,17 +91,16 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
 
   // Orientation: Prim's minimum spanning tree over the k-nearest-neighbour graph, per part,
   // each part rooted at its highest point with its normal turned up.
-  const std::vector<float> xyz = floatXyz(cloud.points);
-  std::vector<float> local(xyz.size());
-  for (std::size_t i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) local[3 * i + d] = float(cloud.points[i][d] - centre[d]);
-  const KdTree3f tree(local.data(), n);
+  // The PCA cloud's centred float positions, 4 floats apart (x y z and padding).
+  const float* local = &(*pcl_cloud)[0].x;
+  constexpr std::size_t kStride = sizeof(pcl::PointXYZ) / sizeof(float);
+  const KdTree3f tree(local, n, kStride);
   const int k = std::min<int>(orientation_neighbours + 1, static_cast<int>(n));
   std::vector<int> nbr(n * k, -1);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
   for (long i = 0; i < static_cast<long>(n); ++i) {
     std::vector<float> d2(k);
-    tree.knn(&local[3 * i], k, &nbr[i * k], d2.data());
+    tree.knn(local + kStride * i, k, &nbr[i * k], d2.data());
   }
   // Symmetric graph: j in knn(i) or i in knn(j).
   std::vector<std::pair<int, int>> pairs;

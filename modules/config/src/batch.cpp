@@ -24,13 +24,8 @@ std::string resolve(const std::string& base, const std::string& path) {
 }
 // Meshes, and the clouds a scanner writes (.txt is left to manifests: folders hold notes too).
 bool isBatchInput(const std::string& name) {
-  if (isMeshFileName(name)) return true;
-  const auto dot = name.find_last_of('.');
-  if (dot == std::string::npos) return false;
-  std::string ext = name.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == "pcd" || ext == "xyz";
+  const std::string ext = lowerExtension(name);
+  return isMeshFileName(name) || ext == "pcd" || ext == "xyz";
 }
 std::string at(const std::string& path, const YAML::Node& n) {
   return path + ":" + std::to_string(n.Mark().line + 1);

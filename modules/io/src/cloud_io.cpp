@@ -14,20 +14,12 @@
 #include "medskel/common/error.h"
 #include "medskel/common/file_input.h"
 #include "medskel/common/triangle_mesh.h"
+#include "medskel/io/mesh_io.h"
 #include "medskel/io/ply.h"
 
 namespace medskel {
 
 namespace {
-
-std::string lowerExt(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot + 1);
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // The header of a PLY file declares no face element, or one with zero faces.
 bool plyHasNoFaces(const std::string& path) {
@@ -215,7 +207,7 @@ PointSet parsePointCloudData(const std::string& data, const std::string& format,
 }
 
 bool isPointCloudFile(const std::string& path) {
-  const std::string ext = lowerExt(path);
+  const std::string ext = lowerExtension(path);
   if (ext == "pcd" || ext == "xyz" || ext == "txt") return true;
   return ext == "ply" && plyHasNoFaces(path);
 }
@@ -225,7 +217,7 @@ PointSet loadPointCloud(const std::string& path, CloudReadReport* report_out,
   CloudReadReport local_report;
   CloudReadReport& report = report_out ? *report_out : local_report;
   report = CloudReadReport();
-  const std::string ext = lowerExt(path);
+  const std::string ext = lowerExtension(path);
   std::string local;
   std::string& data = file_bytes ? *file_bytes : local;
   data = readRegularFile(path, "point cloud file");
@@ -241,7 +233,7 @@ PointSet loadPointCloud(const std::string& path, CloudReadReport* report_out,
 
 void savePointCloud(const std::string& path, const PointSet& cloud,
                     const std::vector<int>* skeleton_node) {
-  const std::string ext = lowerExt(path);
+  const std::string ext = lowerExtension(path);
   const std::size_t n = cloud.points.size();
   const bool normals = cloud.hasNormals();
   const bool nodes = skeleton_node && skeleton_node->size() == n;

@@ -21,8 +21,6 @@
 
 namespace medskel {
 
-namespace {
-
 std::string lowerExtension(const std::string& path) {
   const auto dot = path.find_last_of('.');
   const auto slash = path.find_last_of('/');
@@ -32,6 +30,8 @@ std::string lowerExtension(const std::string& path) {
                  [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
+
+namespace {
 
 std::string readWholeFile(const std::string& path) { return readRegularFile(path, "mesh file"); }
 

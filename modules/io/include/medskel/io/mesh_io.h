@@ -51,6 +51,9 @@ TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report
 /** Writes `mesh` as .ply (binary), .obj or .off, chosen by extension, atomically. */
 void saveMesh(const std::string& path, const TriangleMesh& mesh);
 
+/** The extension of `path` in lower case ("" when the file name has none). */
+std::string lowerExtension(const std::string& path);
+
 /** True for the extensions readMeshFile understands (case-insensitive). */
 bool isMeshFileName(const std::string& path);
 
