@@ -458,35 +458,47 @@ TEST(MeshStatistics, PinchedVertexIsSplitForTheGenus) {
   EXPECT_EQ(computeStatistics(torus).nonmanifold_vertices, 0);
 }
 
+namespace {
+// Calls `each(name, bytes, seed)` for every file of test/fuzz/corpus/<fuzzer>; a file whose name
+// starts with "crash" is a saved crash input, every other one a seed. Returns the file count.
+template <class Each>
+int forEachCorpusFile(const std::string& fuzzer, Each each) {
+  const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/" + fuzzer;
+  DIR* d = ::opendir(dir.c_str());
+  EXPECT_NE(d, nullptr) << dir;
+  if (!d) return 0;
+  int files = 0;
+  while (dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name[0] == '.') continue;
+    SCOPED_TRACE(name);
+    std::ifstream in(dir + "/" + name, std::ios::binary);
+    const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    each(name, data, name.compare(0, 5, "crash") != 0);
+    ++files;
+  }
+  ::closedir(d);
+  return files;
+}
+}  // namespace
+
 // Every file of the fuzzers' corpora (test/fuzz/corpus: the seeds, and every input that once
 // crashed a reader) is read or refused with medskel::Error, never anything worse; the seeds,
 // valid files of each format, are read.
 TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
   int files = 0;
-  for (const char* format : {"ply", "obj", "off", "stl"}) {
-    const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/" + format;
-    DIR* d = ::opendir(dir.c_str());
-    ASSERT_NE(d, nullptr) << dir;
-    while (dirent* e = ::readdir(d)) {
-      const std::string name = e->d_name;
-      if (name[0] == '.') continue;
-      SCOPED_TRACE(name);
-      std::ifstream in(dir + "/" + name, std::ios::binary);
-      const std::string data((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-      const bool seed = name.compare(0, 5, "crash") != 0;
-      try {
-        TriangleMesh m = parseMeshData(data, format, name);
-        MeshCleaningReport report;
-        cleanMesh(m, report, name);
-        EXPECT_GT(m.faces.size(), 0u);
-      } catch (const Error& err) {
-        EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
-      }
-      ++files;
-    }
-    ::closedir(d);
-  }
+  for (const char* format : {"ply", "obj", "off", "stl"})
+    files +=
+        forEachCorpusFile(format, [&](const std::string& name, const std::string& data, bool seed) {
+          try {
+            TriangleMesh m = parseMeshData(data, format, name);
+            MeshCleaningReport report;
+            cleanMesh(m, report, name);
+            EXPECT_GT(m.faces.size(), 0u);
+          } catch (const Error& err) {
+            EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
+          }
+        });
   EXPECT_GE(files, 11);
 }
 
@@ -495,29 +507,18 @@ TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
 TEST(FuzzCorpus, EveryCloudFileIsReadOrRefusedCleanly) {
   int files = 0;
   for (const char* fuzzer : {"xyz", "plycloud"}) {
-    const std::string dir = std::string(MEDSKEL_SOURCE_DIR) + "/test/fuzz/corpus/" + fuzzer;
-    DIR* d = ::opendir(dir.c_str());
-    ASSERT_NE(d, nullptr) << dir;
-    while (dirent* e = ::readdir(d)) {
-      const std::string name = e->d_name;
-      if (name[0] == '.') continue;
-      SCOPED_TRACE(name);
-      std::ifstream in(dir + "/" + name, std::ios::binary);
-      const std::string data((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-      const bool seed = name.compare(0, 5, "crash") != 0;
-      try {
-        const PointSet c =
-            parsePointCloudData(data, std::string(fuzzer) == "xyz" ? "xyz" : "ply", name);
-        EXPECT_GE(static_cast<long>(c.points.size()), kMinCloudPoints);
-        for (const auto& p : c.points) EXPECT_TRUE(p.allFinite());
-        for (const auto& n : c.normals) EXPECT_NEAR(n.norm(), 1.0, 1e-9);
-      } catch (const Error& err) {
-        EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
-      }
-      ++files;
-    }
-    ::closedir(d);
+    const std::string format = std::string(fuzzer) == "xyz" ? "xyz" : "ply";
+    files +=
+        forEachCorpusFile(fuzzer, [&](const std::string& name, const std::string& data, bool seed) {
+          try {
+            const PointSet c = parsePointCloudData(data, format, name);
+            EXPECT_GE(static_cast<long>(c.points.size()), kMinCloudPoints);
+            for (const auto& p : c.points) EXPECT_TRUE(p.allFinite());
+            for (const auto& n : c.normals) EXPECT_NEAR(n.norm(), 1.0, 1e-9);
+          } catch (const Error& err) {
+            EXPECT_FALSE(seed) << "a seed was refused: " << err.what();
+          }
+        });
   }
   EXPECT_GE(files, 5);
 }
