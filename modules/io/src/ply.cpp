@@ -349,10 +349,15 @@ PlyData PlyData::parse(const std::string& data, const std::string& path) {
       if (e.properties.empty() && e.count > 0 && (e.name == "vertex" || e.name == "face"))
         throw Error(path + ": element '" + e.name + "' has no properties");
     }
-    if (needed > available + 1)
-      throw Error(path + ": the header declares more data (at least " +
-                  std::to_string(static_cast<long long>(needed)) + " bytes) than the file holds (" +
-                  std::to_string(static_cast<long long>(available)) + " bytes after the header)");
+    if (needed > available + 1) {
+      // %.0f: a declared size can exceed every integer type (1e18 rows of 12 bytes).
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    ": the header declares more data (at least %.0f bytes) than the file holds "
+                    "(%.0f bytes after the header)",
+                    needed, available);
+      throw Error(path + text);
+    }
   }
   PlyData ply;
   Reader reader(path, data, pos, fmt);
