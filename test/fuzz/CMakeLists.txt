@@ -24,21 +24,20 @@ target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen pcl_io pcl_common)
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
                        -fno-sanitize-recover=all -g -O1)
 
+# One libFuzzer binary per format: `source` is the harness, MEDSKEL_FUZZ_FORMAT the format.
+function(add_reader_fuzzer format source)
+  add_executable(fuzz_${format} ${source})
+  target_compile_definitions(fuzz_${format} PRIVATE MEDSKEL_FUZZ_FORMAT="${format}")
+  target_compile_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
+  target_link_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
+  target_link_libraries(fuzz_${format} PRIVATE fuzz_readers)
+endfunction()
+foreach(format ply obj off stl)
+  add_reader_fuzzer(${format} fuzz_mesh.cpp)
+endforeach()
 # The cloud formats medskel parses itself (PCD goes through PCL's reader).
 foreach(format xyz plycloud)
-  add_executable(fuzz_${format} fuzz_cloud.cpp)
-  target_compile_definitions(fuzz_${format} PRIVATE MEDSKEL_FUZZ_FORMAT="${format}")
-  target_compile_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
-  target_link_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
-  target_link_libraries(fuzz_${format} PRIVATE fuzz_readers)
-endforeach()
-
-foreach(format ply obj off stl)
-  add_executable(fuzz_${format} fuzz_mesh.cpp)
-  target_compile_definitions(fuzz_${format} PRIVATE MEDSKEL_FUZZ_FORMAT="${format}")
-  target_compile_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
-  target_link_options(fuzz_${format} PRIVATE ${FUZZ_FLAGS})
-  target_link_libraries(fuzz_${format} PRIVATE fuzz_readers)
+  add_reader_fuzzer(${format} fuzz_cloud.cpp)
 endforeach()
 
 file(READ ${ROOT}/config/default.yaml MEDSKEL_DEFAULT_YAML)
