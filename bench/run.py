@@ -20,6 +20,17 @@ def run(cmd, timeout=None):
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=timeout)
     return p, time.time() - t0
 
+def medskel(path, out, what):
+    """medskel_pipeline on path into out: (report, stage seconds, peak MiB, wall s), or None."""
+    p, wall = run([os.path.join(tools, "medskel_pipeline"), path, out, "--no-render", "--quiet"] +
+                  sum((["--set", e] for e in extra), []))
+    if p.returncode != 0:
+        print("medskel failed on %s: %s" % (what, p.stderr.strip()), file=sys.stderr)
+        return None
+    rep = json.load(open(os.path.join(out, "report.json")))
+    return (rep, {s["name"]: s["seconds"] for s in rep["stages"]},
+            max(s["peak_rss_mib"] for s in rep["stages"]), wall)
+
 meshes = []
 if os.path.isdir(mesh_dir):
     for name in sorted(os.listdir(mesh_dir)):
@@ -35,16 +46,10 @@ for n in sizes:
 rows = []
 for name, path, generated in meshes:
     out = os.path.join(work, name)
-    cmd = [os.path.join(tools, "medskel_pipeline"), path, out, "--no-render", "--quiet"]
-    for s in extra:
-        cmd += ["--set", s]
-    p, wall = run(cmd)
-    if p.returncode != 0:
-        print("medskel failed on %s: %s" % (name, p.stderr.strip()), file=sys.stderr)
+    done = medskel(path, out, name)
+    if done is None:
         continue
-    rep = json.load(open(os.path.join(out, "report.json")))
-    stages = {s["name"]: s["seconds"] for s in rep["stages"]}
-    peak = max(s["peak_rss_mib"] for s in rep["stages"])
+    rep, stages, peak, wall = done
     q = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
                         os.path.join(out, "medial_points.ply")])[0].stdout)
     anchors = [w for w in rep.get("warnings", []) if "anchors" in w]
@@ -120,14 +125,10 @@ for n in clouds:
         run([os.path.join(tools, "medskel_make_shape"), "double_torus", path, "--resolution", "16",
              "--cloud", str(n), "--no-normals"])
     out = os.path.join(work, "cloud_%d" % n)
-    p, wall = run([os.path.join(tools, "medskel_pipeline"), path, out, "--no-render", "--quiet"] +
-                  sum((["--set", e] for e in extra), []))
-    if p.returncode != 0:
-        print("medskel failed on the %d-point cloud: %s" % (n, p.stderr.strip()), file=sys.stderr)
+    done = medskel(path, out, "the %d-point cloud" % n)
+    if done is None:
         continue
-    rep = json.load(open(os.path.join(out, "report.json")))
-    st = {x["name"]: x["seconds"] for x in rep["stages"]}
-    peak = max(x["peak_rss_mib"] for x in rep["stages"])
+    rep, st, peak, wall = done
     lines.append("| %d | " % n + " | ".join("%.2f" % st.get(k, 0) for k in cloud_steps) +
                  " | %.2f | %.2f | %.0f | %.2f | %d | %d | %d |" % (
                      sum(st.values()), wall, peak, peak * 1024 / n, rep["cloud"]["surface_vertices"],
