@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <random>
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
@@ -237,30 +239,68 @@ TEST(ShrinkingBallKernels, MortonOrderIsZOrder) {
   EXPECT_TRUE(mortonOrder({}).empty());
 }
 
-// The nearest triangle around some samples, the triangles holding the excluded vertex skipped:
-// of two parallel triangles at heights 1 and 2 above the centre, the lower; excluded, the
-// upper; and the hit's nearest vertex.
-TEST(ShrinkingBallKernels, NearestTriangleAroundSamples) {
-  const std::vector<Eigen::Vector3d> V = {{-1, -1, 1}, {1, -1, 1}, {0, 2, 1},
-                                          {-1, -1, 2}, {1, -1, 2}, {0.1, 0.2, 2}};
-  std::vector<pcl::Vertices> faces(2);
-  faces[0].vertices = {0, 1, 2};
-  faces[1].vertices = {3, 4, 5};
-  // vertex -> faces CSR
-  const std::vector<int> offsets = {0, 1, 2, 3, 4, 5, 6}, vf = {0, 0, 0, 1, 1, 1};
-  const auto at = [&](int v) { return V[v]; };
-  const int samples[2] = {2, 5};
-  TriangleHit hit =
-      nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 2, -1, offsets, vf, faces, at);
-  EXPECT_EQ(hit.face, 0);
-  EXPECT_NEAR(hit.distance, 1.0, 1e-12);
-  EXPECT_NEAR((hit.point - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-12);
-  hit = nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 2, 1, offsets, vf, faces, at);
-  EXPECT_EQ(hit.face, 1);
-  EXPECT_NEAR(hit.distance, 2.0, 1e-12);
-  EXPECT_EQ(hit.vertex, 5);  // (0.1, 0.2, 2) is nearest to (0, 0, 2)
-  hit = nearestTriangleAround(Eigen::Vector3d::Zero(), samples, 0, -1, offsets, vf, faces, at);
-  EXPECT_EQ(hit.face, -1);
+// The exact nearest-triangle query against brute force over every triangle, on a mesh whose
+// triangles vary in size 100:1 (a fine sphere and six huge triangles across it): for query centres
+// with the true vertex clearance, random limits and an excluded vertex, the same face (or none) and
+// the same distance. A small exact case checks the hit's fields: two parallel triangles at heights
+// 1 and 2 above the centre give the lower; with its corner excluded, the upper, with the corner
+// nearest the hit.
+TEST(ShrinkingBallKernels, TriangleSizeClassesMatchBruteForce) {
+  {
+    const std::vector<Eigen::Vector3d> V = {{-1, -1, 1}, {1, -1, 1}, {0, 2, 1},
+                                            {-1, -1, 2}, {1, -1, 2}, {0.1, 0.2, 2}};
+    const TriangleSizeClasses t(V, {{0, 1, 2}, {3, 4, 5}});
+    TriangleHit hit = t.nearestWithin(Eigen::Vector3d::Zero(), 10, 1.4, -1);
+    EXPECT_EQ(hit.face, 0);
+    EXPECT_NEAR(hit.distance, 1.0, 1e-12);
+    EXPECT_NEAR((hit.point - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-12);
+    hit = t.nearestWithin(Eigen::Vector3d::Zero(), 10, 1.4, 1);
+    EXPECT_EQ(hit.face, 1);
+    EXPECT_NEAR(hit.distance, 2.0, 1e-12);
+    EXPECT_EQ(hit.vertex, 5);  // (0.1, 0.2, 2) is nearest to (0, 0, 2)
+    EXPECT_EQ(t.nearestWithin(Eigen::Vector3d::Zero(), 0.9, 1.4, -1).face, -1);  // beyond limit
+    EXPECT_EQ(t.nearestAround(Eigen::Vector3d::Zero(), 5).face, 1);
+  }
+  TriangleMesh m = shapes::sphere(1.0, 4);
+  std::vector<Face> faces = m.faces;
+  // Six huge triangles (100 times the sphere's edges) through and around the sphere.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.2, 1.2), lim(0.0, 1.0);
+  for (int k = 0; k < 6; ++k) {
+    const int base = static_cast<int>(m.vertices.size());
+    for (int j = 0; j < 3; ++j) m.vertices.emplace_back(3 * u(rng), 3 * u(rng), 3 * u(rng));
+    faces.push_back({base, base + 1, base + 2});
+  }
+  const TriangleSizeClasses t(m.vertices, faces);
+  int hits = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector3d c(u(rng), u(rng), u(rng));
+    double clearance = std::numeric_limits<double>::infinity();
+    for (const Face& f : faces)
+      for (int v : f) clearance = std::min(clearance, (m.vertices[v] - c).norm());
+    const double limit = clearance * lim(rng);
+    const int exclude = k % 3 == 0 ? faces[k % faces.size()][0] : -1;
+    int best = -1;
+    double best_d = limit;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const Face& F = faces[f];
+      if (F[0] == exclude || F[1] == exclude || F[2] == exclude) continue;
+      const double d =
+          (closestPointOnTriangle(c, m.vertices[F[0]], m.vertices[F[1]], m.vertices[F[2]]) - c)
+              .norm();
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(f);
+      }
+    }
+    const TriangleHit hit = t.nearestWithin(c, limit, clearance, exclude);
+    ASSERT_EQ(hit.face, best) << k;
+    if (best >= 0) {
+      EXPECT_DOUBLE_EQ(hit.distance, best_d);
+      ++hits;
+    }
+  }
+  EXPECT_GT(hits, 40);  // the huge triangles come close to centres far from every corner
 }
 
 // The triangle kernel on a tiny exact input: a sample p at the origin facing down (inward +z)

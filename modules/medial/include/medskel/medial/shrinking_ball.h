@@ -1,7 +1,12 @@
 #pragma once
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <vector>
+
+#include "medskel/common/kd_tree.h"
+#include "medskel/common/triangle_mesh.h"
 
 namespace medskel {
 
@@ -29,15 +34,41 @@ struct TriangleHit {
   int vertex = -1;  ///< the face's vertex nearest to `point` (the first on ties)
 };
 
-/** Among the triangles incident to samples[0..count) (CSR `face_offsets` / `vertex_faces` into
- *  `polygons`, each a list of three vertex indices), those without the vertex `exclude`, the
- *  one nearest to `c` (the first found on ties). `point(v)` gives vertex v's position. */
-template <class Polygons, class PointAt>
-TriangleHit nearestTriangleAround(const Eigen::Vector3d& c, const int* samples, int count,
-                                  int exclude, const std::vector<int>& face_offsets,
-                                  const std::vector<int>& vertex_faces, const Polygons& polygons,
-                                  PointAt&& point);
+/** Exact nearest-triangle queries for balls whose corners are known to lie outside: the
+ *  triangles grouped by size, each group with a FLANN kd-tree over its triangles' centroids
+ *  (docs/algorithms.md section 1). A triangle whose three corners are at least `clearance` from
+ *  c and which lies within `rho` of its centroid (rho: the centroid's distance to its farthest
+ *  corner) is no closer to c than sqrt(clearance^2 - rho^2): for x = sum l_i v_i,
+ *  |x - c|^2 = sum l_i |v_i - c|^2 - sum l_i |v_i - x|^2, and the last sum is at most rho^2.
+ *  So a query only visits the groups of triangles large against the ball, and none at all when
+ *  the mesh is fine against it. Group k holds rho in [2^k, 2^(k+1)) x the smallest rho; a
+ *  group's tree is built on its first query (thread-safe). */
+class TriangleSizeClasses {
+ public:
+  /** `vertices` and `faces` are copied. */
+  TriangleSizeClasses(std::vector<Eigen::Vector3d> vertices, std::vector<Face> faces);
+  ~TriangleSizeClasses();
+
+  /** The triangle nearest to c among those closer than `limit` and without the vertex
+   *  `exclude` (hit.face = -1 when there is none), given that every corner of every triangle is
+   *  at least `clearance` from c. */
+  TriangleHit nearestWithin(const Eigen::Vector3d& c, double limit, double clearance,
+                            int exclude) const;
+  /** The distance from c to the nearest triangle holding the vertex v, with the point. */
+  TriangleHit nearestAround(const Eigen::Vector3d& c, int v) const;
+
+  std::size_t numFaces() const { return faces_.size(); }
+  const std::vector<Eigen::Vector3d>& vertices() const { return vertices_; }
+
+ private:
+  struct Group;
+  const KdTree3f& treeOf(const Group& group) const;
+  std::vector<Eigen::Vector3d> vertices_;
+  std::vector<Face> faces_;
+  std::vector<double> rho_;
+  std::vector<Eigen::Vector3f> centroid_;
+  std::vector<std::unique_ptr<Group>> groups_;
+  std::vector<int> face_offsets_, vertex_faces_;  // vertex -> faces (CSR)
+};
 
 }  // namespace medskel
-
-#include "medskel/medial/impl/shrinking_ball.hpp"

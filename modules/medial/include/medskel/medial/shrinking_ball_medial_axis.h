@@ -13,6 +13,7 @@
 #include "medskel/common/parameters.h"
 #include "medskel/common/point_types.h"
 #include "medskel/common/surface.h"
+#include "medskel/medial/shrinking_ball.h"
 
 namespace medskel {
 
@@ -28,8 +29,16 @@ struct ShrinkingBallStats {
   std::size_t warm_restarts = 0;  ///< warm starts redone from the initial radius (denoising)
   std::size_t contact_moved = 0;  ///< f2 replaced by a farther contact (contact tolerance)
   std::size_t face_shrunk = 0;    ///< balls shrunk further against a crossing triangle
+  std::size_t fan_clamped = 0;    ///< radius cut to the distance of the faces around p
+  /// With triangles: valid balls whose centre is at least kEmptyBallShare x radius from every
+  /// point of every triangle (-1 without triangles).
+  long empty = -1;
   double mean_iterations = 0.0;
 };
+
+/** A ball counts as empty of the surface when its centre is at least this share of its radius
+ *  from every point of every triangle (ShrinkingBallStats::empty). */
+constexpr double kEmptyBallShare = 0.97;
 
 /** Surface-skeleton points by shrinking balls (Ma, Bae and Choi 2012), docs/algorithms.md
  * section 1.
@@ -57,8 +66,14 @@ struct ShrinkingBallStats {
  *
  *  With the mesh's triangles (setInputPolygons), a ball that is empty of samples but crosses a
  *  triangle (a thin part sampled more coarsely than its thickness: the centre would land
- *  outside the shape) keeps shrinking against the closest point of that triangle; triangles
- *  around p itself, and intrusions shallower than the contact tolerance, are ignored. */
+ *  outside the shape) keeps shrinking against the closest point of the nearest such triangle,
+ *  found exactly among all triangles (TriangleSizeClasses); triangles around p itself, and
+ *  intrusions shallower than the contact tolerance, are ignored there. The faces around p
+ *  then bound the radius: a ball tangent at p along the vertex normal dips into a face at
+ *  angle theta to it by r (1 - cos theta), which no ball centred on that line avoids (a
+ *  convex corner of a polyhedron touches no inscribed ball); where that is deeper than the
+ *  contact tolerance, the radius becomes the centre's distance to those faces, so that every
+ *  ball is empty of the whole surface. */
 /** Parameters of the shrinking-ball stage, with their defaults (see config/default.yaml). */
 struct ShrinkingBallParameters {
   double initial_radius = 0;  ///< initial ball radius; <= 0: the bounding-box diagonal
@@ -106,7 +121,7 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   }
   SearchPtr getSearchMethod() const { return search_; }
   /** The input as one Surface: its vertices and normals as the input cloud, its triangles as
-   *  the polygons, and its vertex-face incidence reused instead of built again. */
+   *  the polygons. */
   void setSurface(const Surface::ConstPtr& surface) {
     if constexpr (std::is_same_v<PointNT, pcl::PointNormal>) {
       this->setInputCloud(surface->cloud());
@@ -167,8 +182,8 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   enum Outcome : unsigned char { kValid, kNoNormal, kNeverShrank, kDenoised, kTooSmall, kMaxIter };
   /** One thread's query buffers. */
   struct Workspace {
-    pcl::Indices nn = pcl::Indices(8), shell, near = pcl::Indices(8);
-    std::vector<float> nn_d2 = std::vector<float>(8), shell_d2, near_d2 = std::vector<float>(8);
+    pcl::Indices nn = pcl::Indices(8), shell;
+    std::vector<float> nn_d2 = std::vector<float>(8), shell_d2;
     PointNT query;
   };
   /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
@@ -178,10 +193,8 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     int contact = -1;
     Outcome outcome = kMaxIter;
     int iterations = 0;
-    int last_found = 0;            // neighbours found by the last query (Workspace::nn)
-    bool query_at_centre = false;  // that query was made at the final centre
-    bool warm_restarted = false;   // a warm start met a denoising rule and was redone
-    bool face_shrunk = false;      // a triangle shrank the ball further
+    bool warm_restarted = false;  // a warm start met a denoising rule and was redone
+    bool face_shrunk = false;     // a triangle shrank the ball further
   };
   /** Distances are compared in double from float coordinates: this absorbs the float noise. */
   double tolerance() const { return 1e-6 * scale_; }
@@ -194,10 +207,15 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
                             double hint, Workspace& ws) const;
   /** Shrinks a sample-empty ball further while a triangle near its centre crosses it. */
   void shrinkAgainstTriangles(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& nrm,
-                              Ball& ball, Workspace& ws) const;
+                              Ball& ball) const;
+  /** With triangles: cuts the radius to the distance of the faces around p when they cross the
+   *  ball deeper than the contact tolerance; returns whether the ball is empty of the surface
+   *  (kEmptyBallShare). */
+  bool boundByFan(int i, const Ball& ball, MedialPoint& result, bool& clamped) const;
   void tallyStats(const PointCloudOut& output, const std::vector<unsigned char>& outcome,
                   const std::vector<int>& iterations, const std::vector<char>& moved,
-                  const std::vector<char>& face_shrunk, const std::vector<char>& warm_restarts);
+                  const std::vector<char>& face_shrunk, const std::vector<char>& warm_restarts,
+                  const std::vector<char>& clamped, const std::vector<char>& empty);
   virtual void computeImpl(PointCloudOut& output);
   /** The contact f2 of point i's ball (centre c, stored as `result`): the sample farthest from p
    *  within `shell_r` of the centre, starting from q_idx. */
@@ -208,12 +226,8 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
-  Surface::ConstPtr surface_;  // set by setSurface(): its incidence serves polygons_
-  // CSR vertex -> polygons: the surface's when polygons_ are its triangles, else built here
-  // (own_*) in initCompute.
-  std::vector<int> own_face_offsets_, own_vertex_faces_;
-  const std::vector<int>* face_offsets_ = nullptr;
-  const std::vector<int>* vertex_faces_ = nullptr;
+  std::shared_ptr<const TriangleSizeClasses> triangles_;  // polygons_ for exact queries
+  Surface::ConstPtr surface_;  // set by setSurface(): kept alive with its views
   Parameters params_;
   double denoise_planar_angle_ = 0, denoise_preserve_angle_ = 0;  // params_'s angles in radians
   unsigned threads_ = 0;

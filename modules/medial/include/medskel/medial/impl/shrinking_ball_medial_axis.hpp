@@ -40,29 +40,26 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   scale_ = (hi - lo).cast<double>().norm();
   if (!(scale_ > 0.0)) throw Error("ShrinkingBallMedialAxis: the input has no extent");
   effective_initial_radius_ = params_.initial_radius > 0.0 ? params_.initial_radius : scale_;
-  own_face_offsets_.clear();
-  own_vertex_faces_.clear();
-  face_offsets_ = &own_face_offsets_;
-  vertex_faces_ = &own_vertex_faces_;
-  if (polygons_ && surface_ && polygons_ == surface_->polygons() &&
-      static_cast<const void*>(input_.get()) == surface_->cloud().get()) {
-    face_offsets_ = &surface_->adjacency().face_offsets;
-    vertex_faces_ = &surface_->adjacency().vertex_faces;
-  } else if (polygons_) {
+  // The triangles (checked: three corners inside the cloud), for exact ball-triangle queries;
+  // a cloud with no finite coordinate there keeps NaN corners, which no query returns.
+  triangles_.reset();
+  if (polygons_) {
     const std::size_t nv = input_->size();
-    std::vector<std::pair<int, int>> vf;
-    vf.reserve(3 * polygons_->size());
-    for (std::size_t f = 0; f < polygons_->size(); ++f) {
+    std::vector<Face> faces(polygons_->size());
+    for (std::size_t f = 0; f < faces.size(); ++f) {
       const auto& poly = (*polygons_)[f];
       if (poly.vertices.size() != 3)
         throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
-      for (auto v : poly.vertices) {
-        if (static_cast<std::size_t>(v) >= nv)
+      for (int k = 0; k < 3; ++k) {
+        if (static_cast<std::size_t>(poly.vertices[k]) >= nv)
           throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
-        vf.emplace_back(static_cast<int>(v), static_cast<int>(f));
+        faces[f][k] = static_cast<int>(poly.vertices[k]);
       }
     }
-    buildCsr(static_cast<int>(nv), vf, own_face_offsets_, own_vertex_faces_);
+    std::vector<Eigen::Vector3d> at(nv);
+    for (std::size_t v = 0; v < nv; ++v)
+      at[v] = Eigen::Vector3d((*input_)[v].x, (*input_)[v].y, (*input_)[v].z);
+    triangles_ = std::make_shared<TriangleSizeClasses>(std::move(at), std::move(faces));
   }
   return true;
 }
@@ -170,7 +167,8 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
   // warm run that meets a denoising rule is redone from the initial radius, so that the rules
   // (which depend on the path of the shrinking) act exactly as without a warm start.
   Ball ball;
-  // With triangles, the last query (at the final centre) also serves the triangle check.
+  // With triangles, 8: a closed mesh keeps coincident vertices apart, and they must not hide the
+  // nearest other sample.
   const int k_query = polygons_ ? 8 : 4;
   constexpr double kWarm = 1.5;  // start radius / previous radius
   bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
@@ -183,8 +181,7 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
     ball.outcome = kMaxIter;
     int it = 0;
     for (it = 0; it < params_.max_iterations; ++it) {
-      const int found = ball.last_found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
-      ball.query_at_centre = true;
+      const int found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
       int cand = -1;
       for (int j = 0; j < found; ++j)
         if (ws.nn[j] != i && (point(ws.nn[j]) - p).squaredNorm() > coincident2) {
@@ -238,7 +235,6 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
       r = r_next;
       c = c_next;
       ball.contact = cand;
-      ball.query_at_centre = false;
     }
     ball.r = r;
     ball.c = c;
@@ -252,23 +248,14 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
 template <typename PointNT>
 void ShrinkingBallMedialAxis<PointNT>::shrinkAgainstTriangles(int i, const Eigen::Vector3d& p,
                                                               const Eigen::Vector3d& nrm,
-                                                              Ball& ball, Workspace& ws) const {
-  const auto& cloud = *input_;
-  const auto point = [&](int idx) {
-    return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
-  };
+                                                              Ball& ball) const {
   const double tol = tolerance();
   for (int refine = 0; refine < params_.max_iterations; ++refine) {
-    int found;
-    if (refine == 0 && ball.query_at_centre) {
-      ws.near = ws.nn;
-      found = ball.last_found;
-    } else {
-      found = knnAt(ball.c, 8, ws.near, ws.near_d2, ws.query);
-    }
-    const TriangleHit hit = nearestTriangleAround(ball.c, ws.near.data(), found, i, *face_offsets_,
-                                                  *vertex_faces_, *polygons_, point);
-    if (hit.face < 0 || hit.distance >= (1.0 - params_.contact_tolerance) * ball.r - tol) break;
+    // Every vertex is outside the ball (it is empty of samples, and shrinking along the normal
+    // keeps it inside the previous one), so only triangles large against it can cross it.
+    const TriangleHit hit = triangles_->nearestWithin(
+        ball.c, (1.0 - params_.contact_tolerance) * ball.r - tol, ball.r - tol, i);
+    if (hit.face < 0) break;
     const double r_next = shrinkingBallRadius(p, nrm, hit.point);
     if (!(r_next < ball.r) || !(r_next > 0)) break;
     ball.r = r_next;
@@ -279,12 +266,26 @@ void ShrinkingBallMedialAxis<PointNT>::shrinkAgainstTriangles(int i, const Eigen
 }
 
 template <typename PointNT>
+bool ShrinkingBallMedialAxis<PointNT>::boundByFan(int i, const Ball& ball, MedialPoint& result,
+                                                  bool& clamped) const {
+  const double tol = tolerance();
+  double r = ball.r;
+  const TriangleHit fan = triangles_->nearestAround(ball.c, i);
+  clamped = fan.face >= 0 && fan.distance < (1.0 - params_.contact_tolerance) * r - tol;
+  if (clamped) {
+    r = fan.distance;
+    result.radius = static_cast<float>(r);
+  }
+  return triangles_->nearestWithin(ball.c, kEmptyBallShare * r, ball.r - tol, -1).face < 0;
+}
+
+template <typename PointNT>
 void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
   const auto& cloud = *input_;
   const int n = static_cast<int>(indices_->size());
   std::vector<unsigned char> outcome(n);
   std::vector<int> iterations(n, 0);
-  std::vector<char> moved(n, 0), face_shrunk(n, 0), warm_restarts(n, 0);
+  std::vector<char> moved(n, 0), face_shrunk(n, 0), warm_restarts(n, 0), clamped(n, 0), empty(n, 0);
 
   // Visit order: Morton order of the points, in fixed blocks, so that a warm start can take the
   // previous point's radius and the result does not depend on the number of threads.
@@ -326,7 +327,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         Outcome& out = ball.outcome;
         // Shrink further against triangles that cross the sample-empty ball.
         if (polygons_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
-          shrinkAgainstTriangles(i, p, nrm, ball, ws);
+          shrinkAgainstTriangles(i, p, nrm, ball);
         face_shrunk[k] = ball.face_shrunk;
         if ((out == kValid || out == kMaxIter) && ball.r < params_.min_radius) out = kTooSmall;
         if ((out == kValid || out == kMaxIter) && ball.contact >= 0) {
@@ -341,6 +342,11 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
                                         ws.shell_d2, ws.query);
             moved[k] = result.f2 != ball.contact;
           }
+          if (triangles_) {
+            bool cut = false;
+            empty[k] = boundByFan(i, ball, result, cut);
+            clamped[k] = cut;
+          }
         }
         outcome[k] = static_cast<unsigned char>(out);
         output[k] = result;
@@ -348,26 +354,28 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       }
     }
   }
-  tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts);
+  tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts, clamped, empty);
   output.is_dense = stats_.valid == stats_.points;
 }
 
 template <typename PointNT>
-void ShrinkingBallMedialAxis<PointNT>::tallyStats(const PointCloudOut& output,
-                                                  const std::vector<unsigned char>& outcome,
-                                                  const std::vector<int>& iterations,
-                                                  const std::vector<char>& moved,
-                                                  const std::vector<char>& face_shrunk,
-                                                  const std::vector<char>& warm_restarts) {
+void ShrinkingBallMedialAxis<PointNT>::tallyStats(
+    const PointCloudOut& output, const std::vector<unsigned char>& outcome,
+    const std::vector<int>& iterations, const std::vector<char>& moved,
+    const std::vector<char>& face_shrunk, const std::vector<char>& warm_restarts,
+    const std::vector<char>& clamped, const std::vector<char>& empty) {
   const std::size_t n = outcome.size();
   stats_ = ShrinkingBallStats();
   stats_.points = n;
+  if (triangles_) stats_.empty = 0;
   double iter_sum = 0;
   for (std::size_t k = 0; k < n; ++k) {
     iter_sum += iterations[k];
     stats_.contact_moved += moved[k];
     stats_.face_shrunk += face_shrunk[k];
     stats_.warm_restarts += warm_restarts[k];
+    stats_.fan_clamped += clamped[k];
+    if (triangles_ && output[k].isValid()) stats_.empty += empty[k];
     switch (outcome[k]) {
       case kValid:
         ++stats_.valid;
