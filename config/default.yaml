@@ -31,6 +31,7 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
   min_branch_length: 0.03     # prune leaf branches shorter than this x diagonal ...
   branch_radius_factor: 1.0   # ... or shorter than this x the radius at their junction
   node_spacing: 0.01          # spacing of the graph's nodes along branches, x diagonal
+  max_junction_degree: 6      # a junction keeps at most this many branches (its least reaching leaf branches go); < 3 = off
 cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how they become a closed surface
   voxel_size: 0.002           # voxel-grid downsampling, cell x diagonal; 0 = off
   outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off

@@ -31,6 +31,7 @@ add_test(NAME consumer_sample COMMAND ${CMAKE_COMMAND}
 set_tests_properties(consumer_sample PROPERTIES TIMEOUT 600)
 medskel_add_test(test_geodesic geodesic/test_geodesic.cpp medskel::geodesic medskel::medial)
 medskel_add_test(test_curve_skeleton curve_skeleton/test_curve_skeleton.cpp medskel::pipeline)
+medskel_add_test(test_hard_shapes curve_skeleton/test_hard_shapes.cpp medskel::pipeline medskel::io)
 medskel_add_test(test_surface_skeleton surface_skeleton/test_surface_skeleton.cpp medskel::pipeline)
 medskel_add_test(test_config config/test_config.cpp medskel::config)
 medskel_add_test(test_app app/test_report.cpp medskel::app)

@@ -165,7 +165,14 @@ std::string RunReport::toJson() const {
     << ", \"invalid\": " << f.points - f.valid
     << ", \"mean_iterations\": " << num(f.mean_iterations)
     << ", \"hit_max_iterations\": " << f.hit_max_iterations << ", \"denoised\": " << f.denoised
-    << ", \"shrunk_against_triangles\": " << f.shrunk_against_triangles << "}";
+    << ", \"shrunk_against_triangles\": " << f.shrunk_against_triangles
+    << ", \"radius_bound_by_own_faces\": " << f.fan_clamped;
+  // The share of valid balls empty of every triangle (centre >= 0.97 r from each); null when
+  // the stage ran without triangles.
+  o << ", \"empty_ball_share\": "
+    << (f.empty_balls >= 0 && f.valid > 0 ? num(double(f.empty_balls) / double(f.valid))
+                                          : std::string("null"))
+    << "}";
   if (f.has_geodesic)
     o << ",\n    \"geodesic\": {\"mode\": " << jsonString(f.geodesic_mode)
       << ", \"anchor_spacing\": " << num(f.anchor_spacing)
@@ -179,7 +186,8 @@ std::string RunReport::toJson() const {
       << ", \"stop\": " << jsonString(f.stop)
       << "},\n    \"graph\": {\"collapsed_edges\": " << f.collapsed_edges
       << ", \"spurious_cycles_removed\": " << f.spurious_cycles_removed
-      << ", \"branches_pruned\": " << f.branches_pruned << "}";
+      << ", \"branches_pruned\": " << f.branches_pruned
+      << ", \"bursts_pruned\": " << f.bursts_pruned << "}";
   o << "},\n";
   o << "  \"stages\": [";
   for (std::size_t i = 0; i < stages.size(); ++i) {
@@ -329,6 +337,10 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.hit_max_iterations = m["hit_max_iterations"].as<long>(0);
       f.denoised = m["denoised"].as<long>(0);
       f.shrunk_against_triangles = m["shrunk_against_triangles"].as<long>(0);
+      f.fan_clamped = m["radius_bound_by_own_faces"].as<long>(0);
+      const YAML::Node share = m["empty_ball_share"];
+      f.empty_balls =
+          share && !share.IsNull() ? std::lround(number(share) * static_cast<double>(f.valid)) : -1;
     }
     if (fig && fig["geodesic"]) {
       const YAML::Node g = fig["geodesic"];
@@ -352,6 +364,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
         f.collapsed_edges = k["collapsed_edges"].as<long>(0);
         f.spurious_cycles_removed = k["spurious_cycles_removed"].as<long>(0);
         f.branches_pruned = k["branches_pruned"].as<long>(0);
+        f.bursts_pruned = k["bursts_pruned"].as<long>(0);
       }
     }
     for (const auto& s : j["stages"])

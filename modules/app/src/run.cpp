@@ -244,6 +244,8 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.hit_max_iterations = static_cast<long>(m.hit_max_iterations);
     f.denoised = static_cast<long>(m.denoised);
     f.shrunk_against_triangles = static_cast<long>(m.face_shrunk);
+    f.fan_clamped = static_cast<long>(m.fan_clamped);
+    f.empty_balls = m.empty;
     f.has_geodesic = last >= PipelineStage::Importance;
     f.geodesic_mode = r.geodesic_mode;
     f.anchor_spacing = r.anchor_spacing;
@@ -262,6 +264,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.collapsed_edges = static_cast<long>(k.collapsed_edges);
     f.spurious_cycles_removed = k.spurious_cycles_removed;
     f.branches_pruned = k.branches_pruned;
+    f.bursts_pruned = k.bursts_pruned;
   }
   for (const auto& t : r.timings)
     rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});

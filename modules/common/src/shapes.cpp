@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <queue>
 #include <random>
 #include <unordered_map>
 
@@ -13,6 +14,8 @@ namespace medskel {
 namespace shapes {
 
 namespace {
+
+bool has3(const Face& f, int v) { return f[0] == v || f[1] == v || f[2] == v; }
 
 // Orients every face so that its normal agrees with `outward(centroid)`.
 void orientFaces(TriangleMesh& m,
@@ -458,6 +461,164 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
   }
   for (auto& p : out.points) p += s.offset;
   if (!s.normals) out.normals.clear();
+  return out;
+}
+
+TriangleMesh decimate(const TriangleMesh& input, long target_faces) {
+  // Quadric error metrics (Garland and Heckbert 1997): each vertex carries the sum of the
+  // squared distances to its faces' planes, weighted by area; the edge whose collapse costs the
+  // least error goes first. A collapse must keep the surface a closed 2-manifold (the link
+  // condition: the edge's endpoints share exactly the two opposite vertices) and must not fold
+  // a face over (every moved face keeps its orientation within 78 degrees and a non-trivial
+  // area), so the genus never changes.
+  using Quadric = Eigen::Matrix4d;
+  std::vector<Eigen::Vector3d> pos = input.vertices;
+  std::vector<Face> faces = input.faces;
+  const int nv = static_cast<int>(pos.size());
+  std::vector<std::vector<int>> vfaces(nv);
+  std::vector<char> alive(faces.size(), 1);
+  std::vector<Quadric> q(nv, Quadric::Zero());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const Face& F = faces[f];
+    for (int v : F) vfaces[v].push_back(static_cast<int>(f));
+    const Eigen::Vector3d n = (pos[F[1]] - pos[F[0]]).cross(pos[F[2]] - pos[F[0]]);
+    const double area2 = n.norm();
+    if (!(area2 > 0)) continue;
+    const Eigen::Vector4d plane(n.x() / area2, n.y() / area2, n.z() / area2,
+                                -n.dot(pos[F[0]]) / area2);
+    const Quadric k = 0.5 * area2 * plane * plane.transpose();
+    for (int v : F) q[v] += k;
+  }
+  const auto errorAt = [](const Quadric& k, const Eigen::Vector3d& x) {
+    const Eigen::Vector4d h(x.x(), x.y(), x.z(), 1.0);
+    return h.dot(k * h);
+  };
+  struct Candidate {
+    double cost;
+    int a, b;
+    unsigned stamp_a, stamp_b;
+    bool operator<(const Candidate& o) const {
+      if (cost != o.cost) return cost > o.cost;  // min-heap
+      return std::make_pair(a, b) > std::make_pair(o.a, o.b);
+    }
+  };
+  std::vector<unsigned> stamp(nv, 0);
+  std::vector<char> removed(nv, 0);
+  const auto bestPosition = [&](int a, int b, double* cost) {
+    const Quadric k = q[a] + q[b];
+    const Eigen::Vector3d options[3] = {pos[a], pos[b], 0.5 * (pos[a] + pos[b])};
+    int best = 2;
+    double e = errorAt(k, options[2]);
+    for (int i = 0; i < 2; ++i) {
+      const double ei = errorAt(k, options[i]);
+      if (ei < e) {
+        e = ei;
+        best = i;
+      }
+    }
+    *cost = e + 1e-12 * (pos[a] - pos[b]).squaredNorm();  // ties: shorter edges first
+    return options[best];
+  };
+  const auto neighbours = [&](int v) {
+    std::vector<int> out;
+    for (int f : vfaces[v])
+      for (int w : faces[f])
+        if (w != v) out.push_back(w);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  };
+  std::priority_queue<Candidate> heap;
+  const auto push = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    double cost;
+    bestPosition(a, b, &cost);
+    heap.push({cost, a, b, stamp[a], stamp[b]});
+  };
+  for (const Face& F : faces)
+    for (int k = 0; k < 3; ++k)
+      if (F[k] < F[(k + 1) % 3])
+        push(F[k], F[(k + 1) % 3]);
+      else if (F[k] > F[(k + 1) % 3])
+        push(F[(k + 1) % 3], F[k]);
+  long live_faces = static_cast<long>(faces.size());
+  const auto faceNormal = [&](const Face& F, int moved, const Eigen::Vector3d& x) {
+    Eigen::Vector3d p[3];
+    for (int k = 0; k < 3; ++k) p[k] = F[k] == moved ? x : pos[F[k]];
+    return Eigen::Vector3d((p[1] - p[0]).cross(p[2] - p[0]));
+  };
+  while (live_faces > target_faces && !heap.empty()) {
+    const Candidate c = heap.top();
+    heap.pop();
+    if (removed[c.a] || removed[c.b] || stamp[c.a] != c.stamp_a || stamp[c.b] != c.stamp_b)
+      continue;
+    const int a = c.a, b = c.b;
+    std::vector<int> shared, opposite;
+    for (int f : vfaces[a])
+      if (has3(faces[f], b)) {
+        shared.push_back(f);
+        for (int w : faces[f])
+          if (w != a && w != b) opposite.push_back(w);
+      }
+    if (shared.size() != 2) continue;
+    std::sort(opposite.begin(), opposite.end());
+    const std::vector<int> na = neighbours(a), nb = neighbours(b);
+    std::vector<int> common;
+    std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
+    if (common != opposite || na.size() <= 3 || nb.size() <= 3) continue;
+    double cost;
+    const Eigen::Vector3d x = bestPosition(a, b, &cost);
+    bool fold = false;
+    for (int v : {a, b})
+      for (int f : vfaces[v]) {
+        if (has3(faces[f], a) && has3(faces[f], b)) continue;
+        const Eigen::Vector3d before =
+            (pos[faces[f][1]] - pos[faces[f][0]]).cross(pos[faces[f][2]] - pos[faces[f][0]]);
+        const Eigen::Vector3d after = faceNormal(faces[f], v, x);
+        if (!(after.dot(before) > 0.2 * after.norm() * before.norm()) ||
+            !(after.norm() > 1e-3 * before.norm()))
+          fold = true;
+      }
+    if (fold) continue;
+    for (int f : shared) {
+      alive[f] = 0;
+      --live_faces;
+    }
+    for (int f : vfaces[b]) {
+      if (!alive[f]) continue;
+      for (int& w : faces[f])
+        if (w == b) w = a;
+      vfaces[a].push_back(f);
+    }
+    for (int v : {a, opposite[0], opposite[1]}) {
+      auto& list = vfaces[v];
+      list.erase(std::remove_if(list.begin(), list.end(), [&](int f) { return !alive[f]; }),
+                 list.end());
+      std::sort(list.begin(), list.end());
+      list.erase(std::unique(list.begin(), list.end()), list.end());
+    }
+    vfaces[b].clear();
+    removed[b] = 1;
+    pos[a] = x;
+    q[a] += q[b];
+    ++stamp[a];  // only the edges at a changed their cost
+    for (int w : neighbours(a)) push(a, w);
+  }
+  TriangleMesh out;
+  std::vector<int> index(nv, -1);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (!alive[f]) continue;
+    Face F = faces[f];
+    for (int& v : F) {
+      if (index[v] < 0) {
+        index[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(pos[v]);
+      }
+      v = index[v];
+    }
+    out.faces.push_back(F);
+  }
+  computeVertexNormals(out);
   return out;
 }
 

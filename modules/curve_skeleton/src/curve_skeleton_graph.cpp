@@ -345,6 +345,76 @@ int pruneBranches(SkeletonGraph& g, double floor,
   return pruned;
 }
 
+int capJunctionDegree(SkeletonGraph& g, int max_degree,
+                      const std::function<double(const Eigen::Vector3d&)>& radius) {
+  // A junction with more branches than a body has limbs is the trace of a sheet that did not
+  // contract to a curve (a flat part's leftover disc, collapsed into spokes). Its leaf branches
+  // are ranked by how far their balls reach beyond the junction's (max over the branch's
+  // nodes x of |x - J| + r(x)): the spokes of a disc reach little beyond it, a limb far. The
+  // least reaching go until the junction has max_degree branches, or two if all are leaves.
+  if (max_degree < 3) return 0;
+  const int n = static_cast<int>(g.pos.size());
+  auto adj = g.adjacency();
+  std::vector<int> into(n);
+  std::iota(into.begin(), into.end(), 0);
+  std::vector<double> r(n, -1.0);
+  const auto radiusAt = [&](int x) {
+    if (r[x] < 0) r[x] = radius(g.pos[x]);
+    return r[x];
+  };
+  int pruned = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int j = 0; j < n; ++j) {
+      if (static_cast<int>(adj[j].size()) <= max_degree) continue;
+      struct Leaf {
+        double reach;
+        int first;
+        std::vector<int> nodes;
+      };
+      std::vector<Leaf> leaves;
+      for (int first : adj[j]) {
+        Leaf leaf{0.0, first, {}};
+        int prev = j, cur = first;
+        while (adj[cur].size() == 2) {
+          leaf.nodes.push_back(cur);
+          const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+          prev = cur;
+          cur = next;
+        }
+        if (adj[cur].size() != 1 || cur == j) continue;  // ends at a junction (or loops back)
+        leaf.nodes.push_back(cur);
+        for (int x : leaf.nodes)
+          leaf.reach = std::max(leaf.reach, (g.pos[x] - g.pos[j]).norm() + radiusAt(x));
+        leaves.push_back(std::move(leaf));
+      }
+      const int degree = static_cast<int>(adj[j].size());
+      const int others = degree - static_cast<int>(leaves.size());
+      const int keep_leaves = std::max(max_degree - others, others >= 2 ? 0 : 2 - others);
+      const int cut = static_cast<int>(leaves.size()) - std::max(0, keep_leaves);
+      if (cut <= 0) continue;
+      std::stable_sort(leaves.begin(), leaves.end(),
+                       [](const Leaf& a, const Leaf& b) { return a.reach < b.reach; });
+      for (int k = 0; k < cut; ++k) {
+        for (int x : leaves[k].nodes) {
+          into[x] = j;
+          g.weight[x] = 0;
+          adj[x].clear();
+        }
+        auto& list = adj[j];
+        list.erase(std::find(list.begin(), list.end(), leaves[k].first));
+        ++pruned;
+      }
+      changed = true;
+    }
+  }
+  if (pruned > 0) {
+    g.contract(into);
+    for (auto& w : g.weight) w = std::max(w, 1e-12);
+  }
+  return pruned;
+}
+
 SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
   const auto adj = g.adjacency();
   const int n = static_cast<int>(g.pos.size());
@@ -471,6 +541,7 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, CurveSkeleton& o
         return params_.branch_radius_factor > 0 ? params_.branch_radius_factor * distance(junction)
                                                 : 0.0;
       });
+  stats_.bursts_pruned = capJunctionDegree(g, params_.max_junction_degree, distance);
   stats_.nodes_before_resampling = g.pos.size();
   SkeletonGraph r = resampleBranches(g, params_.node_spacing * diag);
   out.nodes = r.pos;

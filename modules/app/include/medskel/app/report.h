@@ -56,6 +56,8 @@ struct RunReport {
     long points = 0, valid = 0;
     double mean_iterations = 0;
     long hit_max_iterations = 0, denoised = 0, shrunk_against_triangles = 0;
+    long fan_clamped = 0;   ///< radii bound by the faces around their own vertex
+    long empty_balls = -1;  ///< valid balls empty of every triangle; -1: not measured
     bool has_geodesic = false;
     std::string geodesic_mode;
     double anchor_spacing = 0, mean_visited_vertices = 0;
@@ -64,7 +66,7 @@ struct RunReport {
     long advection_iterations = 0, blocked = 0;
     double last_max_move = 0;
     std::string stop;
-    long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0;
+    long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0, bursts_pruned = 0;
   } figures;
 
   struct Stage {

@@ -55,6 +55,11 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
 TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction,
                                unsigned seed, int* inserted = nullptr);
 
+/** Failure-class generator: `input` (closed, oriented) coarsened by quadric-error edge
+ *  collapses to at most `target_faces` faces (fewer collapses where one would pinch or fold the
+ *  surface), as the coarse meshes of public repositories are. Closed, same genus. */
+TriangleMesh decimate(const TriangleMesh& input, long target_faces);
+
 /** How sampleCloud draws a point cloud from a closed mesh (the failure classes of scans). */
 struct CloudSampling {
   long points = 20000;

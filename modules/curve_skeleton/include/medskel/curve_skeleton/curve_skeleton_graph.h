@@ -19,6 +19,7 @@ struct CurveSkeletonGraphStats {
   std::size_t collapsed_edges = 0;
   int spurious_cycles_removed = 0;
   int branches_pruned = 0;
+  int bursts_pruned = 0;  ///< leaf branches removed to bring junctions to max_junction_degree
   std::size_t nodes_before_resampling = 0;
 };
 
@@ -61,6 +62,14 @@ int removeSpuriousCycles(SkeletonGraph& g, int target);
 int pruneBranches(SkeletonGraph& g, double floor,
                   const std::function<double(const Eigen::Vector3d&)>& extra);
 
+/** Step 3b: at every junction with more than `max_degree` branches (>= 3; less: off), its leaf
+ *  branches that reach least beyond the junction's ball (max over the branch's nodes x of
+ *  |x - J| + radius(x)) are merged into it until it has `max_degree` branches (or 2, if all its
+ *  branches are leaves). Branches between junctions, and so cycles, are never cut. Returns how
+ *  many leaf branches it merged. */
+int capJunctionDegree(SkeletonGraph& g, int max_degree,
+                      const std::function<double(const Eigen::Vector3d&)>& radius);
+
 /** Step 4: the graph resampled with nodes about `spacing` apart along every branch (junctions
  *  and leaves kept); vertex_node follows each old node to the nearest new node of its branch. */
 SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing);
@@ -69,8 +78,9 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing);
 struct CurveSkeletonGraphParameters {
   double min_branch_length = 0.03;  ///< prune leaf branches shorter than this, [0, 1] ...
   double branch_radius_factor =
-      1.0;                     ///< ... or shorter than this x their junction's radius, [0, 100]
-  double node_spacing = 0.01;  ///< node spacing along branches, (0, 1]
+      1.0;                      ///< ... or shorter than this x their junction's radius, [0, 100]
+  double node_spacing = 0.01;   ///< node spacing along branches, (0, 1]
+  int max_junction_degree = 6;  ///< junctions keep at most this many branches, [0, 64]; < 3 off
 
   template <class V>
   static void describe(V&& v) {
@@ -78,6 +88,7 @@ struct CurveSkeletonGraphParameters {
     v("min_branch_length", &P::min_branch_length, 0, 1, false);
     v("branch_radius_factor", &P::branch_radius_factor, 0, 100, false);
     v("node_spacing", &P::node_spacing, 0, 1, true);
+    v("max_junction_degree", &P::max_junction_degree, 0, 64, false);
   }
 };
 
@@ -89,10 +100,12 @@ struct CurveSkeletonGraphParameters {
  *     are contracted, shortest first, while the graph has more independent cycles than the
  *     surface's genus (the skeleton of a solid of genus g has exactly g);
  *  3. leaf branches shorter than max(min_branch_length * diagonal, branch_radius_factor *
- *     junction radius) are pruned into their junction, repeatedly;
+ *     junction radius) are pruned into their junction, repeatedly; then a junction with more
+ *     than max_junction_degree branches (a flat part's leftover disc, collapsed into spokes)
+ *     loses the leaf branches that reach least beyond its ball (capJunctionDegree);
  *  4. every branch is resampled with nodes `node_spacing * diagonal` apart.
  *  Parameters [defaults]: min branch length [0.03], branch radius factor [1.0], node spacing
- *  [0.01], all relative to the surface's bounding-box diagonal. */
+ *  [0.01], all relative to the surface's bounding-box diagonal; max junction degree [6]. */
 class CurveSkeletonGraph {
  public:
   using Ptr = std::shared_ptr<CurveSkeletonGraph>;
