@@ -43,6 +43,8 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
   coverage_distance: 0.02     # surface farther than this x diagonal from every point counts as uncovered ...
   max_uncovered: 0.25         # ... above this share the cloud does not enclose a volume (warning)
+mesh:                         # mesh files: how loading cleans them
+  max_hole_perimeter: 0.1     # fill holes whose perimeter is at most this x diagonal; larger stay open (warning); 0 = none
 run:
   threads: 0                  # worker threads; 0 = all cores
   render: true                # write the PNG pictures

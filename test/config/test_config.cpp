@@ -51,7 +51,7 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
                      EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
                      ++count;
                    });
-  EXPECT_EQ(count, 40);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
+  EXPECT_EQ(count, 41);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
                          // and the ten cloud.* keys
 }
 

@@ -7,10 +7,10 @@
 // by the stage and here, by brute force over every triangle.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <Eigen/Geometry>
 #include <functional>
 #include <string>
 #include <vector>
@@ -166,8 +166,8 @@ Figures measure(const std::string& name, TriangleMesh mesh) {
   std::printf(
       "%-28s V %6zu genus %2d cycles %2d comps %d max degree %d inside %.3f empty %.4f "
       "(stage %.4f)\n",
-      name.c_str(), mesh.vertices.size(), f.genus, f.cycles, f.components, f.max_degree,
-      f.inside, f.empty_brute, f.empty_stage);
+      name.c_str(), mesh.vertices.size(), f.genus, f.cycles, f.components, f.max_degree, f.inside,
+      f.empty_brute, f.empty_stage);
   return f;
 }
 
@@ -240,9 +240,8 @@ TEST(HardShapes, EllipsoidEndsFollowTheAxis) {
     SCOPED_TRACE(std::to_string(k.subdivisions) + (k.rotated ? " rotated" : ""));
     TriangleMesh m = shapes::ellipsoid(a, b, c, k.subdivisions);
     const Eigen::Matrix3d R =
-        k.rotated
-            ? Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix()
-            : Eigen::Matrix3d::Identity();
+        k.rotated ? Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
     for (auto& v : m.vertices) v = R * v;
     computeVertexNormals(m);
     const PipelineResult r = runPipeline(m, PipelineParameters());
@@ -258,4 +257,126 @@ TEST(HardShapes, EllipsoidEndsFollowTheAxis) {
     EXPECT_EQ(r.curve_skeleton.cycles(), 0);
     EXPECT_EQ(r.curve_skeleton.components(), 1);
   }
+}
+
+namespace {
+// `mesh` with the faces around each vertex of `centres` removed: one hole per centre.
+TriangleMesh withHoles(const TriangleMesh& mesh, const std::vector<int>& centres) {
+  TriangleMesh m = mesh;
+  std::vector<Face> kept;
+  for (const Face& f : m.faces) {
+    bool around = false;
+    for (int c : centres) around = around || f[0] == c || f[1] == c || f[2] == c;
+    if (!around) kept.push_back(f);
+  }
+  m.faces = kept;
+  return m;
+}
+MeshCleaningReport clean(TriangleMesh& m, const MeshCleaningParameters& p = {}) {
+  MeshCleaningReport report;
+  cleanMesh(m, report, "input.off", p);
+  return report;
+}
+bool said(const MeshCleaningReport& r, const std::string& words) {
+  for (const auto& w : r.warnings)
+    if (w.find(words) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+// The policy for non-manifold and open inputs (docs/algorithms.md, cleaning): an edge with four
+// faces (two cubes sharing an edge) is split so each cube is closed on its own; two solids
+// touching at a vertex (two tetrahedra tip to tip) get a vertex each; each repair is one line.
+TEST(CleaningPolicy, NonManifoldEdgesAndVerticesAreSplit) {
+  TriangleMesh cubes;
+  for (double dx : {0.0, -1.0}) {
+    TriangleMesh c = shapes::box(0.5, 0.5, 0.5, 1.0);
+    for (auto& v : c.vertices) v += Eigen::Vector3d(0.5 + dx, 0.5 + dx, 0.5);
+    const int base = static_cast<int>(cubes.vertices.size());
+    for (const auto& v : c.vertices) cubes.vertices.push_back(v);
+    for (Face f : c.faces) {
+      for (int& v : f) v += base;
+      cubes.faces.push_back(f);
+    }
+  }
+  // Weld the two cubes' copies of the edge x = y = 0 into one edge with four faces.
+  for (Face& f : cubes.faces)
+    for (int& v : f)
+      for (int w = 0; w < v; ++w)
+        if (cubes.vertices[w] == cubes.vertices[v]) {
+          v = w;
+          break;
+        }
+  const MeshStatistics raw = computeStatistics(cubes);
+  ASSERT_EQ(raw.nonmanifold_edges, 1);
+  MeshCleaningReport r = clean(cubes);
+  MeshStatistics s = computeStatistics(cubes);
+  EXPECT_EQ(r.split_edges, 1);
+  EXPECT_EQ(r.split_vertices, 2);  // the edge's two ends, one copy each
+  EXPECT_EQ(s.nonmanifold_edges, 0);
+  EXPECT_EQ(s.nonmanifold_vertices, 0);
+  EXPECT_EQ(s.boundary_edges, 0);
+  EXPECT_EQ(s.components, 2);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_TRUE(said(r, "input.off: split 1 non-manifold edge(s)"));
+  EXPECT_NEAR(std::abs(signedVolume(cubes)), 2.0, 1e-12);  // outward, both unit cubes
+
+  TriangleMesh tips;
+  tips.vertices = {{0, 0, 0}, {1, 0, -1},     {-0.5, 0.8, -1}, {-0.5, -0.8, -1},
+                   {1, 0, 1}, {-0.5, 0.8, 1}, {-0.5, -0.8, 1}};
+  tips.faces = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}, {1, 3, 2},
+                {0, 5, 4}, {0, 6, 5}, {0, 4, 6}, {4, 5, 6}};
+  r = clean(tips);
+  s = computeStatistics(tips);
+  EXPECT_EQ(r.split_edges, 0);
+  EXPECT_EQ(r.split_vertices, 1);
+  EXPECT_EQ(s.nonmanifold_vertices, 0);
+  EXPECT_EQ(s.components, 2);
+  EXPECT_EQ(s.boundary_edges, 0);
+  EXPECT_GT(signedVolume(tips), 0);
+}
+
+// Holes up to mesh.max_hole_perimeter (0.1 x diagonal) are filled, larger ones stay open with a
+// warning that names the size and the parameter; with the parameter raised they close too. A
+// torus with three small holes is closed again with genus 1, and its graph has its one cycle.
+TEST(CleaningPolicy, SmallHolesAreFilledLargeOnesNamed) {
+  const TriangleMesh sphere = shapes::sphere(1.0, 5);
+  TriangleMesh small = withHoles(sphere, {0, 100, 2000});
+  ASSERT_GT(computeStatistics(small).boundary_edges, 0);
+  MeshCleaningReport r = clean(small);
+  EXPECT_EQ(r.filled_holes, 3);
+  EXPECT_EQ(computeStatistics(small).boundary_edges, 0);
+  EXPECT_EQ(computeStatistics(small).genus, 0);
+  EXPECT_TRUE(said(r, "input.off: filled 3 hole(s)"));
+
+  TriangleMesh capped = sphere;
+  std::vector<Face> kept;
+  for (const Face& f : capped.faces)
+    if (capped.vertices[f[0]].z() < 0.8 || capped.vertices[f[1]].z() < 0.8 ||
+        capped.vertices[f[2]].z() < 0.8)
+      kept.push_back(f);
+  capped.faces = kept;
+  TriangleMesh copy = capped;
+  r = clean(capped);
+  EXPECT_EQ(r.filled_holes, 0);
+  EXPECT_GT(computeStatistics(capped).boundary_edges, 0);
+  EXPECT_TRUE(said(r, "1 hole(s) left open, the largest"));
+  EXPECT_TRUE(said(r, "mesh.max_hole_perimeter = 0.1"));
+  MeshCleaningParameters wide;
+  wide.max_hole_perimeter = 2;
+  r = clean(copy, wide);
+  EXPECT_EQ(r.filled_holes, 1);
+  EXPECT_EQ(computeStatistics(copy).genus, 0);
+
+  TriangleMesh torus = withHoles(shapes::torus(1.0, 0.3, 128, 48), {5, 3000, 5000});
+  r = clean(torus);
+  EXPECT_EQ(r.filled_holes, 3);
+  const MeshStatistics s = computeStatistics(torus);
+  EXPECT_EQ(s.boundary_edges, 0);
+  EXPECT_EQ(s.genus, 1);
+  PipelineParameters fast;
+  fast.geodesic.anchor_spacing = 0.02;
+  const PipelineResult run = runPipeline(torus, fast);
+  EXPECT_EQ(run.curve_skeleton.cycles(), 1);
+  EXPECT_EQ(run.curve_skeleton.components(), 1);
 }

@@ -342,7 +342,7 @@ class ItemRun {
     if (is_cloud_)
       cloud_ = loadPointCloud(input_, &cloud_read_, &bytes);
     else
-      surface_ = Surface::create(loadSurfaceMesh(input_, &cleaning_, &bytes));
+      surface_ = Surface::create(loadSurfaceMesh(input_, &cleaning_, &bytes, config_.params.mesh));
     input_bytes_ = bytes.size();
     input_sha256_ = sha256Hex(bytes);
     if (is_cloud_) {

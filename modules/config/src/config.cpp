@@ -86,6 +86,8 @@ const std::vector<Field>& schema() {
                           [](PipelineConfig& c) -> PP::Curve& { return c.params.curve; });
     addSection<CloudParameters>(
         f, "cloud", [](PipelineConfig& c) -> CloudParameters& { return c.params.cloud; });
+    addSection<MeshCleaningParameters>(
+        f, "mesh", [](PipelineConfig& c) -> MeshCleaningParameters& { return c.params.mesh; });
     f.push_back(
         I("run", "threads", 0, 1024, [](PipelineConfig& c) -> int& { return c.params.threads; }));
     f.push_back(B("run", "render", [](PipelineConfig& c) -> bool& { return c.render; }));

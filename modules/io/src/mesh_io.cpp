@@ -8,16 +8,19 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
 #include <new>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include "medskel/common/error.h"
 #include "medskel/common/file_input.h"
 #include "medskel/io/ply.h"
+#include "medskel/io/skeleton_export.h"
 
 namespace medskel {
 
@@ -400,6 +403,195 @@ void orientConsistently(TriangleMesh& m, MeshCleaningReport& report, const std::
                               " face(s) were oriented inward; the orientation was turned outward");
 }
 
+// Non-manifold edges and vertices become manifold: around an edge with more than two faces the
+// faces are sorted by their angle about the edge and paired with their neighbour (the pairing of
+// the two possible ones that joins more faces of opposite traversal, as two solids touching
+// along an edge are), and each vertex gets one copy per fan of faces joined across its manifold
+// (or paired) edges. Two solids that touch along an edge or at a point become two closed
+// components; a face left without a partner keeps a boundary edge. Works vertex by vertex on
+// the vertex-face table (no global edge sort); a vertex's copies relabel its faces, and the
+// edges at a copy are then seen with two faces from their other end. Returns whether the mesh
+// has boundary edges.
+bool splitNonManifold(TriangleMesh& m, MeshCleaningReport& report) {
+  const int nf = static_cast<int>(m.faces.size());
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<std::pair<int, int>> vf;
+  vf.reserve(3 * static_cast<std::size_t>(nf));
+  for (int f = 0; f < nf; ++f)
+    for (int v : m.faces[f]) vf.emplace_back(v, f);
+  std::vector<int> offsets, vertex_faces;
+  buildCsr(nv, vf, offsets, vertex_faces);  // faces of each vertex in increasing order
+  bool boundary = false;
+  struct Spoke {
+    int w, face;
+    bool forward;  // the face traverses v -> w
+  };
+  std::vector<Spoke> spokes;
+  std::vector<int> parent, copy_of_root;
+  std::vector<std::pair<double, int>> around;
+  for (int v = 0; v < nv; ++v) {
+    const int first = offsets[v], count = offsets[v + 1] - first;
+    if (count == 0) continue;
+    spokes.clear();
+    for (int t = 0; t < count; ++t) {
+      const Face& F = m.faces[vertex_faces[first + t]];
+      int k = 0;
+      while (F[k] != v) ++k;
+      spokes.push_back({F[(k + 1) % 3], t, true});
+      spokes.push_back({F[(k + 2) % 3], t, false});
+    }
+    std::sort(spokes.begin(), spokes.end(), [](const Spoke& x, const Spoke& y) {
+      return x.w != y.w ? x.w < y.w : x.face < y.face;
+    });
+    parent.resize(count);
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto root = [&](int x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    const auto join = [&](int x, int y) {
+      x = root(x), y = root(y);
+      if (x != y) parent[std::max(x, y)] = std::min(x, y);
+    };
+    for (std::size_t i = 0; i < spokes.size();) {
+      std::size_t j = i;
+      while (j < spokes.size() && spokes[j].w == spokes[i].w) ++j;
+      const std::size_t k = j - i;
+      if (k == 1) {
+        boundary = true;
+      } else if (k == 2) {
+        join(spokes[i].face, spokes[i + 1].face);
+      } else {
+        // Sorted by angle about the edge lo -> hi (the same from both ends).
+        const int w = spokes[i].w, lo = std::min(v, w), hi = std::max(v, w);
+        if (v == lo) ++report.split_edges;
+        const Eigen::Vector3d a = m.vertices[lo];
+        Eigen::Vector3d axis = m.vertices[hi] - a;
+        if (axis.norm() > 0) axis.normalize();
+        around.clear();
+        Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+        for (std::size_t c = i; c < j; ++c) {
+          const Face& F = m.faces[vertex_faces[first + spokes[c].face]];
+          int third = F[0];
+          for (int x : F)
+            if (x != v && x != w) third = x;
+          Eigen::Vector3d u = m.vertices[third] - a;
+          u -= axis * axis.dot(u);
+          if (c == i) ref = u;
+          double angle = std::atan2(axis.dot(ref.cross(u)), ref.dot(u));
+          if (!std::isfinite(angle)) angle = 0;
+          around.emplace_back(angle, static_cast<int>(c));
+        }
+        std::sort(around.begin(), around.end());
+        int best_offset = 0, best_score = -1;
+        for (int offset = 0; offset < 2; ++offset) {
+          int score = 0;
+          for (std::size_t t = 0; t + 1 < k; t += 2)
+            score += spokes[around[(t + offset) % k].second].forward !=
+                     spokes[around[(t + 1 + offset) % k].second].forward;
+          if (score > best_score) {
+            best_score = score;
+            best_offset = offset;
+          }
+        }
+        for (std::size_t t = 0; t + 1 < k; t += 2)
+          join(spokes[around[(t + best_offset) % k].second].face,
+               spokes[around[(t + 1 + best_offset) % k].second].face);
+        if (k % 2) boundary = true;
+      }
+      i = j;
+    }
+    // The fan of the first face keeps v; every other fan gets a copy.
+    copy_of_root.assign(count, -1);
+    copy_of_root[root(0)] = v;
+    for (int t = 0; t < count; ++t) {
+      const int r = root(t);
+      if (copy_of_root[r] < 0) {
+        copy_of_root[r] = static_cast<int>(m.vertices.size());
+        const Eigen::Vector3d at = m.vertices[v];
+        m.vertices.push_back(at);
+        ++report.split_vertices;
+      }
+      if (copy_of_root[r] != v)
+        for (int& x : m.faces[vertex_faces[first + t]])
+          if (x == v) x = copy_of_root[r];
+    }
+  }
+  return boundary;
+}
+
+// Boundary loops whose perimeter is at most `max_perimeter` are closed: a loop of three edges
+// by one triangle, a longer one by a fan around its centroid (a new vertex), each new face
+// traversing the loop against the faces it borders, so the orientation stays consistent.
+// Returns the perimeter of the largest loop left open (0 if none).
+double fillSmallHoles(TriangleMesh& m, double max_perimeter, MeshCleaningReport& report,
+                      long* open_holes) {
+  *open_holes = 0;
+  // Boundary half-edges a -> b: a face traverses a -> b and none b -> a (found at a).
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<std::pair<int, int>> vf;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f)
+    for (int v : m.faces[f]) vf.emplace_back(v, f);
+  std::vector<int> offsets, vertex_faces;
+  buildCsr(nv, vf, offsets, vertex_faces);
+  std::vector<std::vector<int>> next(nv);
+  for (int a = 0; a < nv; ++a)
+    for (int e = offsets[a]; e < offsets[a + 1]; ++e) {
+      const Face& F = m.faces[vertex_faces[e]];
+      int k = 0;
+      while (F[k] != a) ++k;
+      const int b = F[(k + 1) % 3];
+      bool back = false;  // some face at a traverses b -> a
+      for (int g = offsets[a]; g < offsets[a + 1] && !back; ++g) {
+        const Face& G = m.faces[vertex_faces[g]];
+        for (int t = 0; t < 3; ++t) back = back || (G[t] == b && G[(t + 1) % 3] == a);
+      }
+      if (!back) next[a].push_back(b);
+    }
+  std::vector<char> used(nv, 0);
+  double largest_open = 0;
+  for (int start = 0; start < nv; ++start) {
+    if (next[start].empty() || used[start]) continue;
+    std::vector<int> loop;
+    bool simple = true;
+    int v = start;
+    do {
+      if (next[v].size() != 1 || used[v]) {
+        simple = false;
+        break;
+      }
+      used[v] = 1;
+      loop.push_back(v);
+      v = next[v][0];
+    } while (v != start);
+    if (!simple || loop.size() < 3) {
+      ++*open_holes;
+      continue;
+    }
+    double perimeter = 0;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      perimeter += (m.vertices[loop[(i + 1) % loop.size()]] - m.vertices[loop[i]]).norm();
+      centre += m.vertices[loop[i]];
+    }
+    if (!(perimeter <= max_perimeter)) {
+      ++*open_holes;
+      largest_open = std::max(largest_open, perimeter);
+      continue;
+    }
+    if (loop.size() == 3) {
+      m.faces.push_back({loop[2], loop[1], loop[0]});
+    } else {
+      const int c = static_cast<int>(m.vertices.size());
+      m.vertices.push_back(centre / static_cast<double>(loop.size()));
+      for (std::size_t i = 0; i < loop.size(); ++i)
+        m.faces.push_back({loop[(i + 1) % loop.size()], loop[i], c});
+    }
+    ++report.filled_holes;
+  }
+  return largest_open;
+}
+
 }  // namespace
 
 bool isMeshFileName(const std::string& path) {
@@ -599,7 +791,8 @@ long repairZeroAreaFaces(TriangleMesh& m, MeshCleaningReport& report) {
 
 }  // namespace
 
-void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& what) {
+void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& what,
+               const MeshCleaningParameters& params) {
   report.input_vertices = static_cast<long>(m.vertices.size());
   report.input_faces = static_cast<long>(m.faces.size());
   if (m.vertices.empty()) throw Error(what + ": the mesh is empty (no vertices)");
@@ -694,8 +887,24 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
                                    report.collapsed_vertices - static_cast<long>(vertices.size());
   m.vertices.swap(vertices);
 
-  // 4. Orientation, 5. normals.
+  // 4. Non-manifold edges and vertices split, 5. orientation, 6. small holes filled,
+  //    7. normals.
+  const bool open = splitNonManifold(m, report);
+  if (report.split_edges || report.split_vertices)
+    report.warnings.push_back(what + ": split " + std::to_string(report.split_edges) +
+                              " non-manifold edge(s) and " + std::to_string(report.split_vertices) +
+                              " vertex copy(ies) so that every edge has two faces and every "
+                              "vertex one fan (solids touching at an edge or a point separate)");
   orientConsistently(m, report, what);
+  const double diag = boundingBoxDiagonal(m.vertices);
+  long open_holes = 0;
+  const double largest_open =
+      open ? fillSmallHoles(m, params.max_hole_perimeter * diag, report, &open_holes) : 0.0;
+  if (report.filled_holes)
+    report.warnings.push_back(what + ": filled " + std::to_string(report.filled_holes) +
+                              " hole(s) with a perimeter of at most " +
+                              shortestNumber(params.max_hole_perimeter) +
+                              " x diagonal (mesh.max_hole_perimeter)");
   const MeshStatistics stats = computeStatistics(m);
   const bool was_closed = any_zero && before.boundary_edges == 0 && before.nonmanifold_edges == 0;
   if (was_closed && (stats.boundary_edges > 0 || stats.genus != before.genus ||
@@ -708,19 +917,24 @@ void cleanMesh(TriangleMesh& m, MeshCleaningReport& report, const std::string& w
         " boundary edges): zero-area faces that neither an edge flip nor an edge collapse "
         "could remove were dropped");
   if (stats.boundary_edges > 0)
-    report.warnings.push_back(what + ": the mesh is not closed (" +
-                              std::to_string(stats.boundary_edges) +
-                              " boundary edges); inside and outside are not well defined");
+    report.warnings.push_back(
+        what + ": the mesh is not closed (" + std::to_string(stats.boundary_edges) +
+        " boundary edges, " + std::to_string(open_holes) + " hole(s) left open" +
+        (largest_open > 0 ? ", the largest " + shortestNumber(largest_open / diag) +
+                                " x diagonal round; mesh.max_hole_perimeter = " +
+                                shortestNumber(params.max_hole_perimeter) + " fills up to that"
+                          : std::string()) +
+        "); inside and outside are not well defined");
   computeVertexNormals(m);
 }
 
 TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report,
-                             std::string* file_bytes) {
+                             std::string* file_bytes, const MeshCleaningParameters& params) {
   MeshCleaningReport local;
   MeshCleaningReport& r = report ? *report : local;
   try {
     TriangleMesh m = readMeshFile(path, &r.triangulated_polygons, file_bytes);
-    cleanMesh(m, r, path);
+    cleanMesh(m, r, path, params);
     return m;
   } catch (const std::bad_alloc&) {
     throw Error(path + ": out of memory while reading and cleaning the mesh");
@@ -738,7 +952,10 @@ std::string MeshCleaningReport::toString() const {
     o << "; dropped " << dropped_degenerate_faces << " degenerate face(s)";
   if (dropped_duplicate_faces) o << "; dropped " << dropped_duplicate_faces << " duplicate face(s)";
   if (dropped_unused_vertices) o << "; dropped " << dropped_unused_vertices << " unused vertex(es)";
+  if (split_edges) o << "; split " << split_edges << " non-manifold edge(s)";
+  if (split_vertices) o << "; made " << split_vertices << " vertex copy(ies) for separate fans";
   if (flipped_faces) o << "; flipped " << flipped_faces << " face(s)";
+  if (filled_holes) o << "; filled " << filled_holes << " hole(s)";
   return o.str();
 }
 

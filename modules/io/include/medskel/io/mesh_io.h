@@ -19,8 +19,23 @@ struct MeshCleaningReport {
   long dropped_duplicate_faces = 0;  ///< the same three vertices twice
   long dropped_unused_vertices = 0;  ///< vertices no face uses
   long flipped_faces = 0;            ///< faces flipped to make the orientation consistent/outward
+  long split_edges = 0;     ///< non-manifold edges (3+ faces) whose faces were paired apart
+  long split_vertices = 0;  ///< vertex copies made so that every vertex has one fan of faces
+  long filled_holes = 0;    ///< boundary loops closed (perimeter <= max_hole_perimeter)
   std::vector<std::string> warnings;
   std::string toString() const;
+};
+
+/** How cleanMesh treats open meshes, with its default (config section `mesh`). */
+struct MeshCleaningParameters {
+  /// Holes (boundary loops) with a perimeter of at most this x the bounding-box diagonal are
+  /// filled; larger ones stay open, with a warning. [0, 10]; 0 = fill none.
+  double max_hole_perimeter = 0.1;
+
+  template <class V>
+  static void describe(V&& v) {
+    v("max_hole_perimeter", &MeshCleaningParameters::max_hole_perimeter, 0, 10, false);
+  }
 };
 
 /** Reads .ply (ascii or binary), .obj, .off and .stl (ascii or binary) into a raw mesh: no
@@ -38,15 +53,19 @@ TriangleMesh parseMeshData(const std::string& data, const std::string& format,
  *  vertices inside a closed surface stay distinct), drops faces with a repeated vertex, removes
  *  zero-area faces without opening the surface (edge flip or collapse; what cannot be repaired
  *  is dropped, with a warning if a closed input's topology changed), drops duplicate faces and
- * unused vertices, makes the orientation consistent and outward per component, and computes
- * angle-weighted vertex normals. `what` names the mesh in messages. Throws medskel::Error if
- * nothing usable is left. */
-void cleanMesh(TriangleMesh& mesh, MeshCleaningReport& report, const std::string& what);
+ * unused vertices, splits non-manifold edges (their faces paired by angle about the edge) and
+ * non-manifold vertices (one copy per fan), makes the orientation consistent and outward per
+ * component, fills holes up to params.max_hole_perimeter, and computes angle-weighted vertex
+ * normals. Each repair is reported as a warning line. `what` names the mesh in messages.
+ * Throws medskel::Error if nothing usable is left. */
+void cleanMesh(TriangleMesh& mesh, MeshCleaningReport& report, const std::string& what,
+               const MeshCleaningParameters& params = MeshCleaningParameters());
 
 /** readMeshFile + checks (not empty, has faces) + cleanMesh. `file_bytes`, when given, receives
  *  the file as read (for its content hash, without reading it twice). */
 TriangleMesh loadSurfaceMesh(const std::string& path, MeshCleaningReport* report = nullptr,
-                             std::string* file_bytes = nullptr);
+                             std::string* file_bytes = nullptr,
+                             const MeshCleaningParameters& params = MeshCleaningParameters());
 
 /** Writes `mesh` as .ply (binary), .obj or .off, chosen by extension, atomically. */
 void saveMesh(const std::string& path, const TriangleMesh& mesh);

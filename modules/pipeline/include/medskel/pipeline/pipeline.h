@@ -10,6 +10,7 @@
 #include "medskel/curve_skeleton/curve_skeleton_advection.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/geodesic/geodesic_importance.h"
+#include "medskel/io/mesh_io.h"
 #include "medskel/io/skeleton_io.h"  // saving and loading the outputs
 #include "medskel/medial/shrinking_ball_medial_axis.h"
 #include "medskel/surface_skeleton/surface_skeleton_reconstruction.h"
@@ -51,6 +52,8 @@ struct PipelineParameters {
   } curve;
   /// Point clouds only: how the cloud becomes a closed surface.
   CloudParameters cloud;
+  /// Mesh files: how loading cleans them (holes filled up to a size).
+  MeshCleaningParameters mesh;
   int threads = 0;  ///< worker threads, 0 = all cores
 };
 
