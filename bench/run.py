@@ -41,7 +41,24 @@ for n in sizes:
     path = os.path.join(work, "torus_%d.ply" % (64 * res * res))
     if not os.path.exists(path):
         run([os.path.join(tools, "medskel_make_shape"), "torus", path, "--resolution", str(res), "--r", "0.3"])
-    meshes.append(("torus_%d" % (64 * res * res), path, True))
+    meshes.append(("torus_%d" % (64 * res * res), path, "torus"))
+# The slow classes of real inputs: a genus-2 shape straight from marching tetrahedra (slivers,
+# needles, noisy normals; about 92 n^2 vertices at resolution n) at 50K, 200K and 1M vertices,
+# and a torus whose ring segments vary 100:1 in length. MEDSKEL_BENCH_MC sets the sizes.
+for n in [int(s) for s in os.environ.get("MEDSKEL_BENCH_MC", "50000 200000 1000000").split()]:
+    res = max(1, round(math.sqrt(n / 92.0)))
+    path = os.path.join(work, "mc_double_torus_r%d.ply" % res)
+    if not os.path.exists(path):
+        run([os.path.join(tools, "medskel_make_shape"), "double_torus", path, "--resolution", str(res), "--raw"])
+    meshes.append(("mc_double_torus_r%d" % res, path, "mc"))
+if os.environ.get("MEDSKEL_BENCH_GRADED", "200000"):
+    n = int(os.environ.get("MEDSKEL_BENCH_GRADED", "200000"))
+    res = max(1, round(math.sqrt(n / 64.0)))
+    path = os.path.join(work, "graded_torus_%d.ply" % (64 * res * res))
+    if not os.path.exists(path):
+        run([os.path.join(tools, "medskel_make_shape"), "torus", path, "--resolution", str(res), "--r", "0.3",
+             "--grading", "100"])
+    meshes.append(("graded_torus_%d" % (64 * res * res), path, "graded"))
 
 rows = []
 for name, path, generated in meshes:
@@ -90,27 +107,32 @@ for r in rows:
         r["quality"]["cycles"], str(cq.get("cycles", "-")), 100 * r["quality"]["inside_share"],
         "%.1f%%" % (100 * cq["inside_share"]) if cq else "-", r["quality"]["mean_distance_to_medial_rel"],
         "%.4f" % cq["mean_distance_to_medial_rel"] if cq else "-"))
-series = [r for r in rows if r["generated"]]
-if len(series) >= 2:
-    lines += ["", "Growth exponent k in seconds ~ V^k over the torus series (least squares in log-log):", ""]
+def growth(series, title):
+    out = []
+    if len(series) < 2:
+        return out
+    out += ["", "Growth exponent k in seconds ~ V^k over the %s series (least squares in log-log):" % title, ""]
     for st in names + ["total"]:
         xs = [math.log(r["vertices"]) for r in series]
         ys = [math.log(max(1e-4, r["total"] if st == "total" else r["stages"].get(st, 1e-4))) for r in series]
         mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
         k = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-        lines.append("- %s: %.2f" % (st, k))
-    lines += ["", "Local exponents between consecutive sizes (rho mode in brackets):", "",
-              "| from -> to | " + " | ".join(names) + " | total |", "|---|" + "---:|" * (len(names) + 1)]
+        out.append("- %s: %.2f" % (st, k))
+    out += ["", "Local exponents between consecutive sizes (rho mode in brackets):", "",
+            "| from -> to | " + " | ".join(names) + " | total |", "|---|" + "---:|" * (len(names) + 1)]
     for a, b in zip(series, series[1:]):
         def slope(st):
             ya = a["total"] if st == "total" else a["stages"].get(st, 1e-4)
             yb = b["total"] if st == "total" else b["stages"].get(st, 1e-4)
             return math.log(max(yb, 1e-4) / max(ya, 1e-4)) / math.log(b["vertices"] / a["vertices"])
-        lines.append("| %d (%s) -> %d (%s) | " % (a["vertices"], a["mode"], b["vertices"], b["mode"]) +
-                     " | ".join("%.2f" % slope(st) for st in names + ["total"]) + " |")
+        out.append("| %d (%s) -> %d (%s) | " % (a["vertices"], a["mode"], b["vertices"], b["mode"]) +
+                   " | ".join("%.2f" % slope(st) for st in names + ["total"]) + " |")
     big = series[-1]
-    lines.append("- peak memory at %d vertices: %.0f MiB = %.2f KiB per vertex" % (
+    out.append("- peak memory at %d vertices: %.0f MiB = %.2f KiB per vertex" % (
         big["vertices"], big["peak_mib"], big["peak_mib"] * 1024 / big["vertices"]))
+    return out
+lines += growth([r for r in rows if r["generated"] == "torus"], "torus")
+lines += growth([r for r in rows if r["generated"] == "mc"], "marching-tetrahedra genus-2")
 # Point clouds: a genus-2 shape sampled without normals, end to end (clean-up, normals and the
 # surface included). MEDSKEL_BENCH_CLOUDS sets the sizes.
 clouds = [int(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUDS", "100000 1000000").split()]

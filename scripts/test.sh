@@ -18,4 +18,11 @@ fi
 install_deps
 configure_and_build "${CMAKE_ARGS[@]}"
 cd "$BUILD_DIR"
-ctest --output-on-failure -j "$JOBS" "$@"
+EXCLUDE=()
+if [ -n "${CMAKE_ARGS[*]:-}" ]; then
+  # Under ASan the double torus's cloud variants take about 100 s each; five of them run the code
+  # paths of its exact-normals variant and of the other shapes' variants on other data, so the
+  # sanitizer run keeps that one (the Release run keeps all).
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)")
+fi
+ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

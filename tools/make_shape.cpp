@@ -1,5 +1,6 @@
 // medskel_make_shape: closed meshes of shapes with closed-form skeletons (samples, tests,
 // benchmarks).
+#include <cmath>
 #include <cstdio>
 
 #include "medskel/common/error.h"
@@ -35,7 +36,12 @@ int main(int argc, char** argv) {
          {"dense", "F", "cloud: the half x < centre F times denser", "1"},
          {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
-         {"seed", "N", "cloud: random seed", "1"}});
+         {"seed", "N", "cloud: random seed", "1"},
+         {"raw", "", "double_torus: the marching-tetrahedra triangles as they come (no relaxation)",
+          ""},
+         {"grading", "G", "torus: the longest major segment G times the shortest (irregular)", "1"},
+         {"decimate", "F", "coarsen to this share of the faces (quadric edge collapse, genus kept)",
+          "1"}});
     if (!args.parse(argc, argv)) return 0;
     const std::string shape = args.positional(0), out = args.positional(1);
     const double a = args.getDouble("a"), b = args.getDouble("b"), c = args.getDouble("c");
@@ -52,7 +58,7 @@ int main(int argc, char** argv) {
     } else if (shape == "ellipsoid")
       mesh = shapes::ellipsoid(a, b, c, n);
     else if (shape == "torus")
-      mesh = shapes::torus(R, r, 4 * n * 4, n * 4);
+      mesh = shapes::torus(R, r, 4 * n * 4, n * 4, args.getDouble("grading"));
     else if (shape == "capsule")
       mesh = shapes::capsule(r, h, 8 * n, 2 * n, 4 * n);
     else if (shape == "cylinder")
@@ -60,10 +66,14 @@ int main(int argc, char** argv) {
     else if (shape == "box")
       mesh = shapes::box(a, b, c, 1.0 / n);
     else if (shape == "double_torus")
-      mesh = shapes::doubleTorus(R, r, 1.0 / n);
+      mesh = shapes::doubleTorus(R, r, 1.0 / n, args.has("raw") ? 0 : 5);
     else
       throw tools::UsageError("unknown shape '" + shape +
                               "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus)");
+    const double keep = args.getDouble("decimate");
+    if (!(keep > 0 && keep <= 1)) throw tools::UsageError("--decimate must be in (0, 1]");
+    if (keep < 1)
+      mesh = shapes::decimate(mesh, static_cast<long>(std::ceil(keep * mesh.faces.size())));
     if (args.has("cloud")) {
       shapes::CloudSampling cs;
       cs.points = args.getInt("cloud");

@@ -88,6 +88,12 @@ TEST(Shapes, TopologyAndVolumeMatchClosedForms) {
   // so only bounded above here; the genus is the point.
   cases.push_back({"double_torus", shapes::doubleTorus(1.0, 0.35, 0.05), 2,
                    2 * 2 * kPi * kPi * 1.0 * 0.35 * 0.35, 0.10});
+  // Failure-class generators keep the shape: the raw marching-tetrahedra genus 2, a torus with
+  // ring segments varying 100:1 (coarse ones cut the tube's volume a little more).
+  cases.push_back({"raw double_torus", shapes::doubleTorus(1.0, 0.35, 0.05, 0), 2,
+                   2 * 2 * kPi * kPi * 1.0 * 0.35 * 0.35, 0.10});
+  cases.push_back(
+      {"graded torus", shapes::torus(1.0, 0.3, 400, 32, 100), 1, 2 * kPi * kPi * 1.0 * 0.09, 0.01});
   for (auto& sc : cases) {
     SCOPED_TRACE(sc.name);
     const auto s = computeStatistics(sc.mesh);
@@ -101,6 +107,19 @@ TEST(Shapes, TopologyAndVolumeMatchClosedForms) {
     ASSERT_EQ(sc.mesh.normals.size(), sc.mesh.vertices.size());
     for (const auto& n : sc.mesh.normals) ASSERT_NEAR(n.norm(), 1.0, 1e-9);
   }
+}
+
+// The graded torus's ring segments: the longest 100 times the shortest (within the sampling of
+// the cosine by 400 segments).
+TEST(Shapes, GradedTorusSegmentsSpanTheRatio) {
+  const TriangleMesh m = shapes::torus(1.0, 0.3, 400, 8, 100);
+  double lo = 1e9, hi = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double d = (m.vertices[((i + 1) % 400) * 8] - m.vertices[i * 8]).norm();
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  EXPECT_NEAR(hi / lo, 100, 5);
 }
 
 TEST(Shapes, SphereNormalsPointOutward) {

@@ -119,11 +119,16 @@ TriangleMesh ellipsoidUV(double a, double b, double c, int segments, int rings) 
   return m;
 }
 
-TriangleMesh torus(double R, double r, int major_segments, int minor_segments) {
+TriangleMesh torus(double R, double r, int major_segments, int minor_segments, double grading) {
+  // Graded: the ring angle u(t) = 2 pi t + s sin(2 pi t), t = i / major, steps as
+  // 1 + s cos(2 pi t), so the longest is (1 + s) / (1 - s) = grading times the shortest.
+  const double g = std::max(1.0, grading), slope = (g - 1) / (g + 1);
   TriangleMesh m;
   for (int i = 0; i < major_segments; ++i)
     for (int j = 0; j < minor_segments; ++j) {
-      const double u = 2 * kPi * i / major_segments, v = 2 * kPi * j / minor_segments;
+      const double t = static_cast<double>(i) / major_segments;
+      const double u = 2 * kPi * t + slope * std::sin(2 * kPi * t),
+                   v = 2 * kPi * j / minor_segments;
       m.vertices.emplace_back((R + r * std::cos(v)) * std::cos(u),
                               (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
     }
@@ -329,7 +334,7 @@ TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>
   return m;
 }
 
-TriangleMesh doubleTorus(double R, double r, double h) {
+TriangleMesh doubleTorus(double R, double r, double h, int relax_iterations) {
   auto torus_sdf = [R, r](const Eigen::Vector3d& p, double cx) {
     const double q = std::hypot(p.x() - cx, p.y()) - R;
     return std::hypot(q, p.z()) - r;
@@ -337,7 +342,7 @@ TriangleMesh doubleTorus(double R, double r, double h) {
   auto f = [&](const Eigen::Vector3d& p) { return std::min(torus_sdf(p, -R), torus_sdf(p, R)); };
   const double m = r + 2 * h;
   return implicitSurface(f, Eigen::Vector3d(-2 * R - m, -R - m, -r - 2 * h),
-                         Eigen::Vector3d(2 * R + m, R + m, r + 2 * h), h);
+                         Eigen::Vector3d(2 * R + m, R + m, r + 2 * h), h, relax_iterations);
 }
 
 TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double h) {

@@ -20,8 +20,9 @@ TriangleMesh ellipsoid(double a, double b, double c, int subdivisions);
  *  pole: any vertex count (segments*(rings-1)+2), used for benchmarks of growing size. */
 TriangleMesh ellipsoidUV(double a, double b, double c, int segments, int rings);
 
-/** Torus of tube radius r around the circle of radius R in z = 0. */
-TriangleMesh torus(double R, double r, int major_segments, int minor_segments);
+/** Torus of tube radius r around the circle of radius R in z = 0. `grading` > 1 spaces the
+ *  major segments unevenly, the longest `grading` times the shortest (irregular triangles). */
+TriangleMesh torus(double R, double r, int major_segments, int minor_segments, double grading = 1);
 
 /** Capsule: points within r of the segment from (0,0,-h) to (0,0,h). */
 TriangleMesh capsule(double r, double h, int segments, int cap_rings, int body_rings);
@@ -39,8 +40,9 @@ TriangleMesh implicitSurface(const std::function<double(const Eigen::Vector3d&)>
                              int relax_iterations = 5);
 
 /** Genus 2: union of two solid tori (R, r) centred at (-R,0,0) and (R,0,0), touching at the
- *  origin. Meshed by implicitSurface with cell size h. */
-TriangleMesh doubleTorus(double R, double r, double h);
+ *  origin. Meshed by implicitSurface with cell size h; relax_iterations 0 keeps the raw
+ *  marching-tetrahedra triangles (slivers and needles, as marching cubes output has). */
+TriangleMesh doubleTorus(double R, double r, double h, int relax_iterations = 5);
 
 /** Genus `holes`: a slab of the given thickness with rounded rims and a row of round holes of
  *  radius `hole_radius`, 3 radii apart, meshed by implicitSurface with cell size h. */
