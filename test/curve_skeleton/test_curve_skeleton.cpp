@@ -472,6 +472,49 @@ TEST(GraphSteps, PruneBranchesRemovesShortLeavesOnly) {
   EXPECT_EQ(h.pos.size(), 3u);  // one arm of length 1 went; the rest is a path
 }
 
+// Step 3b on a burst: a junction at the origin with eight leaf spokes of lengths 1..8 along
+// directions in the plane z = 0 and a loop through (0, 0, +-1) (two branches to one other
+// junction): degree 10. With a cap of 6 the four shortest spokes go (radius 0: reach = length),
+// the loop stays, every vertex keeps a node; a cap of 3 keeps the loop's two branches (never
+// cut) and the longest spoke; off (< 3) nothing changes.
+TEST(GraphSteps, CapJunctionDegreeMergesTheLeastReachingLeaves) {
+  const auto burst = [] {
+    std::vector<Eigen::Vector3d> pos = {{0, 0, 0}};
+    std::vector<std::pair<int, int>> edges;
+    for (int k = 1; k <= 8; ++k) {
+      const double a = 0.7 * k;
+      pos.emplace_back(k * std::cos(a), k * std::sin(a), 0);
+      edges.emplace_back(0, k);
+    }
+    pos.push_back({0, 0, 1});   // 9
+    pos.push_back({0, 0, -1});  // 10
+    pos.push_back({0, 0, 2});   // 11: the loop's other junction, with a leaf 12
+    pos.push_back({0, 0, 3});
+    edges.insert(edges.end(), {{0, 9}, {9, 11}, {0, 10}, {10, 11}, {11, 12}});
+    return graphOf(pos, edges);
+  };
+  const auto zero = [](const Eigen::Vector3d&) { return 0.0; };
+  SkeletonGraph g = burst();
+  ASSERT_EQ(g.adjacency()[0].size(), 10u);
+  EXPECT_EQ(capJunctionDegree(g, 6, zero), 4);
+  EXPECT_EQ(g.pos.size(), 13u - 4u);
+  EXPECT_EQ(g.cycles(), 1);
+  EXPECT_EQ(g.components(), 1);
+  int max_degree = 0;
+  for (const auto& a : g.adjacency()) max_degree = std::max(max_degree, int(a.size()));
+  EXPECT_EQ(max_degree, 6);
+  for (int k = 1; k <= 4; ++k) EXPECT_EQ(g.vertex_node[k], g.vertex_node[0]);  // merged
+  for (int k = 5; k <= 8; ++k) EXPECT_NE(g.vertex_node[k], g.vertex_node[0]);  // kept
+  SkeletonGraph h = burst();
+  EXPECT_EQ(capJunctionDegree(h, 3, zero), 7);  // the loop's two branches and the longest spoke
+  EXPECT_EQ(h.cycles(), 1);
+  EXPECT_EQ(h.vertex_node[7], h.vertex_node[0]);
+  EXPECT_NE(h.vertex_node[8], h.vertex_node[0]);
+  SkeletonGraph off = burst();
+  EXPECT_EQ(capJunctionDegree(off, 2, zero), 0);
+  EXPECT_EQ(off.pos.size(), 13u);
+}
+
 // Step 4 on a straight path 2 long: nodes 0.25 apart, the ends kept, every vertex on a node.
 TEST(GraphSteps, ResampleBranchesSpacesNodesEvenly) {
   const SkeletonGraph g = graphOf({{0, 0, 0}, {0.3, 0, 0}, {2, 0, 0}}, {{0, 1}, {1, 2}});

@@ -119,6 +119,8 @@ class CurveSkeletonGraph {
   double getBranchRadiusFactor() const { return params_.branch_radius_factor; }
   void setNodeSpacing(double fraction) { params_.node_spacing = fraction; }
   double getNodeSpacing() const { return params_.node_spacing; }
+  void setMaxJunctionDegree(int n) { params_.max_junction_degree = n; }
+  int getMaxJunctionDegree() const { return params_.max_junction_degree; }
 
   /** The input surface: its genus bounds the cycles kept, its distance gives the radii. */
   void setSurface(const Surface::ConstPtr& surface) { surface_ = surface; }
