@@ -155,6 +155,13 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
     return (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) +
            (x[2] - q[2]) * (x[2] - q[2]);
   };
+  const auto d2d = [&](int i, const float* q) {  // in double, as nearestApart compares
+    double s = 0;
+    for (int d = 0; d < 3; ++d)
+      s += (static_cast<double>(xyz[4 * i + d]) - q[d]) *
+           (static_cast<double>(xyz[4 * i + d]) - q[d]);
+    return s;
+  };
   const auto finite = [&](int i) { return std::isfinite(d2(i, &xyz[0])); };
   for (int t = 0; t < 200; ++t) {
     const float q[3] = {1.2f * u(rng), 1.2f * u(rng), 0.5f * u(rng)};
@@ -166,6 +173,23 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
     EXPECT_EQ(tree.nearest(q, &best), all[0].second);
     EXPECT_EQ(tree.nearest(q, nullptr, all[0].second), all[1].second);  // skip
     EXPECT_EQ(tree.nearest(q, nullptr, -1, 0.5f * all[0].first), -1);   // bound
+    // Apart from a sample: the nearest itself, and every point within 2 of its distance to the
+    // third nearest, are passed over; the bound still holds.
+    const float* x0 = &xyz[4 * all[0].second];
+    EXPECT_EQ(tree.nearestApart(q, -1, x0, 1e-12, 3e38f), all[1].second);
+    EXPECT_EQ(tree.nearestApart(q, all[1].second, x0, 1e-12, 3e38f), all[2].second);
+    EXPECT_EQ(tree.nearestApart(q, -1, x0, 1e-12, all[1].first), -1);
+    {
+      double apart2 = 0;
+      for (int j = 1; j < 4; ++j) apart2 = std::max(apart2, d2d(all[j].second, x0));
+      int want = -1;
+      for (const auto& [d, i] : all)
+        if (d2d(i, x0) > apart2) {
+          want = i;
+          break;
+        }
+      EXPECT_EQ(tree.nearestApart(q, -1, x0, apart2, 3e38f), want);
+    }
     int idx[8];
     float dd[8];
     ASSERT_EQ(tree.knn(q, 8, idx, dd), 8);
@@ -186,18 +210,19 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
     // In a ball around c: the farthest from q.
     const float c[3] = {u(rng), u(rng), 0.f}, ball_r2 = 0.09f;
     int far_want = -1;
-    float far_d = 0.f;
+    double far_d = 0.0;
     for (int i = 0; i < n; ++i) {
       if (!finite(i) || d2(i, c) > ball_r2) continue;
-      if (d2(i, q) > far_d) {
-        far_d = d2(i, q);
+      const double e2 = d2d(i, q);
+      if (e2 > far_d) {
+        far_d = e2;
         far_want = i;
       }
     }
-    float far2 = 0.f;
+    double far2 = 0.0;
     EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), far_want);
     if (far_want >= 0) {
-      EXPECT_FLOAT_EQ(far2, far_d);
+      EXPECT_DOUBLE_EQ(far2, far_d);
     }
     far2 = far_d;  // nothing is farther than the farthest
     EXPECT_EQ(tree.farthestInBall(q, c, ball_r2, -1, &far2), -1);

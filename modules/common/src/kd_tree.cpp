@@ -31,6 +31,31 @@ struct NearestSet final : flann::ResultSet<float> {
   int found = -1;
 };
 
+struct NearestApartSet final : flann::ResultSet<float> {
+  NearestApartSet(const float* pts, const float* from, double apart2, float bound, int skip_index)
+      : pts(pts), from(from), apart2(apart2), best(bound), skip(skip_index) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (!(dist < best) || static_cast<int>(index) == skip) return;
+    const float* x = pts + 3 * index;
+    double a2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double e = static_cast<double>(x[d]) - static_cast<double>(from[d]);
+      a2 += e * e;
+    }
+    if (a2 <= apart2) return;
+    best = dist;
+    found = static_cast<int>(index);
+  }
+  float worstDist() const override { return best; }
+  const float* pts;
+  const float* from;
+  double apart2;
+  float best;
+  int skip;
+  int found = -1;
+};
+
 struct KnnSet final : flann::ResultSet<float> {
   KnnSet(int k, int* idx, float* d) : k(k), idx(idx), d(d) {}
   bool full() const override { return count == k; }
@@ -69,7 +94,7 @@ struct RadiusSet final : flann::ResultSet<float> {
 
 struct FarthestInBallSet final : flann::ResultSet<float> {
   FarthestInBallSet(const float* pts, const float* from, const float* c, float r2, float from_c2,
-                    int skip, float far2)
+                    int skip, double far2)
       : pts(pts),
         from(from),
         c(c),
@@ -86,20 +111,24 @@ struct FarthestInBallSet final : flann::ResultSet<float> {
     const float* x = pts + 3 * index;
     const float cx = x[0] - c[0], cy = x[1] - c[1], cz = x[2] - c[2];
     if (cx * cx + cy * cy + cz * cz > r2) return;
-    const float px = x[0] - from[0], py = x[1] - from[1], pz = x[2] - from[2];
-    const float d2 = px * px + py * py + pz * pz;
+    double d2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double e = static_cast<double>(x[d]) - static_cast<double>(from[d]);
+      d2 += e * e;
+    }
     if (d2 > far2) {
       far2 = d2;
       found = static_cast<int>(index);
       update();
     }
   }
-  void update() { worst = std::max(0.0f, sum - far2) + slack; }
+  void update() { worst = std::max(0.0f, sum - static_cast<float>(far2)) + slack; }
   float worstDist() const override { return worst; }
   const float *pts, *from, *c;
   float r2;
   int skip;
-  float far2, sum, slack, worst = 0.0f;
+  double far2;
+  float sum, slack, worst = 0.0f;
   int found = -1;
 };
 
@@ -147,6 +176,15 @@ int KdTree3f::nearest(const float* q, float* d2, int skip, float bound2) const {
   return impl_->id(rs.found);
 }
 
+int KdTree3f::nearestApart(const float* q, int skip, const float* from, double apart2, float bound2,
+                           float* d2) const {
+  NearestApartSet rs(impl_->points.data(), from, apart2, bound2,
+                     skip >= 0 ? impl_->local(skip) : -1);
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  if (d2) *d2 = rs.best;
+  return impl_->id(rs.found);
+}
+
 int KdTree3f::knn(const float* q, int k, int* indices, float* d2) const {
   if (k <= 0) return 0;
   KnnSet rs(k, indices, d2);
@@ -165,7 +203,7 @@ void KdTree3f::radius(const float* q, float r2, std::vector<int>& indices,
 }
 
 int KdTree3f::farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,
-                             float* far2) const {
+                             double* far2) const {
   float a[3], from_c2 = 0.0f;
   for (int d = 0; d < 3; ++d) {
     a[d] = 2.0f * ball_centre[d] - from[d];

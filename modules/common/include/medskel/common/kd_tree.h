@@ -26,6 +26,12 @@ class KdTree3f {
    *  -1 when there is none. */
   int nearest(const float* q, float* d2 = nullptr, int skip = -1, float bound2 = 3.0e38f) const;
 
+  /** Nearest point to q with squared distance < bound2, skipping index `skip` and every point
+   *  within squared distance apart2 of `from` (compared in double: duplicates of a sample);
+   *  -1 when there is none. The first such point of knn()'s order, without its k - 1 others. */
+  int nearestApart(const float* q, int skip, const float* from, double apart2, float bound2,
+                   float* d2 = nullptr) const;
+
   /** The k nearest points in increasing distance; returns how many were found (<= k). */
   int knn(const float* q, int k, int* indices, float* d2) const;
 
@@ -35,9 +41,10 @@ class KdTree3f {
   /** Among the points within squared distance ball_r2 of ball_centre (other than `skip`), the
    *  one farthest from `from` and farther than sqrt(*far2); updates *far2, -1 if none. Exact: it
    *  searches around the reflection a = 2 centre - from, since |x - from|^2 = 2 |x - centre|^2 +
-   *  2 |from - centre|^2 - |x - a|^2, so it is fast when a good candidate is already known. */
+   *  2 |from - centre|^2 - |x - a|^2, so it is fast when a good candidate is already known.
+   *  Distances from `from` are compared in double. */
   int farthestInBall(const float* from, const float* ball_centre, float ball_r2, int skip,
-                     float* far2) const;
+                     double* far2) const;
 
  private:
   struct Impl;

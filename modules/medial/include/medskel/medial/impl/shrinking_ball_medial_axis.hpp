@@ -93,11 +93,10 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
   };
   int f2 = q_idx;
   double far2 = (pointAt(q_idx) - p).squaredNorm();
-  bool done = false;
+  const float cf[3] = {result.x, result.y, result.z};
   if (tree_) {
     const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
                          static_cast<float>(p.z())};
-    const float cf[3] = {result.x, result.y, result.z};
     const Eigen::Vector3d a = 2.0 * c - p;
     const float af[3] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
                          static_cast<float>(a.z())};
@@ -108,28 +107,23 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
         far2 = d2;
         f2 = xa;
       }
-      float far2f = static_cast<float>(far2);
-      const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2f);
+      double far2d = far2;
+      const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2d);
       if (f >= 0 && (pointAt(f) - p).squaredNorm() > far2) f2 = f;
-      done = true;
+      return f2;
     }
+    tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
+  } else {
+    query.x = result.x;
+    query.y = result.y;
+    query.z = result.z;
+    search_->radiusSearch(query, shell_r, shell, shell_d2);
   }
-  if (!done) {
-    if (tree_) {
-      const float cf[3] = {result.x, result.y, result.z};
-      tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
-    } else {
-      query.x = result.x;
-      query.y = result.y;
-      query.z = result.z;
-      search_->radiusSearch(query, shell_r, shell, shell_d2);
-    }
-    for (const auto j : shell) {
-      const double d2 = (pointAt(j) - p).squaredNorm();
-      if (j != i && d2 > far2) {
-        far2 = d2;
-        f2 = j;
-      }
+  for (const auto j : shell) {
+    const double d2 = (pointAt(j) - p).squaredNorm();
+    if (j != i && d2 > far2) {
+      far2 = d2;
+      f2 = j;
     }
   }
   return f2;
@@ -168,8 +162,10 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
   // (which depend on the path of the shrinking) act exactly as without a warm start.
   Ball ball;
   // With triangles, 8: a closed mesh keeps coincident vertices apart, and they must not hide the
-  // nearest other sample.
+  // nearest other sample (only for a caller's search method; the own tree skips them exactly).
   const int k_query = polygons_ ? 8 : 4;
+  const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                       static_cast<float>(p.z())};
   constexpr double kWarm = 1.5;  // start radius / previous radius
   bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
   for (bool again = true; again;) {
@@ -181,26 +177,40 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
     ball.outcome = kMaxIter;
     int it = 0;
     for (it = 0; it < params_.max_iterations; ++it) {
-      const int found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
+      // The nearest sample to c other than p and its duplicates. With the stage's own tree, only
+      // samples that may lie strictly inside the ball are searched for (the bound is r - tol
+      // with room for float rounding; the test below is in double): none found means empty, and
+      // a tube's ring at distance r no longer has to be visited for the k - 1 others of a kNN.
       int cand = -1;
-      for (int j = 0; j < found; ++j)
-        if (ws.nn[j] != i && (point(ws.nn[j]) - p).squaredNorm() > coincident2) {
-          cand = ws.nn[j];
-          break;
-        }
-      if (cand < 0) {
+      bool far = false;  // no sample within the bound: the ball is empty
+      if (tree_) {
+        const float cf[3] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
+                             static_cast<float>(c.z())};
+        const double bound = r - tol + 1e-5 * (r + c.norm() + scale_);
+        cand = tree_->nearestApart(cf, i, pf, coincident2, static_cast<float>(bound * bound));
+        far = cand < 0;
+      } else {
+        const int found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
+        for (int j = 0; j < found; ++j)
+          if (ws.nn[j] != i && (point(ws.nn[j]) - p).squaredNorm() > coincident2) {
+            cand = ws.nn[j];
+            break;
+          }
+      }
+      if (cand < 0 && !far) {
         ball.outcome = kNeverShrank;
         break;
       }
-      const Eigen::Vector3d q = point(cand);
-      if (warm && ball.contact < 0 && (c - q).norm() >= r - tol) {  // empty start ball: grow it
+      const Eigen::Vector3d q = far ? Eigen::Vector3d::Zero() : point(cand);
+      const bool empty = far || (c - q).norm() >= r - tol;  // no sample strictly inside
+      if (warm && ball.contact < 0 && empty) {              // empty start ball: grow it
         r = std::min(effective_initial_radius_, 4.0 * r);
         warm = r < effective_initial_radius_;
         c = p - r * nrm;
         --it;
         continue;
       }
-      if ((c - q).norm() >= r - tol) {  // no sample strictly inside: maximal
+      if (empty) {  // maximal
         ball.outcome = ball.contact >= 0 ? kValid : kNeverShrank;
         break;
       }
