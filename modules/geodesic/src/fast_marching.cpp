@@ -6,6 +6,7 @@
 #include <functional>
 #include <unordered_map>
 
+#include "medskel/common/geometry.h"
 #include "medskel/common/quaternary_heap.h"
 
 namespace medskel {
@@ -73,8 +74,26 @@ FastMarchingMesh::FastMarchingMesh(Surface::ConstPtr owned, int max_unfold_steps
 
 FastMarchingMesh::FastMarchingMesh(const Surface& surface, int max_unfold_steps)
     : surface_(&surface) {
-  const TriangleMesh& mesh_ = surface.mesh();
-  const MeshAdjacency& adjacency_ = surface.adjacency();
+  {
+    const TriangleMesh& given = surface.mesh();
+    const std::vector<int> order = mortonOrder(given.vertices);
+    local_of_.resize(order.size());
+    for (std::size_t j = 0; j < order.size(); ++j) local_of_[order[j]] = static_cast<int>(j);
+    local_mesh_.vertices.resize(order.size());
+    for (std::size_t j = 0; j < order.size(); ++j)
+      local_mesh_.vertices[j] = given.vertices[order[j]];
+    if (given.normals.size() == given.vertices.size()) {
+      local_mesh_.normals.resize(order.size());
+      for (std::size_t j = 0; j < order.size(); ++j)
+        local_mesh_.normals[j] = given.normals[order[j]];
+    }
+    local_mesh_.faces.resize(given.faces.size());
+    for (std::size_t f = 0; f < given.faces.size(); ++f)
+      for (int k = 0; k < 3; ++k) local_mesh_.faces[f][k] = local_of_[given.faces[f][k]];
+    local_adjacency_ = buildAdjacency(local_mesh_);
+  }
+  const TriangleMesh& mesh_ = local_mesh_;
+  const MeshAdjacency& adjacency_ = local_adjacency_;
   const int nf = static_cast<int>(mesh_.faces.size());
   const long long nv = static_cast<long long>(mesh_.vertices.size());
   std::unordered_map<long long, int> directed;
@@ -98,8 +117,8 @@ FastMarchingMesh::FastMarchingMesh(const Surface& surface, int max_unfold_steps)
 }
 
 void FastMarchingMesh::buildCorners(int max_unfold_steps) {
-  const TriangleMesh& mesh_ = mesh();
-  const MeshAdjacency& adjacency_ = adjacency();
+  const TriangleMesh& mesh_ = local_mesh_;
+  const MeshAdjacency& adjacency_ = local_adjacency_;
   const int nv = static_cast<int>(mesh_.vertices.size());
   std::vector<std::vector<Corner>> per_vertex(nv);
   const auto& V = mesh_.vertices;
@@ -231,12 +250,12 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
 
 FastMarchingQuery::FastMarchingQuery(FastMarchingMesh::ConstPtr mesh)
     : fm_(std::move(mesh)),
-      mean_edge_(meanEdgeLength(fm_->mesh())),
-      state_(fm_->mesh().vertices.size()) {}
+      mean_edge_(meanEdgeLength(fm_->localMesh())),
+      state_(fm_->localMesh().vertices.size()) {}
 
 double FastMarchingQuery::march(int source, int target, bool guided, double bound) {
   track_directions_ = false;
-  return run(source, target, nullptr, guided, bound);
+  return run(fm_->local(source), target >= 0 ? fm_->local(target) : -1, nullptr, guided, bound);
 }
 
 void FastMarchingQuery::newQuery() {
@@ -248,7 +267,7 @@ void FastMarchingQuery::newQuery() {
 
 template <typename Heuristic>
 void FastMarchingQuery::relaxEdgePaths(int v, Heuristic h) {
-  const auto& adj = fm_->adjacency();
+  const auto& adj = fm_->localAdjacency();
   const auto& lengths = fm_->edgeLengths();
   for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
     const int w = adj.neighbours[k];
@@ -262,8 +281,12 @@ void FastMarchingQuery::relaxEdgePaths(int v, Heuristic h) {
 }
 
 double FastMarchingQuery::edgePathLength(int source, int target) {
+  return localEdgePathLength(fm_->local(source), fm_->local(target));
+}
+
+double FastMarchingQuery::localEdgePathLength(int source, int target) {
   newQuery();
-  const auto& V = fm_->mesh().vertices;
+  const auto& V = fm_->localMesh().vertices;
   const Eigen::Vector3d goal = V[target];
   heap_.clear();
   visited_ = 0;
@@ -281,15 +304,18 @@ double FastMarchingQuery::edgePathLength(int source, int target) {
   return kInf;
 }
 
-double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targets) {
-  if (targets.empty()) return 0;
-  const auto& V = fm_->mesh().vertices;
+double FastMarchingQuery::edgePathBound(int source_vertex,
+                                        const std::vector<int>& target_vertices) {
+  if (target_vertices.empty()) return 0;
+  const int source = fm_->local(source_vertex);
+  const std::vector<int>& targets = localTargets(target_vertices);
+  const auto& V = fm_->localMesh().vertices;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (int t : targets) centroid += V[t] / static_cast<double>(targets.size());
   int hub = targets[0];
   for (int t : targets)
     if ((V[t] - centroid).squaredNorm() < (V[hub] - centroid).squaredNorm()) hub = t;
-  const double to_hub = edgePathLength(source, hub);
+  const double to_hub = localEdgePathLength(source, hub);
   std::size_t visits = visited_;
   if (!std::isfinite(to_hub)) return kInf;
   // Dijkstra on the edges from the hub until every target is settled.
@@ -327,15 +353,15 @@ double FastMarchingQuery::edgePathBound(int source, const std::vector<int>& targ
 void FastMarchingQuery::marchToAll(int source, const std::vector<int>& targets, double bound) {
   if (dir_.size() != state_.size()) dir_.assign(state_.size(), Eigen::Vector3f::Zero());
   track_directions_ = true;
-  run(source, -1, &targets, false, bound);
+  run(fm_->local(source), -1, &localTargets(targets), false, bound);
   track_directions_ = false;
 }
 
 double FastMarchingQuery::run(int source, int target, const std::vector<int>* targets, bool guided,
                               double bound) {
   newQuery();
-  const auto& V = fm_->mesh().vertices;
-  const auto& adj = fm_->adjacency();
+  const auto& V = fm_->localMesh().vertices;
+  const auto& adj = fm_->localAdjacency();
   const auto& offsets = fm_->cornerOffsets();
   const auto& corners = fm_->corners();
   const auto& lengths = fm_->edgeLengths();
@@ -377,7 +403,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
         ++remaining;
       }
   }
-  const auto& N = fm_->mesh().normals;
+  const auto& N = fm_->localMesh().normals;
   // The direction at the source towards a neighbour w of the source: (w - s) in its tangent plane.
   auto sourceDirection = [&](int w) {
     Eigen::Vector3d d = V[w] - V[source];
@@ -446,18 +472,22 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
   return target >= 0 && alive(target) ? state_[target].dist : kInf;
 }
 
-GeodesicPath FastMarchingQuery::path(int source, int target, bool guided, double bound) {
+GeodesicPath FastMarchingQuery::path(int source_vertex, int target_vertex, bool guided,
+                                     double bound) {
   GeodesicPath out;
-  out.length = march(source, target, guided, bound);
+  const int source = fm_->local(source_vertex), target = fm_->local(target_vertex);
+  track_directions_ = false;
+  out.length = run(source, target, nullptr, guided, bound);
   if (!std::isfinite(out.length)) return out;
   trace(source, target, out);
   tangents(source, target, out);
   return out;
 }
 
-GeodesicPath FastMarchingQuery::traceTo(int source, int target) const {
+GeodesicPath FastMarchingQuery::traceTo(int source_vertex, int target_vertex) const {
   GeodesicPath out;
-  out.length = distance(target);
+  const int source = fm_->local(source_vertex), target = fm_->local(target_vertex);
+  out.length = localDistance(target);
   if (!std::isfinite(out.length)) return out;
   trace(source, target, out);
   tangents(source, target, out);
@@ -465,7 +495,7 @@ GeodesicPath FastMarchingQuery::traceTo(int source, int target) const {
 }
 
 void FastMarchingQuery::tangents(int source, int target, GeodesicPath& out) const {
-  const auto& mesh = fm_->mesh();
+  const auto& mesh = fm_->localMesh();
   // The end tangent is the chord to the first path point a few edge lengths away, projected
   // onto the tangent plane (at least 3 edges or 15% of the path away): near its source the
   // marched distance is least accurate and the traced path bends onto mesh edges, and on a
@@ -500,9 +530,9 @@ struct FastMarchingQuery::TraceState {
 };
 
 bool FastMarchingQuery::fieldGradient(int f, Eigen::Vector3d& g) const {
-  const auto& V = fm_->mesh().vertices;
-  const Face& F = fm_->mesh().faces[f];
-  const double t0 = distance(F[0]), t1 = distance(F[1]), t2 = distance(F[2]);
+  const auto& V = fm_->localMesh().vertices;
+  const Face& F = fm_->localMesh().faces[f];
+  const double t0 = localDistance(F[0]), t1 = localDistance(F[1]), t2 = localDistance(F[2]);
   if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(t2)) return false;
   const Eigen::Vector3d e1 = V[F[1]] - V[F[0]], e2 = V[F[2]] - V[F[0]];
   const double a = e1.dot(e1), b = e1.dot(e2), c = e2.dot(e2), det = a * c - b * b;
@@ -513,19 +543,19 @@ bool FastMarchingQuery::fieldGradient(int f, Eigen::Vector3d& g) const {
 }
 
 bool FastMarchingQuery::stepFromVertex(TraceState& s) const {
-  const auto& V = fm_->mesh().vertices;
-  const auto& F = fm_->mesh().faces;
-  const auto& adj = fm_->adjacency();
+  const auto& V = fm_->localMesh().vertices;
+  const auto& F = fm_->localMesh().faces;
+  const auto& adj = fm_->localAdjacency();
   const int vertex = s.vertex;
   const Eigen::Vector3d& pv = V[vertex];
-  const double tv = distance(vertex);
+  const double tv = localDistance(vertex);
   // The steepest way down: along an edge, or into a face whose gradient points inside it.
   double best_rate = 0;
   int best_vertex = -1, best_face = -1, fb = -1, fc = -1;
   double best_lambda = 0;
   for (int k = adj.neighbour_offsets[vertex]; k < adj.neighbour_offsets[vertex + 1]; ++k) {
     const int w = adj.neighbours[k];
-    const double rate = (tv - distance(w)) / fm_->edgeLengths()[k];
+    const double rate = (tv - localDistance(w)) / fm_->edgeLengths()[k];
     if (std::isfinite(rate) && rate > best_rate) {
       best_rate = rate;
       best_vertex = w;
@@ -571,15 +601,15 @@ bool FastMarchingQuery::stepFromVertex(TraceState& s) const {
 }
 
 void FastMarchingQuery::stepFromEdge(int source, TraceState& s) const {
-  const auto& V = fm_->mesh().vertices;
-  const auto& F = fm_->mesh().faces;
+  const auto& V = fm_->localMesh().vertices;
+  const auto& F = fm_->localMesh().faces;
   const int ea = s.ea, eb = s.eb;
   if (ea == source || eb == source || s.lambda <= 1e-12 || s.lambda >= 1 - 1e-12) {
     s.vertex = ea == source ? ea : eb == source ? eb : s.lambda <= 1e-12 ? ea : eb;
     return;
   }
   // Slide to the edge's lower end when the field cannot carry the path across the next face.
-  auto slide = [&]() { s.vertex = distance(ea) <= distance(eb) ? ea : eb; };
+  auto slide = [&]() { s.vertex = localDistance(ea) <= localDistance(eb) ? ea : eb; };
   int k = 0;
   while (!((F[s.from_face][k] == ea && F[s.from_face][(k + 1) % 3] == eb) ||
            (F[s.from_face][k] == eb && F[s.from_face][(k + 1) % 3] == ea)))
@@ -620,16 +650,16 @@ void FastMarchingQuery::stepFromEdge(int source, TraceState& s) const {
 
 void FastMarchingQuery::descendOverVertices(int source, const TraceState& s,
                                             GeodesicPath& out) const {
-  const auto& V = fm_->mesh().vertices;
-  const auto& adj = fm_->adjacency();
-  int v = s.vertex >= 0 ? s.vertex : (distance(s.ea) <= distance(s.eb) ? s.ea : s.eb);
+  const auto& V = fm_->localMesh().vertices;
+  const auto& adj = fm_->localAdjacency();
+  int v = s.vertex >= 0 ? s.vertex : (localDistance(s.ea) <= localDistance(s.eb) ? s.ea : s.eb);
   if (s.vertex < 0) out.polyline.push_back(V[v]);
   for (std::size_t guard = 0; v != source && guard < visited_ + 10; ++guard) {
     int next = -1;
-    double tn = distance(v);
+    double tn = localDistance(v);
     for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k)
-      if (distance(adj.neighbours[k]) < tn) {
-        tn = distance(adj.neighbours[k]);
+      if (localDistance(adj.neighbours[k]) < tn) {
+        tn = localDistance(adj.neighbours[k]);
         next = adj.neighbours[k];
       }
     if (next < 0) break;
@@ -640,7 +670,7 @@ void FastMarchingQuery::descendOverVertices(int source, const TraceState& s,
 }
 
 void FastMarchingQuery::trace(int source, int target, GeodesicPath& out) const {
-  const auto& V = fm_->mesh().vertices;
+  const auto& V = fm_->localMesh().vertices;
   out.polyline.clear();
   out.polyline.push_back(V[target]);
   TraceState s;

@@ -24,39 +24,6 @@ double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p,
   return std::atan2(u.cross(v).norm(), u.dot(v));
 }
 
-std::vector<int> mortonOrder(const std::vector<Eigen::Vector3d>& points) {
-  const int n = static_cast<int>(points.size());
-  std::vector<int> order(n);
-  for (int k = 0; k < n; ++k) order[k] = k;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
-  for (const auto& x : points)
-    if (x.allFinite()) {
-      lo = lo.cwiseMin(x);
-      hi = hi.cwiseMax(x);
-    }
-  const double extent = std::max((hi - lo).maxCoeff(), 1e-300);
-  std::vector<std::uint64_t> code(n, 0);
-  const auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d& x = points[k];
-    if (!x.allFinite()) continue;
-    const Eigen::Vector3d u = (x - lo) / extent * 2097151.0;
-    code[k] = spread(static_cast<std::uint64_t>(u.x())) |
-              spread(static_cast<std::uint64_t>(u.y())) << 1 |
-              spread(static_cast<std::uint64_t>(u.z())) << 2;
-  }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
-  return order;
-}
-
 struct TriangleSizeClasses::Group {
   double rho_max = 0;
   std::vector<int> faces;
@@ -84,8 +51,10 @@ TriangleSizeClasses::TriangleSizeClasses(std::vector<Eigen::Vector3d> vertices,
   }
   if (!std::isfinite(rho_min)) rho_min = 1.0;
   for (std::size_t f = 0; f < nf; ++f) {
+    // Groups a factor sqrt 2 apart: a query searches the groups above its threshold, so the
+    // group that straddles it should hold few triangles below it.
     const int k =
-        rho_[f] > rho_min ? static_cast<int>(std::floor(std::log2(rho_[f] / rho_min))) : 0;
+        rho_[f] > rho_min ? static_cast<int>(std::floor(2.0 * std::log2(rho_[f] / rho_min))) : 0;
     while (static_cast<int>(groups_.size()) <= k) groups_.push_back(std::make_unique<Group>());
     Group& g = *groups_[k];
     g.faces.push_back(static_cast<int>(f));
@@ -136,8 +105,8 @@ TriangleHit TriangleSizeClasses::nearestWithin(const Eigen::Vector3d& c, double 
   if (!(limit > 0)) return TriangleHit();
   // Only triangles with rho^2 > clearance^2 - limit^2 can come closer than limit.
   const double need2 = clearance > limit ? clearance * clearance - limit * limit : -1.0;
-  std::vector<int> idx;
-  std::vector<float> d2;
+  thread_local std::vector<int> idx;
+  thread_local std::vector<float> d2;
   const float q[3] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
                       static_cast<float>(c.z())};
   for (const auto& group : groups_) {

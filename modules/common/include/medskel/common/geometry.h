@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Core>
+#include <vector>
 
 namespace medskel {
 
@@ -24,5 +25,12 @@ Eigen::Vector3d closestPointOnSegment(const Eigen::Vector3d& p, const Eigen::Vec
 
 /** Interior angle at vertex a of triangle (a, b, c), in radians, robust near 0 and pi. */
 double cornerAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+/** The points sorted (stably) by their Morton code in the bounding cube of the finite points,
+ *  21 bits per axis; a non-finite point has code 0. Neighbouring points come one after another:
+ *  the shrinking-ball stage visits them in this order (a warm start takes its predecessor's
+ *  radius, and the order does not depend on the number of threads), and fast marching lays out
+ *  its vertices in it (a march then reads memory that lies together). */
+std::vector<int> mortonOrder(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace medskel

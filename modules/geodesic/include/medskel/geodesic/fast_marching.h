@@ -52,6 +52,13 @@ class FastMarchingMesh {
   const Surface& surface() const { return *surface_; }
   const TriangleMesh& mesh() const { return surface_->mesh(); }
   const MeshAdjacency& adjacency() const { return surface_->adjacency(); }
+  /** The marching layout: the surface's vertices renumbered in Morton order (faces keep their
+   *  numbers), so that a march, which visits a patch of the surface, reads tables that lie
+   *  together in memory. Every table below and every query's internals use these local numbers;
+   *  the queries' arguments and results use the surface's. */
+  const TriangleMesh& localMesh() const { return local_mesh_; }
+  const MeshAdjacency& localAdjacency() const { return local_adjacency_; }
+  int local(int v) const { return local_of_[v]; }
   /** Number of obtuse corners that were split by unfolding / that could not be split. */
   std::size_t splitObtuseCorners() const { return split_obtuse_; }
   std::size_t unsplitObtuseCorners() const { return unsplit_obtuse_; }
@@ -80,6 +87,9 @@ class FastMarchingMesh {
   void buildCorners(int max_unfold_steps);
   Surface::ConstPtr owned_;  // only when built from a TriangleMesh
   const Surface* surface_;
+  TriangleMesh local_mesh_;
+  MeshAdjacency local_adjacency_;
+  std::vector<int> local_of_;  // surface vertex -> local number
   std::vector<int> face_across_;
   std::vector<int> corner_offsets_;
   std::vector<Corner> corners_;
@@ -120,10 +130,10 @@ class FastMarchingQuery {
    *  prunes as in march(), against the nearest target: it must exceed every target's distance
    *  by a few edge lengths. */
   void marchToTargets(int source, const std::vector<int>& targets, double bound = kInf) {
-    run(source, -1, &targets, false, bound);
+    run(fm_->local(source), -1, &localTargets(targets), false, bound);
   }
   /** The direction at the source of the geodesic to v (after marchToAll), unit, tangent. */
-  Eigen::Vector3d initialDirection(int v) const { return dir_[v].cast<double>(); }
+  Eigen::Vector3d initialDirection(int v) const { return dir_[fm_->local(v)].cast<double>(); }
   /** Traces the path from `target` back to `source` in the current field, with end tangents. */
   GeodesicPath traceTo(int source, int target) const;
 
@@ -137,12 +147,20 @@ class FastMarchingQuery {
                     double bound = std::numeric_limits<double>::infinity());
 
   /** Distance of vertex v after the last march (infinity if never reached). */
-  double distance(int v) const { return state_[v].stamp == current_ ? state_[v].dist : kInf; }
+  double distance(int v) const { return localDistance(fm_->local(v)); }
   std::size_t visitedVertices() const { return visited_; }
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  // From here on, vertex numbers are local (FastMarchingMesh::localMesh()).
+  double localDistance(int v) const { return state_[v].stamp == current_ ? state_[v].dist : kInf; }
   bool alive(int v) const { return state_[v].stamp == current_ && state_[v].alive; }
+  const std::vector<int>& localTargets(const std::vector<int>& targets) {
+    local_targets_.resize(targets.size());
+    for (std::size_t k = 0; k < targets.size(); ++k) local_targets_[k] = fm_->local(targets[k]);
+    return local_targets_;
+  }
+  double localEdgePathLength(int source, int target);
   /** The descent from target to source across faces (Kimmel & Sethian's back-tracing, walked
    *  face by face), with the vertex fallback when the field has a spurious minimum. */
   struct TraceState;
@@ -177,6 +195,7 @@ class FastMarchingQuery {
   unsigned current_ = 0;
   std::size_t visited_ = 0;
   std::vector<std::pair<double, int>> heap_;
+  std::vector<int> local_targets_;
 };
 
 }  // namespace medskel

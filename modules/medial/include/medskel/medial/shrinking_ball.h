@@ -5,6 +5,7 @@
 #include <mutex>
 #include <vector>
 
+#include "medskel/common/geometry.h"  // mortonOrder
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -19,12 +20,6 @@ double shrinkingBallRadius(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
 /** Angle in radians between the spokes p - c and q - c of a ball centred at c. */
 double separationAngle(const Eigen::Vector3d& c, const Eigen::Vector3d& p,
                        const Eigen::Vector3d& q);
-
-/** The visit order of the shrinking-ball stage: the points sorted (stably) by their Morton code
- *  in the bounding cube of the finite points, 21 bits per axis; a non-finite point has code 0.
- *  Neighbouring points come one after another, so a warm start can take its predecessor's
- *  radius, and the order does not depend on the number of threads. */
-std::vector<int> mortonOrder(const std::vector<Eigen::Vector3d>& points);
 
 /** The nearest triangle to a ball centre `c` among the triangles around some samples. */
 struct TriangleHit {
