@@ -166,7 +166,9 @@ std::string RunReport::toJson() const {
     << ", \"mean_iterations\": " << num(f.mean_iterations)
     << ", \"hit_max_iterations\": " << f.hit_max_iterations << ", \"denoised\": " << f.denoised
     << ", \"shrunk_against_triangles\": " << f.shrunk_against_triangles
-    << ", \"radius_bound_by_own_faces\": " << f.fan_clamped;
+    << ", \"radius_bound_by_own_faces\": " << f.fan_clamped
+    << ", \"warm_restarts\": " << f.warm_restarts
+    << ", \"certified_queries\": " << f.certified_queries;
   // The share of valid balls empty of every triangle (centre >= 0.97 r from each); null when
   // the stage ran without triangles.
   o << ", \"empty_ball_share\": "
@@ -338,6 +340,8 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.denoised = m["denoised"].as<long>(0);
       f.shrunk_against_triangles = m["shrunk_against_triangles"].as<long>(0);
       f.fan_clamped = m["radius_bound_by_own_faces"].as<long>(0);
+      f.warm_restarts = m["warm_restarts"].as<long>(0);
+      f.certified_queries = m["certified_queries"].as<long>(0);
       const YAML::Node share = m["empty_ball_share"];
       f.empty_balls =
           share && !share.IsNull() ? std::lround(number(share) * static_cast<double>(f.valid)) : -1;

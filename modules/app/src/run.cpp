@@ -245,6 +245,8 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.denoised = static_cast<long>(m.denoised);
     f.shrunk_against_triangles = static_cast<long>(m.face_shrunk);
     f.fan_clamped = static_cast<long>(m.fan_clamped);
+    f.warm_restarts = static_cast<long>(m.warm_restarts);
+    f.certified_queries = static_cast<long>(m.certified_queries);
     f.empty_balls = m.empty;
     f.has_geodesic = last >= PipelineStage::Importance;
     f.geodesic_mode = r.geodesic_mode;

@@ -56,8 +56,10 @@ struct RunReport {
     long points = 0, valid = 0;
     double mean_iterations = 0;
     long hit_max_iterations = 0, denoised = 0, shrunk_against_triangles = 0;
-    long fan_clamped = 0;   ///< radii bound by the faces around their own vertex
-    long empty_balls = -1;  ///< valid balls empty of every triangle; -1: not measured
+    long fan_clamped = 0;        ///< radii bound by the faces around their own vertex
+    long warm_restarts = 0;      ///< warm starts redone cold (the preserve rule met on a warm run)
+    long certified_queries = 0;  ///< sample queries answered by an earlier query's empty region
+    long empty_balls = -1;       ///< valid balls empty of every triangle; -1: not measured
     bool has_geodesic = false;
     std::string geodesic_mode;
     double anchor_spacing = 0, mean_visited_vertices = 0;

@@ -27,6 +27,8 @@ struct ShrinkingBallStats {
   std::size_t below_min_radius = 0;
   std::size_t hit_max_iterations = 0;
   std::size_t warm_restarts = 0;  ///< warm starts redone from the initial radius (denoising)
+  std::size_t certified_queries =
+      0;  ///< nearest-sample queries answered by an earlier one's empty region
   std::size_t contact_moved = 0;  ///< f2 replaced by a farther contact (contact tolerance)
   std::size_t face_shrunk = 0;    ///< balls shrunk further against a crossing triangle
   std::size_t fan_clamped = 0;    ///< radius cut to the distance of the faces around p
@@ -185,6 +187,18 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     pcl::Indices nn = pcl::Indices(8), shell;
     std::vector<float> nn_d2 = std::vector<float>(8), shell_d2;
     PointNT query;
+    /** Empty regions found by the queries of this block's recent balls: no sample other than
+     *  (duplicates of) `p` lies closer than `radius` to `c`. The balls of one cross-section of a
+     *  tube share their centre and radius, and their last query (the one that visits the whole
+     *  ring) is then answered by a certificate of an earlier one. */
+    struct Certificate {
+      Eigen::Vector3d c, p;
+      double radius;
+    };
+    static constexpr int kCertificates = 16;
+    Certificate certificates[kCertificates];
+    int certificate_count = 0, certificate_next = 0;
+    std::size_t certified = 0;  // queries answered by a certificate
   };
   /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
   struct Ball {

@@ -184,11 +184,36 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
       int cand = -1;
       bool far = false;  // no sample within the bound: the ball is empty
       if (tree_) {
-        const float cf[3] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
-                             static_cast<float>(c.z())};
-        const double bound = r - tol + 1e-5 * (r + c.norm() + scale_);
-        cand = tree_->nearestApart(cf, i, pf, coincident2, static_cast<float>(bound * bound));
-        far = cand < 0;
+        // Inside a certified empty region (and p's own duplicates aside, the certificate's
+        // sample outside the ball): the query below would find nothing strictly inside.
+        const double inner = r - tol;
+        for (int k = 0; k < ws.certificate_count && !far; ++k) {
+          const auto& cert = ws.certificates[k];
+          far = (c - cert.c).norm() + inner <= cert.radius &&
+                ((cert.p - c).norm() >= inner || (cert.p - p).squaredNorm() <= coincident2);
+        }
+        if (far) {
+          ++ws.certified;
+        } else {
+          const float cf[3] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
+                               static_cast<float>(c.z())};
+          const double slack = 1e-5 * (r + c.norm() + scale_);
+          const double bound = inner + slack;
+          float d2f = 0;
+          cand =
+              tree_->nearestApart(cf, i, pf, coincident2, static_cast<float>(bound * bound), &d2f);
+          far = cand < 0;
+          // What the query proved: every other sample at least this far (a float distance
+          // near r is within 6e-8 |c| + 1.5e-7 r of the true one: the query point's rounding,
+          // then about 3e-7 relative on the squared sum).
+          const double proved =
+              (far ? bound : std::sqrt(static_cast<double>(d2f))) - 3e-7 * (c.norm() + bound);
+          if (proved >= inner) {
+            ws.certificates[ws.certificate_next] = {c, p, proved};
+            ws.certificate_next = (ws.certificate_next + 1) % Workspace::kCertificates;
+            ws.certificate_count = std::min(ws.certificate_count + 1, Workspace::kCertificates);
+          }
+        }
       } else {
         const int found = knnAt(c, k_query, ws.nn, ws.nn_d2, ws.query);
         for (int j = 0; j < found; ++j)
@@ -310,6 +335,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
+  std::size_t certified = 0;
   const int blocks = (n + kBlock - 1) / kBlock;
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
@@ -318,6 +344,12 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
 #pragma omp for schedule(dynamic, 1)
     for (int b = 0; b < blocks; ++b) {
       double hint = 0.0;  // final radius of the previous point of this block, 0 = none
+      // A warm run that meets the preserve rule is redone cold, so where the rule fires on
+      // ball after ball (noisy normals: a raw marching-cubes tube), the warm runs are wasted.
+      // After such a redo the next balls start cold, 1, 2, 4, ... 64 of them while the redos
+      // go on; a warm run that holds sets the count back to 1. Cold is the reference.
+      int cold_left = 0, backoff = 1;
+      ws.certificate_count = ws.certificate_next = 0;
       for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
         const int k = order[kk];
         const int i = (*indices_)[k];
@@ -331,7 +363,15 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
           continue;
         }
         nrm.normalize();
-        Ball ball = shrinkAgainstSamples(i, p, nrm, hint, ws);
+        const bool try_warm = cold_left == 0;
+        if (!try_warm) --cold_left;
+        Ball ball = shrinkAgainstSamples(i, p, nrm, try_warm ? hint : 0.0, ws);
+        if (ball.warm_restarted) {
+          cold_left = backoff;
+          backoff = std::min(2 * backoff, 64);
+        } else if (try_warm && hint > 0.0) {
+          backoff = 1;
+        }
         iterations[k] = ball.iterations;
         warm_restarts[k] = ball.warm_restarted;
         Outcome& out = ball.outcome;
@@ -363,8 +403,11 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         hint = result.isValid() ? result.radius : 0.0;
       }
     }
+#pragma omp atomic
+    certified += ws.certified;
   }
   tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts, clamped, empty);
+  stats_.certified_queries = certified;
   output.is_dense = stats_.valid == stats_.points;
 }
 
