@@ -147,9 +147,13 @@ TEST(ShrinkingBallMedialAxis, ResultDoesNotDependOnThreadCount) {
 
 // The warm start and the direct kd-tree change the cost, not the balls: every radius equals
 // the cold start's through PCL's search (r* = min over samples of r(q) does not depend on the
-// start), up to the few points that a denoising rule treats differently.
+// start), up to the few points that a denoising rule treats differently. This holds with the
+// tree's certified empty regions in use (the torus's ring-mates) and with warm runs redone cold
+// (the raw marching-tetrahedra shape's noisy normals).
 TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
-  for (const auto& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 48, 16)}) {
+  int shape = 0;
+  for (const auto& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 192, 48),
+                           shapes::doubleTorus(1.0, 0.35, 0.08, 0)}) {
     const auto cloud = toPointNormalCloud(mesh);
     const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
     ShrinkingBallMedialAxis<pcl::PointNormal> warm, cold;
@@ -164,17 +168,27 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
     cold.compute(b);
     ASSERT_EQ(a.size(), b.size());
     EXPECT_LT(warm.getStats().mean_iterations, cold.getStats().mean_iterations);
-    int both = 0, same_f2 = 0;
+    int both = 0, same_f2 = 0, apart = 0;
     double worst = 0;
     for (std::size_t k = 0; k < a.size(); ++k) {
       if (!a[k].isValid() || !b[k].isValid()) continue;
       ++both;
-      worst = std::max(worst, static_cast<double>(std::abs(a[k].radius - b[k].radius)));
+      const double d = std::abs(a[k].radius - b[k].radius);
+      worst = std::max(worst, d);
+      apart += d >= 1e-6;
       same_f2 += a[k].f2 == b[k].f2;
     }
     EXPECT_GE(both, static_cast<int>(0.995 * a.size()));
-    EXPECT_LT(worst, 1e-6);
+    if (shape < 2) {
+      EXPECT_LT(worst, 1e-6);
+    } else {  // noisy normals: the angle tests see other paths on a few balls
+      EXPECT_LE(apart, static_cast<int>(0.005 * both));
+    }
     EXPECT_GE(same_f2, static_cast<int>(0.99 * both));
+    if (shape == 1) EXPECT_GT(warm.getStats().certified_queries, 0u);  // 24 (and 78,648 at 200K)
+    if (shape == 2) EXPECT_GT(warm.getStats().warm_restarts, 0u);
+    EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
+    ++shape;
   }
 }
 

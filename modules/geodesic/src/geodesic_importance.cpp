@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -138,13 +139,30 @@ std::size_t marchAnchored(const MarchContext& context, const std::vector<Feature
       targets.clear();
       for (int j : group) targets.push_back(targetOf(j));
       std::size_t visits = 0;
-      double bound = std::numeric_limits<double>::infinity();
-      if (context.pruning) {
-        bound = query.edgePathBound(source, targets) + context.margin;
+      // First the guessed bound: each pair's guess plus 1.5 x its near end's offset from the
+      // source (the way there is nearly straight), kept when every target is no farther.
+      double guess = context.pruning && !context.guess.empty() ? 0.0 : -1.0;
+      for (int j : group)
+        if (guess >= 0)
+          guess = context.guess[j] > 0
+                      ? std::max(guess, context.guess[j] + 1.5 * (V[nearEnd(j)] - V[source]).norm())
+                      : -1.0;
+      bool guessed = false;
+      if (guess > 0) {
+        query.marchToAll(source, targets, guess + context.margin);
+        guessed = true;
+        for (int t : targets) guessed = guessed && query.distance(t) <= guess;
         visits += query.visitedVertices();
       }
-      query.marchToAll(source, targets, bound);
-      visits += query.visitedVertices();
+      double bound = std::numeric_limits<double>::infinity();
+      if (!guessed) {
+        if (context.pruning) {
+          bound = query.edgePathBound(source, targets) + context.margin;
+          visits += query.visitedVertices();
+        }
+        query.marchToAll(source, targets, bound);
+        visits += query.visitedVertices();
+      }
       bool reached = true;
       for (int t : targets) reached = reached && std::isfinite(query.distance(t));
       if (!reached && std::isfinite(bound)) {  // cannot happen (FMM <= any edge path)
@@ -342,9 +360,24 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   MarchContext context;
   context.surface = fmm;
   context.pruning = params_.pruning;
-  context.margin = 4.0 * fmm->maxEdgeLength();
+  // 2 longest edges: rho bit-identical to unpruned marches on every shared mesh (as with 4, which
+  // visited 20% more; the pruning tests hold it on three more shapes).
+  context.margin = 2.0 * fmm->maxEdgeLength();
   context.threads = threads_ ? static_cast<int>(threads_) : omp_get_max_threads();
   context.progress = progress_;
+  if (params_.pruning && params_.anchor_spacing > 0) {  // arcs on the balls (see MarchContext)
+    const auto& V = surface_->vertices();
+    context.guess.assign(pairs.size(), 0.0);
+    for (std::size_t i = 0; i < table.keyed.size(); ++i) {
+      const int j = table.pair_of[i];
+      if (i > 0 && table.pair_of[i - 1] == j) continue;
+      const MedialPoint& m = output[table.keyed[i].second];
+      const Eigen::Vector3d c(m.x, m.y, m.z);
+      const Eigen::Vector3d u = V[pairs[j].a] - c, w = V[pairs[j].b] - c;
+      const double arc = 0.5 * (u.norm() + w.norm()) * std::atan2(u.cross(w).norm(), u.dot(w));
+      if (std::isfinite(arc) && arc > 0) context.guess[j] = 1.05 * arc;
+    }
+  }
   std::size_t marches = 0;
   if (params_.anchor_spacing > 0) {
     const double cell = params_.anchor_spacing * surface_->diagonal();

@@ -48,7 +48,16 @@ struct PairResults {
 struct MarchContext {
   FastMarchingMesh::ConstPtr surface;
   bool pruning = true;  ///< bound each march by an edge path (+ margin) first
-  double margin = 0;    ///< slack added to the edge-path bound (4 x the longest edge)
+  double margin = 0;    ///< slack added to the edge-path bound (2 x the longest edge)
+  /** Anchors only: per pair, a first bound to try before the edge path (0: none), the arc
+   *  between its two feature points on their ball (r x the spokes' angle) x 1.05, which a
+   *  tube's geodesic follows while the shortest edge path runs some 5 to 8% longer. A march
+   *  bounded by it (plus the margin) is kept only when every target comes out no farther than
+   *  it, the condition under which the edge-path bound is exact; otherwise the edge path is
+   *  computed and the group marched again, so the lengths are those of the edge-path bound.
+   *  (Exact modes do without: on the shared meshes the failed first marches cost more than the
+   *  tighter bound saved.) */
+  std::vector<double> guess;
   int threads = 1;
   ProgressCallback progress;
 };

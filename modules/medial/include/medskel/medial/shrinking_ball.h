@@ -36,7 +36,7 @@ struct TriangleHit {
  *  corner) is no closer to c than sqrt(clearance^2 - rho^2): for x = sum l_i v_i,
  *  |x - c|^2 = sum l_i |v_i - c|^2 - sum l_i |v_i - x|^2, and the last sum is at most rho^2.
  *  So a query only visits the groups of triangles large against the ball, and none at all when
- *  the mesh is fine against it. Group k holds rho in [2^k, 2^(k+1)) x the smallest rho; a
+ *  the mesh is fine against it. Group k holds rho in [2^(k/2), 2^((k+1)/2)) x the smallest rho; a
  *  group's tree is built on its first query (thread-safe). */
 class TriangleSizeClasses {
  public:
