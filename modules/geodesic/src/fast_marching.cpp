@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <unordered_map>
 
 #include "medskel/common/geometry.h"
 #include "medskel/common/quaternary_heap.h"
@@ -95,17 +94,19 @@ FastMarchingMesh::FastMarchingMesh(const Surface& surface, int max_unfold_steps)
   const TriangleMesh& mesh_ = local_mesh_;
   const MeshAdjacency& adjacency_ = local_adjacency_;
   const int nf = static_cast<int>(mesh_.faces.size());
-  const long long nv = static_cast<long long>(mesh_.vertices.size());
-  std::unordered_map<long long, int> directed;
-  directed.reserve(static_cast<std::size_t>(nf) * 3);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k)
-      directed.emplace(mesh_.faces[f][k] * nv + mesh_.faces[f][(k + 1) % 3], f);
+  // Across edge (A, B) of f: the first face (by index) with the directed edge (B, A), found
+  // among B's faces (the vertex-face table lists them by index).
   face_across_.assign(static_cast<std::size_t>(nf) * 3, -1);
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
-      auto it = directed.find(mesh_.faces[f][(k + 1) % 3] * nv + mesh_.faces[f][k]);
-      if (it != directed.end()) face_across_[3 * f + k] = it->second;
+      const int a = mesh_.faces[f][k], b = mesh_.faces[f][(k + 1) % 3];
+      for (int e = adjacency_.face_offsets[b];
+           e < adjacency_.face_offsets[b + 1] && face_across_[3 * f + k] < 0; ++e) {
+        const Face& G = mesh_.faces[adjacency_.vertex_faces[e]];
+        for (int j = 0; j < 3; ++j)
+          if (G[j] == b && G[(j + 1) % 3] == a)
+            face_across_[3 * f + k] = adjacency_.vertex_faces[e];
+      }
     }
   edge_lengths_.resize(adjacency_.neighbours.size());
   for (std::size_t v = 0; v + 1 < adjacency_.neighbour_offsets.size(); ++v)
@@ -120,94 +121,107 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
   const TriangleMesh& mesh_ = local_mesh_;
   const MeshAdjacency& adjacency_ = local_adjacency_;
   const int nv = static_cast<int>(mesh_.vertices.size());
-  std::vector<std::vector<Corner>> per_vertex(nv);
   const auto& V = mesh_.vertices;
-  for (int f = 0; f < static_cast<int>(mesh_.faces.size()); ++f) {
-    const Face& F = mesh_.faces[f];
-    for (int k = 0; k < 3; ++k) {
-      const int A = F[k], B = F[(k + 1) % 3], C = F[(k + 2) % 3];
-      const Eigen::Vector3d e1 = V[B] - V[A], e2 = V[C] - V[A];
-      const double g12 = e1.dot(e2);
-      if (g12 >= 0) {
-        per_vertex[A].push_back({B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
-        continue;
-      }
-      // Obtuse at A: unfold the faces beyond edge BC into the plane of ABC until a vertex X
-      // falls inside the section where both (A,B,X) and (A,X,C) are acute at A.
-      const double l1 = e1.norm();
-      if (!(l1 > 0)) continue;
-      const Eigen::Vector2d B2(l1, 0), C2(g12 / l1, e1.cross(e2).norm() / l1);
-      int P = B, Q = C, cur = f, edge = (k + 1) % 3;
-      Eigen::Vector2d P2 = B2, Q2 = C2, O2(0, 0);
-      bool done = false;
-      for (int step = 0; step < max_unfold_steps && !done; ++step) {
-        const int g = face_across_[3 * cur + edge];
-        if (g < 0) break;
-        const Face& G = mesh_.faces[g];
-        int X = -1;
-        for (int j = 0; j < 3; ++j)
-          if (G[j] != P && G[j] != Q) X = G[j];
-        if (X < 0 || X == A) break;
-        const double lp = (V[X] - V[P]).norm(), lq = (V[X] - V[Q]).norm();
-        const Eigen::Vector2d pq = Q2 - P2;
-        const double d = pq.norm();
-        if (!(d > 0)) break;
-        const double along = (lp * lp - lq * lq + d * d) / (2 * d);
-        const double h = std::sqrt(std::max(0.0, lp * lp - along * along));
-        const Eigen::Vector2d u = pq / d, perp(-u.y(), u.x());
-        Eigen::Vector2d X2 = P2 + along * u + h * perp;
-        if ((cross2(pq, O2 - P2) > 0) == (cross2(pq, X2 - P2) > 0)) X2 = P2 + along * u - h * perp;
-        const bool ok_b = B2.dot(X2) >= 0, ok_c = C2.dot(X2) >= 0;
-        if (ok_b && ok_c) {
-          per_vertex[A].push_back({B, X, B2.squaredNorm(), B2.dot(X2), X2.squaredNorm()});
-          per_vertex[A].push_back({X, C, X2.squaredNorm(), X2.dot(C2), C2.squaredNorm()});
-          done = true;
-          break;
+  // Two passes over the corners, the first counting them per vertex, the second writing them
+  // into place (no per-vertex lists: at 1M vertices they held some 250 bytes per vertex).
+  corner_offsets_.assign(nv + 1, 0);
+  std::vector<int> cursor;
+  const auto emit = [&](bool count, int a, const Corner& corner) {
+    if (count)
+      ++corner_offsets_[a + 1];
+    else
+      corners_[cursor[a]++] = corner;
+  };
+  for (const bool count : {true, false}) {
+    if (!count) {
+      for (int v = 0; v < nv; ++v) corner_offsets_[v + 1] += corner_offsets_[v];
+      corners_.resize(corner_offsets_[nv]);
+      cursor.assign(corner_offsets_.begin(), corner_offsets_.end() - 1);
+      split_obtuse_ = unsplit_obtuse_ = 0;
+    }
+    for (int f = 0; f < static_cast<int>(mesh_.faces.size()); ++f) {
+      const Face& F = mesh_.faces[f];
+      for (int k = 0; k < 3; ++k) {
+        const int A = F[k], B = F[(k + 1) % 3], C = F[(k + 2) % 3];
+        const Eigen::Vector3d e1 = V[B] - V[A], e2 = V[C] - V[A];
+        const double g12 = e1.dot(e2);
+        if (g12 >= 0) {
+          emit(count, A, {B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
+          continue;
         }
-        // Continue across the edge of G that the section still lies beyond.
-        int next_p, next_q;
-        Eigen::Vector2d np, nq, no;
-        if (!ok_b) {
-          next_p = P;
-          next_q = X;
-          np = P2;
-          nq = X2;
-          no = Q2;
-        }  // X leans to C
-        else {
-          next_p = X;
-          next_q = Q;
-          np = X2;
-          nq = Q2;
-          no = P2;
-        }  // X leans to B
-        int next_edge = -1;
-        for (int j = 0; j < 3; ++j) {
-          const int a = G[j], b = G[(j + 1) % 3];
-          if ((a == next_p && b == next_q) || (a == next_q && b == next_p)) next_edge = j;
+        // Obtuse at A: unfold the faces beyond edge BC into the plane of ABC until a vertex X
+        // falls inside the section where both (A,B,X) and (A,X,C) are acute at A.
+        const double l1 = e1.norm();
+        if (!(l1 > 0)) continue;
+        const Eigen::Vector2d B2(l1, 0), C2(g12 / l1, e1.cross(e2).norm() / l1);
+        int P = B, Q = C, cur = f, edge = (k + 1) % 3;
+        Eigen::Vector2d P2 = B2, Q2 = C2, O2(0, 0);
+        bool done = false;
+        for (int step = 0; step < max_unfold_steps && !done; ++step) {
+          const int g = face_across_[3 * cur + edge];
+          if (g < 0) break;
+          const Face& G = mesh_.faces[g];
+          int X = -1;
+          for (int j = 0; j < 3; ++j)
+            if (G[j] != P && G[j] != Q) X = G[j];
+          if (X < 0 || X == A) break;
+          const double lp = (V[X] - V[P]).norm(), lq = (V[X] - V[Q]).norm();
+          const Eigen::Vector2d pq = Q2 - P2;
+          const double d = pq.norm();
+          if (!(d > 0)) break;
+          const double along = (lp * lp - lq * lq + d * d) / (2 * d);
+          const double h = std::sqrt(std::max(0.0, lp * lp - along * along));
+          const Eigen::Vector2d u = pq / d, perp(-u.y(), u.x());
+          Eigen::Vector2d X2 = P2 + along * u + h * perp;
+          if ((cross2(pq, O2 - P2) > 0) == (cross2(pq, X2 - P2) > 0))
+            X2 = P2 + along * u - h * perp;
+          const bool ok_b = B2.dot(X2) >= 0, ok_c = C2.dot(X2) >= 0;
+          if (ok_b && ok_c) {
+            emit(count, A, {B, X, B2.squaredNorm(), B2.dot(X2), X2.squaredNorm()});
+            emit(count, A, {X, C, X2.squaredNorm(), X2.dot(C2), C2.squaredNorm()});
+            done = true;
+            break;
+          }
+          // Continue across the edge of G that the section still lies beyond.
+          int next_p, next_q;
+          Eigen::Vector2d np, nq, no;
+          if (!ok_b) {
+            next_p = P;
+            next_q = X;
+            np = P2;
+            nq = X2;
+            no = Q2;
+          }  // X leans to C
+          else {
+            next_p = X;
+            next_q = Q;
+            np = X2;
+            nq = Q2;
+            no = P2;
+          }  // X leans to B
+          int next_edge = -1;
+          for (int j = 0; j < 3; ++j) {
+            const int a = G[j], b = G[(j + 1) % 3];
+            if ((a == next_p && b == next_q) || (a == next_q && b == next_p)) next_edge = j;
+          }
+          if (next_edge < 0) break;
+          P = next_p;
+          Q = next_q;
+          P2 = np;
+          Q2 = nq;
+          O2 = no;
+          cur = g;
+          edge = next_edge;
         }
-        if (next_edge < 0) break;
-        P = next_p;
-        Q = next_q;
-        P2 = np;
-        Q2 = nq;
-        O2 = no;
-        cur = g;
-        edge = next_edge;
-      }
-      if (done) {
-        ++split_obtuse_;
-      } else {
-        ++unsplit_obtuse_;
-        per_vertex[A].push_back({B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
+        if (done) {
+          ++split_obtuse_;
+        } else {
+          ++unsplit_obtuse_;
+          emit(count, A, {B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
+        }
       }
     }
   }
-  corner_offsets_.assign(nv + 1, 0);
-  for (int v = 0; v < nv; ++v)
-    corner_offsets_[v + 1] = corner_offsets_[v] + static_cast<int>(per_vertex[v].size());
-  corners_.reserve(corner_offsets_[nv]);
-  for (auto& list : per_vertex) corners_.insert(corners_.end(), list.begin(), list.end());
   // Per directed edge v -> w (CSR slot of w in v's neighbours): w's corners that contain v, so
   // a relaxation from v looks only at those instead of scanning all of w's corners.
   {

@@ -116,6 +116,7 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
     auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     R.tangents = std::make_shared<GeodesicTangents>();
     gi.compute(*with_rho, *R.tangents);
+    surface->release<FastMarchingMesh>();  // no later stage marches: its tables go now
     R.medial = with_rho;
     const auto& s = R.geodesic_stats = gi.getStats();
     done("geodesic importance", c,

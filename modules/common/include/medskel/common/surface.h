@@ -66,6 +66,13 @@ class Surface : public std::enable_shared_from_this<Surface> {
     // Aliasing: shares ownership of the surface (which owns the derived object), points at T.
     return std::shared_ptr<const T>(shared_from_this(), static_cast<const T*>(held.get()));
   }
+  /** Drops the shared T (freed once no caller holds it; the next derived<T>() builds it anew):
+   *  the pipeline frees the fast-marching tables after the importance stage this way. */
+  template <class T>
+  void release() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    derived_.erase(std::type_index(typeid(T)));
+  }
 
  private:
   TriangleMesh mesh_;
