@@ -31,19 +31,23 @@ struct NearestSet final : flann::ResultSet<float> {
   int found = -1;
 };
 
+// Squared distance of two float points, in double (what the callers compare exactly).
+double squaredDistance(const float* x, const float* y) {
+  double s = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double e = static_cast<double>(x[d]) - static_cast<double>(y[d]);
+    s += e * e;
+  }
+  return s;
+}
+
 struct NearestApartSet final : flann::ResultSet<float> {
   NearestApartSet(const float* pts, const float* from, double apart2, float bound, int skip_index)
       : pts(pts), from(from), apart2(apart2), best(bound), skip(skip_index) {}
   bool full() const override { return true; }
   void addPoint(float dist, std::size_t index) override {
     if (!(dist < best) || static_cast<int>(index) == skip) return;
-    const float* x = pts + 3 * index;
-    double a2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      const double e = static_cast<double>(x[d]) - static_cast<double>(from[d]);
-      a2 += e * e;
-    }
-    if (a2 <= apart2) return;
+    if (squaredDistance(pts + 3 * index, from) <= apart2) return;
     best = dist;
     found = static_cast<int>(index);
   }
@@ -111,11 +115,7 @@ struct FarthestInBallSet final : flann::ResultSet<float> {
     const float* x = pts + 3 * index;
     const float cx = x[0] - c[0], cy = x[1] - c[1], cz = x[2] - c[2];
     if (cx * cx + cy * cy + cz * cz > r2) return;
-    double d2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      const double e = static_cast<double>(x[d]) - static_cast<double>(from[d]);
-      d2 += e * e;
-    }
+    const double d2 = squaredDistance(x, from);
     if (d2 > far2) {
       far2 = d2;
       found = static_cast<int>(index);

@@ -2,7 +2,6 @@
 
 #include <omp.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -373,8 +372,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
       if (i > 0 && table.pair_of[i - 1] == j) continue;
       const MedialPoint& m = output[table.keyed[i].second];
       const Eigen::Vector3d c(m.x, m.y, m.z);
-      const Eigen::Vector3d u = V[pairs[j].a] - c, w = V[pairs[j].b] - c;
-      const double arc = 0.5 * (u.norm() + w.norm()) * std::atan2(u.cross(w).norm(), u.dot(w));
+      const Eigen::Vector3d &a = V[pairs[j].a], &b = V[pairs[j].b];
+      const double arc = 0.5 * ((a - c).norm() + (b - c).norm()) * cornerAngle(c, a, b);
       if (std::isfinite(arc) && arc > 0) context.guess[j] = 1.05 * arc;
     }
   }
