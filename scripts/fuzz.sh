@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses (test/fuzz: PLY, OBJ, OFF, STL readers and the YAML
-# configuration) with clang-14 under ASan + UBSan, and runs each one from its seed corpus.
+# Builds the libFuzzer harnesses (test/fuzz: PLY, OBJ, OFF, STL readers, the cloud readers for
+# text, PLY and PCD, and the YAML configuration) with clang-14 under ASan + UBSan, and runs each
+# one from its seed corpus.
 #   scripts/fuzz.sh [SECONDS]    SECONDS per fuzzer (default 300)
 #   scripts/fuzz.sh --smoke      20 s per fuzzer (CI)
 # New interesting inputs collect in build-fuzz/corpus/<fuzzer>/; a crash is written to
@@ -18,7 +19,7 @@ cmake --build "$FUZZ_DIR" -j "$JOBS"
 mkdir -p "$FUZZ_DIR/crashes"
 status=0
 summary=()
-for fuzzer in ply obj off stl xyz plycloud config; do
+for fuzzer in ply obj off stl xyz plycloud pcd config; do
   corpus="$FUZZ_DIR/corpus/$fuzzer"
   mkdir -p "$corpus"
   log="$FUZZ_DIR/$fuzzer.log"

@@ -201,8 +201,8 @@ TEST(CloudFrames, FarAwayMeshGivesTheSameSkeleton) {
 // says so (a warning) but still gives a skeleton.
 TEST(CloudCoverage, OneSidedCloudIsFlaggedButSkeletonised) {
   PointSet half;
-  for (const PointSet all = shapes::sampleCloud(shapes::ellipsoid(2, 1.2, 0.6, 4), sampling(false));
-       const auto& p : all.points)
+  const PointSet all = shapes::sampleCloud(shapes::ellipsoid(2, 1.2, 0.6, 4), sampling(false));
+  for (const auto& p : all.points)
     if (p.z() > 0.1) half.points.push_back(p);
   PipelineParameters params;
   params.cloud.poisson_depth = kTestDepth;

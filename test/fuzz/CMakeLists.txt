@@ -35,8 +35,8 @@ endfunction()
 foreach(format ply obj off stl)
   add_reader_fuzzer(${format} fuzz_mesh.cpp)
 endforeach()
-# The cloud formats medskel parses itself (PCD goes through PCL's reader).
-foreach(format xyz plycloud)
+# The cloud formats (PCD: medskel's header check, then PCL's decoder of the body).
+foreach(format xyz plycloud pcd)
   add_reader_fuzzer(${format} fuzz_cloud.cpp)
 endforeach()
 

@@ -506,8 +506,8 @@ TEST(FuzzCorpus, EveryFileIsReadOrRefusedCleanly) {
 // coordinates (and unit normals when it has normals); a saved crash input is refused cleanly.
 TEST(FuzzCorpus, EveryCloudFileIsReadOrRefusedCleanly) {
   int files = 0;
-  for (const char* fuzzer : {"xyz", "plycloud"}) {
-    const std::string format = std::string(fuzzer) == "xyz" ? "xyz" : "ply";
+  for (const char* fuzzer : {"xyz", "plycloud", "pcd"}) {
+    const std::string format = std::string(fuzzer) == "plycloud" ? "ply" : fuzzer;
     files +=
         forEachCorpusFile(fuzzer, [&](const std::string& name, const std::string& data, bool seed) {
           try {
@@ -520,7 +520,7 @@ TEST(FuzzCorpus, EveryCloudFileIsReadOrRefusedCleanly) {
           }
         });
   }
-  EXPECT_GE(files, 5);
+  EXPECT_GE(files, 11);
 }
 
 // Zero-area faces once were dropped, which opens the surface (a closed genus-38 lattice with 638
@@ -688,6 +688,92 @@ TEST(CloudIo, OrganisedPcdInEveryEncodingDropsTheNaNs) {
     EXPECT_NEAR(c.points[28].x(), 0.7, 1e-6);  // the last point, (7, 3)
     EXPECT_NEAR(c.points[28].z(), 0.21, 1e-6);
   }
+}
+
+// Hostile PCD headers are refused by medskel's check before PCL allocates anything: each gives
+// one medskel::Error naming the file and the problem. A header that claims 10^8 points in a
+// 300-byte file (PCL alone would allocate 1.2 GB), a compressed block claiming 2 GiB, sizes PCL
+// would misread; the same body with an honest header is read.
+TEST(CloudIo, HostilePcdHeadersAreRefusedBeforeAllocation) {
+  const std::string fields = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  std::string rows;
+  for (int i = 0; i < 20; ++i)
+    rows += std::to_string(i % 3) + " " + std::to_string(i % 7) + " " + std::to_string(i) + "\n";
+  std::string floats(20 * 12, '\0');
+  for (int i = 0; i < 60; ++i) {
+    const float v = static_cast<float>(i % 11);
+    std::memcpy(&floats[4 * i], &v, 4);
+  }
+  auto compressed = [](std::uint32_t packed, std::uint32_t unpacked) {
+    std::string b(8, '\0');
+    std::memcpy(&b[0], &packed, 4);
+    std::memcpy(&b[4], &unpacked, 4);
+    return b + std::string(packed < 64 ? packed : 64, '\x01');
+  };
+  struct Case {
+    const char* what;
+    std::string data;
+    const char* message;  // a part of the one-line error
+  };
+  const Case cases[] = {
+      {"huge width", fields + "WIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\nDATA binary\n" + floats,
+       "truncated PCD data"},
+      {"beyond 2 GiB", fields + "WIDTH 65536\nHEIGHT 32768\nDATA binary\n" + floats,
+       "more than 2 GiB"},
+      {"huge ascii", fields + "WIDTH 100000\nHEIGHT 1000\nPOINTS 100000000\nDATA ascii\n" + rows,
+       "truncated PCD data"},
+      {"points differ", fields + "WIDTH 20\nHEIGHT 1\nPOINTS 21\nDATA ascii\n" + rows,
+       "differs from WIDTH x HEIGHT"},
+      {"packed past the end",
+       fields + "WIDTH 20\nHEIGHT 1\nPOINTS 20\nDATA binary_compressed\n" + compressed(4000, 240),
+       "compressed bytes"},
+      {"unpacked too large",
+       fields + "WIDTH 20\nHEIGHT 1\nPOINTS 20\nDATA binary_compressed\n" +
+           compressed(10, 2000000000),
+       "corrupt PCD data"},
+      {"unpacked beyond LZF",
+       fields + "WIDTH 2000000\nHEIGHT 1\nPOINTS 2000000\nDATA binary_compressed\n" +
+           compressed(20, 24000000),
+       "cannot hold"},
+      {"float of size 2",
+       "FIELDS x y z\nSIZE 2 4 4\nTYPE F F F\nWIDTH 20\nHEIGHT 1\nDATA ascii\n" + rows, "SIZE 2"},
+      {"size 3", "FIELDS x y z\nSIZE 3 4 4\nTYPE I F F\nWIDTH 20\nDATA ascii\n" + rows,
+       "is not 1, 2, 4 or 8"},
+      {"fewer sizes", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 20\nDATA ascii\n" + rows,
+       "one size per field"},
+      {"type word", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 20\nDATA ascii\n" + rows,
+       "is not I, U or F"},
+      {"width twice", fields + "WIDTH 20\nWIDTH 4000000000\nDATA ascii\n" + rows, "given twice"},
+      {"keyword prefix", fields + "WIDTHS 20\nDATA ascii\n" + rows, "unknown line"},
+      {"negative width", fields + "WIDTH -1\nDATA ascii\n" + rows, "not a whole number"},
+      {"no data line", fields + "WIDTH 20\nHEIGHT 1\n", "no DATA line"},
+      {"zero count",
+       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 20\nDATA ascii\n" + rows,
+       "COUNT is 0"},
+      {"encoding", fields + "WIDTH 20\nDATA zip\n" + rows, "is not ascii, binary"},
+      {"no points", fields + "WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n", "has no points"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      parsePointCloudData(c.data, "pcd", "hostile.pcd");
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("hostile.pcd: ", 0), 0u) << m;
+      EXPECT_NE(m.find(c.message), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  // The honest headers for the same bodies: 20 points each, in text and binary.
+  const PointSet text = parsePointCloudData(
+      fields + "WIDTH 20\nHEIGHT 1\nPOINTS 20\nDATA ascii\n" + rows, "pcd", "ok.pcd");
+  ASSERT_EQ(text.points.size(), 20u);
+  EXPECT_EQ(text.points[19], Eigen::Vector3d(1, 5, 19));
+  const PointSet binary = parsePointCloudData(
+      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 20\nDATA binary\n" + floats, "pcd", "ok.pcd");
+  ASSERT_EQ(binary.points.size(), 20u);
+  EXPECT_EQ(binary.points[19], Eigen::Vector3d(2, 3, 4));  // values 57, 58, 59 modulo 11
 }
 
 // Clouds written by medskel (PCD with double x y z, PLY, text) read back exactly, far from the

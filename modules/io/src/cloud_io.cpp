@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <sstream>
 
 #include "medskel/common/error.h"
@@ -78,14 +79,195 @@ PointSet finish(const std::string& path, std::vector<Eigen::Vector3d> points,
   return out;
 }
 
-PointSet readPcd(const std::string& path, CloudReadReport& report) {
+// The header of a PCD file, checked before PCL sees it: PCL sizes its buffers from the header's
+// WIDTH x HEIGHT and the field sizes, so a header that claims more points than the file holds
+// (or an absurd compressed size) would make it allocate gigabytes or read past the data.
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::vector<int> sizes;
+  std::vector<char> types;
+  std::vector<unsigned long> counts;
+  unsigned long width = 0, height = 1;
+  std::string encoding;  // ascii, binary, binary_compressed
+  std::size_t body = 0;  // offset of the data in the file
+  unsigned long points() const { return width * height; }
+  unsigned long pointStep() const {
+    unsigned long step = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) step += sizes[i] * counts[i];
+    return step;
+  }
+  unsigned long valuesPerPoint() const {
+    unsigned long n = 0;
+    for (unsigned long c : counts) n += c;
+    return n;
+  }
+  // The header as PCL reads it: exactly the values checked here, nothing else.
+  std::string canonical() const {
+    std::ostringstream out;
+    out << "VERSION 0.7\nFIELDS";
+    for (const auto& f : fields) out << ' ' << f;
+    out << "\nSIZE";
+    for (int s : sizes) out << ' ' << s;
+    out << "\nTYPE";
+    for (char t : types) out << ' ' << t;
+    out << "\nCOUNT";
+    for (unsigned long c : counts) out << ' ' << c;
+    out << "\nWIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
+        << points() << "\nDATA " << encoding << '\n';
+    return out.str();
+  }
+};
+
+constexpr unsigned long kMaxPcdBytes = 1ul << 31;  // PCL keeps row and data sizes in 32 bits
+
+PcdHeader parsePcdHeader(const std::string& data, const std::string& path) {
+  PcdHeader h;
+  std::map<std::string, std::vector<std::string>> seen;
+  std::size_t pos = 0;
+  auto fail = [&](const std::string& what) {
+    throw Error(path + ": malformed PCD header: " + what);
+  };
+  auto number = [&](const std::string& key, const std::string& word, unsigned long max) {
+    if (word.empty() || word.size() > 10 ||
+        !std::all_of(word.begin(), word.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      fail(key + " value '" + word.substr(0, 20) + "' is not a whole number");
+    const unsigned long v = std::stoul(word);
+    if (v > max) fail(key + " value " + word + " exceeds " + std::to_string(max));
+    return v;
+  };
+  for (;;) {
+    const std::size_t nl = data.find('\n', pos);
+    if (nl == std::string::npos) fail("no DATA line");
+    std::string line = data.substr(pos, nl - pos);
+    pos = nl + 1;
+    for (char& c : line)
+      if (c == '\t' || c == '\r') c = ' ';
+    std::istringstream in(line);
+    std::vector<std::string> words;
+    for (std::string w; in >> w;) words.push_back(w);
+    if (words.empty() || words[0][0] == '#') continue;
+    std::string key = words[0];
+    if (key == "COLUMNS") key = "FIELDS";  // the PCD 0.5 name
+    static const char* kKeys[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::none_of(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }))
+      fail("unknown line '" + line.substr(0, 30) + "'");
+    if (seen.count(key)) fail(key + " given twice");
+    seen[key].assign(words.begin() + 1, words.end());
+    if (key == "DATA") break;
+  }
+  h.body = pos;
+  auto values = [&](const char* key) -> const std::vector<std::string>* {
+    auto it = seen.find(key);
+    return it == seen.end() ? nullptr : &it->second;
+  };
+  const auto* fields = values("FIELDS");
+  const auto *size = values("SIZE"), *type = values("TYPE"), *count = values("COUNT");
+  if (!fields || fields->empty()) fail("no FIELDS");
+  if (fields->size() > 4096) fail("more than 4096 FIELDS");
+  const std::size_t nf = fields->size();
+  if (!size || size->size() != nf) fail("SIZE does not give one size per field");
+  if (!type || type->size() != nf) fail("TYPE does not give one type per field");
+  if (count && count->size() != nf) fail("COUNT does not give one count per field");
+  h.fields = *fields;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const unsigned long s = number("SIZE", (*size)[i], 8);
+    const std::string& t = (*type)[i];
+    if (t != "I" && t != "U" && t != "F") fail("TYPE '" + t.substr(0, 10) + "' is not I, U or F");
+    if (s != 1 && s != 2 && s != 4 && s != 8) fail("SIZE " + (*size)[i] + " is not 1, 2, 4 or 8");
+    if (t == "F" && s != 4 && s != 8) fail("a field of TYPE F has SIZE " + (*size)[i]);
+    h.sizes.push_back(static_cast<int>(s));
+    h.types.push_back(t[0]);
+    h.counts.push_back(count ? number("COUNT", (*count)[i], 1ul << 20) : 1);
+    if (h.counts.back() == 0) fail("a COUNT is 0");
+  }
+  if (h.pointStep() > (1ul << 24)) fail("points of more than 16 MiB");
+  const auto *width = values("WIDTH"), *height = values("HEIGHT"), *points = values("POINTS");
+  const unsigned long kMaxPoints = 1ul << 31;
+  long declared = -1;
+  if (points) {
+    if (points->size() != 1) fail("POINTS takes one number");
+    declared = static_cast<long>(number("POINTS", (*points)[0], kMaxPoints));
+  }
+  if (width) {
+    if (width->size() != 1) fail("WIDTH takes one number");
+    h.width = number("WIDTH", (*width)[0], kMaxPoints);
+    if (height) {
+      if (height->size() != 1) fail("HEIGHT takes one number");
+      h.height = number("HEIGHT", (*height)[0], kMaxPoints);
+    }
+  } else {
+    if (declared < 0) fail("neither WIDTH nor POINTS");
+    h.width = static_cast<unsigned long>(declared);
+  }
+  if (h.height != 0 && h.width > kMaxPoints / h.height) fail("WIDTH x HEIGHT is too large");
+  if (declared >= 0 && static_cast<unsigned long>(declared) != h.points())
+    fail("POINTS " + std::to_string(declared) + " differs from WIDTH x HEIGHT " +
+         std::to_string(h.points()));
+  const auto* enc = values("DATA");
+  if (enc->size() != 1) fail("DATA takes one word");
+  h.encoding = (*enc)[0];
+  std::transform(h.encoding.begin(), h.encoding.end(), h.encoding.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (h.encoding != "ascii" && h.encoding != "binary" && h.encoding != "binary_compressed")
+    fail("DATA '" + (*enc)[0].substr(0, 20) + "' is not ascii, binary or binary_compressed");
+
+  // The body must hold what the header declares.
+  const unsigned long n = h.points(), step = h.pointStep();
+  if (n == 0) throw Error(path + ": the PCD file has no points");
+  if (n > kMaxPcdBytes / step) fail("more than 2 GiB of point data");
+  const unsigned long bytes = n * step, have = data.size() - h.body;
+  auto truncated = [&](const std::string& what) {
+    throw Error(path + ": truncated PCD data (" + what + " for " + std::to_string(n) +
+                " points of " + std::to_string(step) + " bytes)");
+  };
+  if (h.encoding == "binary" && have < bytes) truncated(std::to_string(have) + " bytes");
+  if (h.encoding == "binary_compressed") {
+    if (have < 8) truncated("no compressed block");
+    std::uint32_t packed = 0, unpacked = 0;
+    std::memcpy(&packed, data.data() + h.body, 4);
+    std::memcpy(&unpacked, data.data() + h.body + 4, 4);
+    if (packed > have - 8)
+      truncated(std::to_string(have - 8) + " of " + std::to_string(packed) + " compressed bytes");
+    if (unpacked != bytes)
+      throw Error(path + ": corrupt PCD data (" + std::to_string(unpacked) +
+                  " bytes uncompressed where the header declares " + std::to_string(bytes) + ")");
+    // LZF turns 3 bytes into at most 264: a larger claim cannot be the compressed data's.
+    if (bytes > 88ul * packed + 64)
+      throw Error(path + ": corrupt PCD data (" + std::to_string(packed) +
+                  " compressed bytes cannot hold " + std::to_string(bytes) + ")");
+  }
+  if (h.encoding == "ascii" && n > (have + 1) / (2 * h.valuesPerPoint()))
+    truncated(std::to_string(have) + " bytes of text");
+  return h;
+}
+
+PointSet readPcd(const std::string& path, const std::string& data, CloudReadReport& report) {
+  const PcdHeader header = parsePcdHeader(data, path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   const auto level = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // our one line instead of PCL's
   int status = -1;
   try {
-    status = reader.read(path, blob);
+    std::istringstream head(header.canonical());
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_idx = 0;
+    status = reader.readHeader(head, blob, origin, orientation, version, data_type, data_idx);
+    if (status >= 0 && (blob.width != header.width || blob.height != header.height ||
+                        blob.point_step != header.pointStep() ||
+                        blob.data.size() != header.points() * header.pointStep()))
+      status = -1;
+    if (status >= 0 && data_type == 0) {
+      std::istringstream body(data.substr(header.body));
+      status = reader.readBodyASCII(body, blob, version);
+    } else if (status >= 0) {
+      status =
+          reader.readBodyBinary(reinterpret_cast<const unsigned char*>(data.data()), blob, version,
+                                data_type == 2, static_cast<unsigned int>(header.body));
+    }
   } catch (const std::exception& e) {
     pcl::console::setVerbosityLevel(level);
     throw Error(path + ": unreadable PCD file (" + std::string(e.what()).substr(0, 120) + ")");
@@ -203,7 +385,8 @@ PointSet parsePointCloudData(const std::string& data, const std::string& format,
   report.format = format == "txt" ? "xyz" : format;
   if (format == "ply") return readPlyCloud(name, data, report);
   if (format == "xyz" || format == "txt") return readXyz(name, data, report);
-  throw Error(name + ": unknown point cloud format '" + format + "' (expected xyz or ply)");
+  if (format == "pcd") return readPcd(name, data, report);
+  throw Error(name + ": unknown point cloud format '" + format + "' (expected xyz, ply or pcd)");
 }
 
 bool isPointCloudFile(const std::string& path) {
@@ -221,11 +404,7 @@ PointSet loadPointCloud(const std::string& path, CloudReadReport* report_out,
   std::string local;
   std::string& data = file_bytes ? *file_bytes : local;
   data = readRegularFile(path, "point cloud file");
-  if (ext == "pcd") {
-    report.format = "pcd";
-    return readPcd(path, report);
-  }
-  if (ext == "ply" || ext == "xyz" || ext == "txt")
+  if (ext == "ply" || ext == "xyz" || ext == "txt" || ext == "pcd")
     return parsePointCloudData(data, ext, path, &report);
   throw Error(path + ": unknown point cloud extension '" + ext +
               "' (expected .pcd, .ply, .xyz or .txt)");

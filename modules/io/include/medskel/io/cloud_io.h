@@ -25,13 +25,17 @@ bool isPointCloudFile(const std::string& path);
  *  nx ny nz or normal_x ...), or text (.xyz, .txt: "x y z" or "x y z nx ny nz" per line, '#'
  *  comments). Points with a non-finite coordinate are dropped and counted; normals are kept only
  *  if every kept point has a finite non-zero one (then normalised). `file_bytes` receives the
- *  file. Throws medskel::Error("<path>: <problem>"): missing file, malformed or truncated data,
+ *  file. Throws medskel::Error("<path>: <problem>"): missing file, malformed or truncated data
+ *  (a PCD header claiming more points than the file holds is refused before anything is allocated),
  *  no x y z fields, fewer than kMinCloudPoints finite points, or no extent. */
 PointSet loadPointCloud(const std::string& path, CloudReadReport* report = nullptr,
                         std::string* file_bytes = nullptr);
 
-/** loadPointCloud() on a file's bytes in memory, for the formats medskel parses itself: `format`
- *  is "xyz" (also .txt) or "ply"; `name` stands for the path in messages. */
+/** loadPointCloud() on a file's bytes in memory: `format` is "xyz" (also .txt), "ply" or "pcd";
+ *  `name` stands for the path in messages. A PCD header is checked by medskel first (known
+ *  keywords once each, one SIZE, TYPE and COUNT per field, sizes 1 2 4 8, WIDTH x HEIGHT equal to
+ *  POINTS, a body that holds the declared points, a compressed block whose sizes agree); PCL's
+ *  reader then decodes the body from exactly the header that was checked. */
 PointSet parsePointCloudData(const std::string& data, const std::string& format,
                              const std::string& name, CloudReadReport* report = nullptr);
 
