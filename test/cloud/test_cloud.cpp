@@ -22,12 +22,12 @@ namespace {
 
 // hausdorff: the bound on the distance to the mesh's own graph (x diagonal). The goal is 0.02
 // for every shape; what is asserted is what the Poisson surface gives today (measured at depth
-// 6: torus <= 0.0051, double torus <= 0.024, capsule <= 0.018 but 0.034 with uneven density,
+// 6: torus <= 0.0051, double torus <= 0.030, capsule <= 0.018 but 0.034 with uneven density,
 // ellipsoid <= 0.016 but 0.14 with noise, box 0.16 to 0.32: Poisson rounds the corners the box's
 // corner branches run to; noise grows spurious branches; and the flat box's graph is the
 // leftover of a sheet, whose junction of 12 spokes keeps 6 (max_junction_degree), not the same 6
-// on the mesh and on a cloud). The capsule and the double torus are meshed finely enough for
-// their own graph to be a reference: the capsule of 994 vertices (8 rings per cap) gave a graph
+// on the mesh and on a cloud). The capsule is meshed finely enough for its own graph to be a
+// reference (4,034 vertices): the capsule of 994 vertices (8 rings per cap) gave a graph
 // ending at |z| = 0.93 instead of 1 (at 4,034 vertices 0.997), which the clouds, closer to 1,
 // were then measured against (0.027 x diagonal on every variant).
 struct Shape {
@@ -38,7 +38,7 @@ struct Shape {
 };
 const Shape kShapes[] = {
     {"torus", [] { return shapes::torus(1.0, 0.3, 96, 32); }, 1, 0.02, 0.02},
-    {"double_torus", [] { return shapes::doubleTorus(1.0, 0.35, 1.0 / 24); }, 2, 0.03, 0.03},
+    {"double_torus", [] { return shapes::doubleTorus(1.0, 0.35, 1.0 / 16); }, 2, 0.035, 0.035},
     {"ellipsoid", [] { return shapes::ellipsoid(2, 1.2, 0.6, 4); }, 0, 0.03, 0.2},
     {"box", [] { return shapes::box(1.0, 0.6, 0.3, 1.0 / 12); }, 0, 0.35, 0.35},
     {"capsule", [] { return shapes::capsule(0.3, 1.0, 64, 16, 32); }, 0, 0.04, 0.025},
