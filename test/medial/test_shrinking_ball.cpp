@@ -185,8 +185,12 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
       EXPECT_LE(apart, static_cast<int>(0.005 * both));
     }
     EXPECT_GE(same_f2, static_cast<int>(0.99 * both));
-    if (shape == 1) EXPECT_GT(warm.getStats().certified_queries, 0u);  // 24 (and 78,648 at 200K)
-    if (shape == 2) EXPECT_GT(warm.getStats().warm_restarts, 0u);
+    if (shape == 1) {
+      EXPECT_GT(warm.getStats().certified_queries, 0u);  // 24 (and 78,648 at 200K)
+    }
+    if (shape == 2) {
+      EXPECT_GT(warm.getStats().warm_restarts, 0u);
+    }
     EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
     ++shape;
   }

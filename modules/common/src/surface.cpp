@@ -20,7 +20,13 @@ Surface::Surface(Token, TriangleMesh mesh) : mesh_(std::move(mesh)) {
   adjacency_ = buildAdjacency(mesh_);
   diagonal_ = boundingBoxDiagonal(mesh_.vertices);
   cloud_ = toPointNormalCloud(mesh_);
-  polygons_ = std::make_shared<const std::vector<pcl::Vertices>>(toPclPolygons(mesh_));
+}
+
+std::shared_ptr<const std::vector<pcl::Vertices>> Surface::polygons() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!polygons_)
+    polygons_ = std::make_shared<const std::vector<pcl::Vertices>>(toPclPolygons(mesh_));
+  return polygons_;
 }
 
 }  // namespace medskel

@@ -439,7 +439,7 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
       touch(w);
       if (state_[w].alive) return;
       double best = std::min(state_[w].dist, edge_candidate);
-      Eigen::Vector3f best_dir;
+      Eigen::Vector3f best_dir(0.f, 0.f, 0.f);  // set where improved_dir
       bool improved_dir = track_directions_ && edge_candidate < state_[w].dist;
       if (improved_dir) best_dir = directionOf(v, w);
       const int n_scan = first ? static_cast<int>(last - first) : offsets[w + 1] - offsets[w];

@@ -344,7 +344,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   if (!initCompute()) throw Error("GeodesicImportance: invalid input cloud or indices");
   const FastMarchingMesh::ConstPtr fmm = surface_->derived<FastMarchingMesh>();
   const int nv = static_cast<int>(surface_->numVertices());
-  output = *input_;
+  if (&output != input_.get()) output = *input_;  // in place otherwise: only output is read below
   const std::size_t n = output.size();
   tangents.t1.assign(n, Eigen::Vector3f::Zero());
   tangents.t2.assign(n, Eigen::Vector3f::Zero());

@@ -113,11 +113,9 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
                                                       : "exact";
     gi.setNumberOfThreads(static_cast<unsigned>(std::max(0, P.threads)));
     if (progress) gi.setProgressCallback([&](double f) { progress("geodesic importance", f); });
-    auto with_rho = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
     R.tangents = std::make_shared<GeodesicTangents>();
-    gi.compute(*with_rho, *R.tangents);
+    gi.compute(*R.medial, *R.tangents);    // in place: no second cloud while the marches run
     surface->release<FastMarchingMesh>();  // no later stage marches: its tables go now
-    R.medial = with_rho;
     const auto& s = R.geodesic_stats = gi.getStats();
     done("geodesic importance", c,
          std::to_string(s.marched_pairs) + " of " + std::to_string(s.unique_pairs) +

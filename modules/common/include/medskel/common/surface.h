@@ -15,7 +15,8 @@ namespace medskel {
 
 /** The input surface as every stage sees it: one closed triangle mesh with outward unit vertex
  *  normals, its vertex adjacency and vertex-face incidence (built once, here), and the views the
- *  PCL-style stages take (a PointNormal cloud, the triangles as pcl::Vertices), also built once.
+ *  PCL-style stages take (a PointNormal cloud, built here; the triangles as pcl::Vertices, built
+ *  on the first call of polygons(): about 56 bytes per face that no stage of the pipeline needs).
  *  Stages take a Surface::ConstPtr; nothing they need is indexed twice.
  *
  *  Structures a stage derives from the surface (the fast-marching corner tables) are built on
@@ -48,8 +49,8 @@ class Surface : public std::enable_shared_from_this<Surface> {
 
   /** The vertices with their normals as a PCL cloud (single precision), for the PCL stages. */
   const pcl::PointCloud<pcl::PointNormal>::ConstPtr& cloud() const { return cloud_; }
-  /** The faces as PCL polygons (indices into cloud()). */
-  const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons() const { return polygons_; }
+  /** The faces as PCL polygons (indices into cloud()), built on the first call and kept. */
+  std::shared_ptr<const std::vector<pcl::Vertices>> polygons() const;
 
   /** The structure T built from this surface (T(const Surface&)) on the first call and shared by
    *  all later ones. T may keep a reference to the surface: the returned pointer keeps the surface
@@ -79,7 +80,7 @@ class Surface : public std::enable_shared_from_this<Surface> {
   MeshAdjacency adjacency_;
   double diagonal_ = 0;
   pcl::PointCloud<pcl::PointNormal>::ConstPtr cloud_;
-  std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
+  mutable std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;  // by polygons()
   mutable std::mutex mutex_;
   mutable std::unordered_map<std::type_index, std::shared_ptr<const void>> derived_;
 };

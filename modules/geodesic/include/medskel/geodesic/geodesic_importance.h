@@ -98,7 +98,9 @@ class GeodesicImportance : public pcl::PCLBase<MedialPoint> {
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /** output = input with importance filled (points without a geodesic keep 0 and are marked
-   *  invalid); tangents sized like output. Throws medskel::Error if it cannot run. */
+   *  invalid); tangents sized like output. `output` may be the input cloud itself (filled in
+   *  place: the pipeline's way, one cloud fewer in memory). Throws medskel::Error if it cannot
+   *  run. */
   void compute(PointCloud& output, GeodesicTangents& tangents);
 
   const GeodesicImportanceStats& getStats() const { return stats_; }

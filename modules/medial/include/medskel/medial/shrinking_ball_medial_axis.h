@@ -120,10 +120,12 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   /** Optional triangles over the input points (indices into the input cloud). */
   void setInputPolygons(const std::shared_ptr<const std::vector<pcl::Vertices>>& polygons) {
     polygons_ = polygons;
+    surface_faces_ = false;
   }
   SearchPtr getSearchMethod() const { return search_; }
   /** The input as one Surface: its vertices and normals as the input cloud, its triangles as
-   *  the polygons. */
+   *  the polygons (read from the surface's faces; setInputPolygons() afterwards replaces them,
+   *  nullptr drops them). */
   void setSurface(const Surface::ConstPtr& surface) {
     if constexpr (std::is_same_v<PointNT, pcl::PointNormal>) {
       this->setInputCloud(surface->cloud());
@@ -132,7 +134,8 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
       pcl::copyPointCloud(*surface->cloud(), *converted);
       this->setInputCloud(converted);
     }
-    polygons_ = surface->polygons();
+    polygons_.reset();
+    surface_faces_ = true;
     surface_ = surface;
   }
 
@@ -240,7 +243,9 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
-  std::shared_ptr<const TriangleSizeClasses> triangles_;  // polygons_ for exact queries
+  bool surface_faces_ = false;   // the triangles are surface_'s faces (setSurface)
+  bool with_triangles_ = false;  // polygons_ or surface_faces_: set by initCompute()
+  std::shared_ptr<const TriangleSizeClasses> triangles_;  // the triangles for exact queries
   Surface::ConstPtr surface_;  // set by setSurface(): kept alive with its views
   Parameters params_;
   double denoise_planar_angle_ = 0, denoise_preserve_angle_ = 0;  // params_'s angles in radians

@@ -43,10 +43,16 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   // The triangles (checked: three corners inside the cloud), for exact ball-triangle queries;
   // a cloud with no finite coordinate there keeps NaN corners, which no query returns.
   triangles_.reset();
-  if (polygons_) {
+  with_triangles_ = polygons_ || (surface_faces_ && surface_);
+  if (with_triangles_) {
     const std::size_t nv = input_->size();
-    std::vector<Face> faces(polygons_->size());
-    for (std::size_t f = 0; f < faces.size(); ++f) {
+    std::vector<Face> faces(polygons_ ? polygons_->size() : 0);
+    if (!polygons_) {
+      if (surface_->numVertices() != nv)
+        throw Error("ShrinkingBallMedialAxis: the input cloud is not the surface's");
+      faces = surface_->faces();  // checked by the Surface
+    }
+    for (std::size_t f = 0; polygons_ && f < faces.size(); ++f) {
       const auto& poly = (*polygons_)[f];
       if (poly.vertices.size() != 3)
         throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
@@ -163,7 +169,7 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
   Ball ball;
   // With triangles, 8: a closed mesh keeps coincident vertices apart, and they must not hide the
   // nearest other sample (only for a caller's search method; the own tree skips them exactly).
-  const int k_query = polygons_ ? 8 : 4;
+  const int k_query = with_triangles_ ? 8 : 4;
   const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z())};
   constexpr double kWarm = 1.5;  // start radius / previous radius
@@ -376,7 +382,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         warm_restarts[k] = ball.warm_restarted;
         Outcome& out = ball.outcome;
         // Shrink further against triangles that cross the sample-empty ball.
-        if (polygons_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
+        if (with_triangles_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
           shrinkAgainstTriangles(i, p, nrm, ball);
         face_shrunk[k] = ball.face_shrunk;
         if ((out == kValid || out == kMaxIter) && ball.r < params_.min_radius) out = kTooSmall;
