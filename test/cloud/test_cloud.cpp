@@ -229,3 +229,56 @@ TEST(CloudCoverage, TooFewPointsOrNoExtentAreRefused) {
   for (int i = 0; i < 100; ++i) flat.points.emplace_back(1, 2, 3);
   EXPECT_THROW(runCloudPipeline(flat, PipelineParameters()), Error);
 }
+
+// A scan of several objects: one graph component per object, each object's cycles. A torus
+// (genus 1), a capsule and a double torus (genus 2), apart by about a torus' width, sampled
+// without normals into one cloud: 3 components, 3 cycles, every node inside one of the meshes,
+// and each object's points mapped to nodes near that object.
+TEST(CloudComponents, EveryObjectOfAScanGetsItsOwnSkeleton) {
+  TriangleMesh parts[3] = {shapes::torus(1.0, 0.3, 96, 32), shapes::capsule(0.3, 1.0, 64, 16, 32),
+                           shapes::doubleTorus(1.0, 0.35, 1.0 / 16)};
+  const Eigen::Vector3d shift[3] = {{0, 0, 0}, {3.5, 0, 0}, {7.5, 0, 0}};
+  const int genus[3] = {1, 0, 2};
+  PointSet cloud;
+  std::vector<int> object;
+  for (int k = 0; k < 3; ++k) {
+    for (auto& v : parts[k].vertices) v += shift[k];
+    shapes::CloudSampling s = sampling(false);
+    s.seed = 11 + k;
+    const PointSet c = shapes::sampleCloud(parts[k], s);
+    cloud.points.insert(cloud.points.end(), c.points.begin(), c.points.end());
+    object.insert(object.end(), c.points.size(), k);
+  }
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth + 1;  // the scene is ~3x wider than one object
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  std::printf(
+      "three objects: surface V %ld, components %d, genus %d; graph %zu nodes, %d "
+      "components, %d cycles\n",
+      run.cloud.surface_vertices, run.cloud.surface_components, run.cloud.surface_genus,
+      g.nodes.size(), g.components(), g.cycles());
+  EXPECT_EQ(run.cloud.surface_components, 3);
+  EXPECT_EQ(run.cloud.surface_genus, 3);
+  EXPECT_EQ(g.components(), 3);
+  EXPECT_EQ(g.cycles(), genus[0] + genus[1] + genus[2]);
+  long inside = 0;
+  for (const auto& n : g.nodes)
+    inside += insideClosedMesh(n, parts[0]) || insideClosedMesh(n, parts[1]) ||
+              insideClosedMesh(n, parts[2]);
+  EXPECT_GE(inside, static_cast<long>(0.98 * g.nodes.size()));
+  // Each point's node lies in its own object's bounding box (grown by a tube radius).
+  Eigen::Vector3d lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = Eigen::Vector3d::Constant(1e9), hi[k] = -lo[k];
+    for (const auto& v : parts[k].vertices) lo[k] = lo[k].cwiseMin(v), hi[k] = hi[k].cwiseMax(v);
+  }
+  ASSERT_EQ(run.point_node.size(), cloud.points.size());
+  long wrong = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3d& n = g.nodes[run.point_node[i]];
+    const int k = object[i];
+    wrong += (n.array() < lo[k].array() - 0.3).any() || (n.array() > hi[k].array() + 0.3).any();
+  }
+  EXPECT_EQ(wrong, 0);
+}
