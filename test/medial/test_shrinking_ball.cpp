@@ -365,3 +365,31 @@ TEST(ShrinkingBallKernels, TrianglesShrinkASampleEmptyBall) {
     }
   }
 }
+
+// A Surface gives the stage its triangles without a pcl::Vertices copy: on a coarse box (long
+// thin triangles, balls empty of vertices that cross faces) the balls shrink against the faces
+// and every centre lies inside; setInputPolygons(nullptr) after setSurface() drops them.
+TEST(ShrinkingBall, SurfaceTrianglesShrinkTheBallsAndCanBeDropped) {
+  const TriangleMesh box = shapes::box(1.0, 0.6, 0.3, 1.0);
+  const Surface::ConstPtr surface = Surface::create(box);
+  std::size_t shrunk[2] = {0, 0};
+  double largest[2] = {0, 0};
+  for (int drop = 0; drop < 2; ++drop) {
+    ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+    sb.setSurface(surface);
+    if (drop) sb.setInputPolygons(nullptr);
+    pcl::PointCloud<MedialPoint> out;
+    sb.compute(out);
+    shrunk[drop] = sb.getStats().face_shrunk;
+    for (const MedialPoint& m : out)
+      if (m.isValid()) largest[drop] = std::max<double>(largest[drop], m.radius);
+  }
+  std::printf(
+      "box with %zu vertices: %zu balls shrunk against faces, largest radius %.3f (%.3f "
+      "without faces)\n",
+      box.vertices.size(), shrunk[0], largest[0], largest[1]);
+  EXPECT_GT(shrunk[0], 0u);
+  EXPECT_EQ(shrunk[1], 0u);
+  EXPECT_LE(largest[0], 0.3 + 1e-6);  // the half thickness: no ball crosses a face
+  EXPECT_EQ(surface.use_count(), 1);  // the stage kept no reference
+}

@@ -46,21 +46,23 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   with_triangles_ = polygons_ || (surface_faces_ && surface_);
   if (with_triangles_) {
     const std::size_t nv = input_->size();
-    std::vector<Face> faces(polygons_ ? polygons_->size() : 0);
-    if (!polygons_) {
+    std::vector<Face> faces;
+    if (polygons_) {
+      faces.resize(polygons_->size());
+      for (std::size_t f = 0; f < faces.size(); ++f) {
+        const auto& poly = (*polygons_)[f];
+        if (poly.vertices.size() != 3)
+          throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
+        for (int k = 0; k < 3; ++k) {
+          if (static_cast<std::size_t>(poly.vertices[k]) >= nv)
+            throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
+          faces[f][k] = static_cast<int>(poly.vertices[k]);
+        }
+      }
+    } else {
       if (surface_->numVertices() != nv)
         throw Error("ShrinkingBallMedialAxis: the input cloud is not the surface's");
       faces = surface_->faces();  // checked by the Surface
-    }
-    for (std::size_t f = 0; polygons_ && f < faces.size(); ++f) {
-      const auto& poly = (*polygons_)[f];
-      if (poly.vertices.size() != 3)
-        throw Error("ShrinkingBallMedialAxis: polygons must be triangles");
-      for (int k = 0; k < 3; ++k) {
-        if (static_cast<std::size_t>(poly.vertices[k]) >= nv)
-          throw Error("ShrinkingBallMedialAxis: a polygon references a point outside the cloud");
-        faces[f][k] = static_cast<int>(poly.vertices[k]);
-      }
     }
     std::vector<Eigen::Vector3d> at(nv);
     for (std::size_t v = 0; v < nv; ++v)
