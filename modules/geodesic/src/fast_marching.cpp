@@ -182,23 +182,10 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
             done = true;
             break;
           }
-          // Continue across the edge of G that the section still lies beyond.
-          int next_p, next_q;
-          Eigen::Vector2d np, nq, no;
-          if (!ok_b) {
-            next_p = P;
-            next_q = X;
-            np = P2;
-            nq = X2;
-            no = Q2;
-          }  // X leans to C
-          else {
-            next_p = X;
-            next_q = Q;
-            np = X2;
-            nq = Q2;
-            no = P2;
-          }  // X leans to B
+          // Continue across the edge of G that the section still lies beyond: (P, X) when X
+          // leans to C, (X, Q) when it leans to B; the vertex left behind is the new opposite.
+          const int next_p = ok_b ? X : P, next_q = ok_b ? Q : X;
+          const Eigen::Vector2d np = ok_b ? X2 : P2, nq = ok_b ? Q2 : X2, no = ok_b ? P2 : Q2;
           int next_edge = -1;
           for (int j = 0; j < 3; ++j) {
             const int a = G[j], b = G[(j + 1) % 3];
