@@ -161,9 +161,11 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CloudVariants,
 
 // Map frames: the skeleton of a cloud translated by (3e5, 5e6, 10) is the untranslated cloud's
 // skeleton translated back (symmetric Hausdorff on the edges). The goal is 1e-4 of the diagonal;
-// measured 1.9e-3 (cloud) and 1.1e-3 (mesh): the coordinates in the local frame differ from the
-// untranslated ones by ~1e-9 (double rounding at 5e6), and the stages amplify that. Before the
-// local frame, float32 rounding at such offsets (0.5 at 5e6) moved the skeleton by > 0.1.
+// measured 1.6e-3 for this cloud: the coordinates in the local frame differ from the
+// untranslated ones by ~1e-9 (double rounding at 5e6), and the Poisson surface's triangulation
+// of a few square cells (equal diagonals) flips with that, which moves its normals by ~3e-3 and
+// the balls there by up to 0.02. Before the local frame, float32 rounding at such offsets (0.5
+// at 5e6) moved the skeleton by > 0.1.
 TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
   const TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
   const double diag = boundingBoxDiagonal(mesh.vertices);
@@ -184,7 +186,14 @@ TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
   EXPECT_EQ(near.result.curve_skeleton.cycles(), far.result.curve_skeleton.cycles());
 }
 
-// A meshed torus far away gives the skeleton of the one at the origin, translated.
+// A meshed torus far away gives the skeleton of the one at the origin, translated, to 1e-4 of
+// the diagonal (measured 1.3e-10). Before the tie-aware directions it was 1.0e-3: every point
+// of the tube opposite its feature point has two shortest geodesics of equal length, and the
+// one the march traced (its tangents, the advection's direction) flipped with rounding. Other
+// shapes are not there yet (measured: ellipsoid 8.8e-3, double torus 1.4e-3, box 9.3e-3,
+// capsule 1.2e-2): a shrinking ball stopped by the denoising rule keeps its previous ball,
+// which depends on the order in which near-equidistant samples were met (the capsule's cap
+// rim: radii 0.29867 and 0.29839 for the same point, the exact largest ball 0.29197).
 TEST(CloudFrames, FarAwayMeshGivesTheSameSkeleton) {
   TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
   const double diag = boundingBoxDiagonal(mesh.vertices);
@@ -196,7 +205,7 @@ TEST(CloudFrames, FarAwayMeshGivesTheSameSkeleton) {
   const auto b = densify(far.curve_skeleton, 0.002 * diag, offset);
   const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
   std::printf("far-away mesh: hausdorff %.2e diag\n", hausdorff);
-  EXPECT_LE(hausdorff, 5e-3);
+  EXPECT_LE(hausdorff, 1e-4);
 }
 
 // One side of an object (the upper half of an ellipsoid, as a single view sees it): Poisson

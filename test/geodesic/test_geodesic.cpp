@@ -441,3 +441,69 @@ TEST(FastMarching, TraceOnAPlaneFollowsTheSegment) {
   for (std::size_t i = 1; i < path.polyline.size(); ++i)
     EXPECT_LE((path.polyline[i] - a).dot(u), (path.polyline[i - 1] - a).dot(u) + 0.01);
 }
+
+// Ties: two shortest geodesics of equal length join a point's feature points exactly where the
+// point lies on the curve skeleton (the paths then loop around the shape). A torus's skeleton
+// points all lie on its core circle, with opposite feature points on the tube: every one is
+// tied. An ellipsoid's sheet has its curve skeleton on the major axis (y = 0): points off it
+// have one shortest path, over the nearer half of the rim, and are not tied.
+TEST(GeodesicImportance, TiesMarkTheCurveSkeleton) {
+  auto importance = [](const TriangleMesh& mesh, pcl::PointCloud<MedialPoint>& out) {
+    ShrinkingBallMedialAxis<pcl::PointNormal> sb;
+    sb.setInputCloud(toPointNormalCloud(mesh));
+    auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
+    sb.compute(*medial);
+    GeodesicImportance gi;
+    gi.setInputCloud(medial);
+    gi.setSurface(Surface::create(mesh));
+    GeodesicTangents tangents;
+    gi.compute(out, tangents);
+    EXPECT_EQ(tangents.tied.size(), out.size());
+    std::size_t tied = 0;
+    for (auto t : tangents.tied) tied += t;
+    EXPECT_EQ(gi.getStats().tied, tied);
+    return tangents;
+  };
+  {
+    // The 96 x 32 torus: a ball centred on the core circle touches its whole 32-gon ring, and
+    // the farthest contact is the opposite vertex (rho = half the ring's perimeter, 0.941); on
+    // the inner side the adjacent rings, tilted, cut the ball smaller, its far contact is not
+    // opposite (rho 0.47 to 0.76), and one path is the shorter.
+    const TriangleMesh torus = shapes::torus(1.0, 0.3, 96, 32);
+    pcl::PointCloud<MedialPoint> out;
+    const GeodesicTangents t = importance(torus, out);
+    const double half_ring = 32 * 0.3 * std::sin(kPi / 32);
+    std::size_t valid = 0, tied = 0, opposite = 0, mismatched = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (!out[i].isValid()) continue;
+      ++valid;
+      tied += t.tied[i];
+      const bool is_opposite = out[i].importance > 0.99 * half_ring;
+      opposite += is_opposite;
+      mismatched += is_opposite != bool(t.tied[i]);
+    }
+    std::printf("torus: %zu of %zu points tied, %zu with opposite feature points\n", tied, valid,
+                opposite);
+    EXPECT_EQ(mismatched, 0u);
+    EXPECT_GE(opposite, valid / 4);
+  }
+  {
+    const TriangleMesh ellipsoid = shapes::ellipsoid(2, 1.2, 0.6, 4);
+    pcl::PointCloud<MedialPoint> out;
+    const GeodesicTangents t = importance(ellipsoid, out);
+    std::size_t tied = 0, central = 0;
+    double worst_y = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (!out[i].isValid()) continue;
+      if (std::abs(out[i].x) < 0.5 && std::abs(out[i].y) < 0.02) ++central;
+      if (!t.tied[i]) continue;
+      ++tied;
+      worst_y = std::max(worst_y, double(std::abs(out[i].y)));
+    }
+    std::printf(
+        "ellipsoid: %zu tied (%zu points within 0.02 of the axis, |x| < 0.5), |y| <= %.4f\n", tied,
+        central, worst_y);
+    EXPECT_GT(tied, 0.5 * central);
+    EXPECT_LE(worst_y, 0.1);  // about 1.5 edge lengths of the 2,562-vertex mesh
+  }
+}

@@ -51,7 +51,8 @@ struct CurveSkeletonAdvection::Run {
   const MeshAdjacency* adj = nullptr;  // the surface's, when M_S has its faces; else own_adj
   MeshAdjacency own_adj;
   std::vector<Eigen::Vector3f> points,
-      direction;  // valid original skeleton points, their directions
+      direction;           // valid original skeleton points, their directions
+  std::vector<char> tied;  // ... and whether two shortest geodesics join their feature points
   std::unique_ptr<KdTree3f> tree;
   double scale = 0, tol = 0;
   std::vector<int> order;  // vertices by decreasing importance
@@ -65,7 +66,8 @@ struct CurveSkeletonAdvection::Run {
 
 void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   if (!cloud_ || !tangents_) throw Error("CurveSkeletonAdvection: no skeleton cloud or tangents");
-  if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size())
+  if (tangents_->t1.size() != cloud_->size() || tangents_->t2.size() != cloud_->size() ||
+      (!tangents_->tied.empty() && tangents_->tied.size() != cloud_->size()))
     throw Error("CurveSkeletonAdvection: tangents do not match the skeleton cloud");
   if (params_.max_iterations < 0)
     throw Error("CurveSkeletonAdvection: max iterations must be >= 0");
@@ -88,8 +90,13 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
     const MedialPoint& p = (*cloud_)[i];
     if (!p.isValid()) continue;
     R.points.emplace_back(p.x, p.y, p.z);
-    Eigen::Vector3f g = advectionDirection(tangents_->t1[i], tangents_->t2[i]);
-    if (g.squaredNorm() == 0 && surface_) {
+    // Two shortest geodesics from opposite sides: the point lies on the curve skeleton, and the
+    // march's tangents are those of whichever path it traced (a tie, decided by rounding).
+    const bool tied = !tangents_->tied.empty() && tangents_->tied[i];
+    R.tied.push_back(tied);
+    Eigen::Vector3f g =
+        tied ? Eigen::Vector3f::Zero() : advectionDirection(tangents_->t1[i], tangents_->t2[i]);
+    if (!tied && g.squaredNorm() == 0 && surface_) {
       // A short, straight geodesic has t1 = -t2 (the skeleton's rim): there the spokes show
       // the way in, the skeleton point lies inwards of its feature points' midpoint.
       const Eigen::Vector3f mid =
@@ -103,6 +110,25 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
     throw Error("CurveSkeletonAdvection: the skeleton cloud has no valid point");
   R.tree = std::make_unique<KdTree3f>(R.points[0].data(), R.points.size(),
                                       sizeof(Eigen::Vector3f) / sizeof(float));
+  // A tied point takes the direction of its nearest untied neighbour among the original
+  // points (none within the singular_neighbours nearest: zero, it stays): its own would point
+  // along one of the two paths, and which one is a matter of rounding. (Zero for every tied
+  // point instead kept whole stretches of M_S from advecting: on elk.off 34 of 330 graph nodes
+  // then lay outside the surface, 0 with the neighbour's direction.)
+  {
+    const int k = std::max(1, params_.singular_neighbours) + 1;
+    std::vector<int> nn(k);
+    std::vector<float> nd(k);
+    for (std::size_t i = 0; i < R.points.size(); ++i) {
+      if (!R.tied[i]) continue;
+      const int found = R.tree->knn(R.points[i].data(), k, nn.data(), nd.data());
+      for (int a = 0; a < found; ++a)
+        if (!R.tied[nn[a]]) {
+          R.direction[i] = R.direction[nn[a]];
+          break;
+        }
+    }
+  }
 
   R.scale = scale_ > 0 ? scale_ : surface_ ? surface_->diagonal() : boundingBoxDiagonal(X);
   R.tol = params_.tolerance * R.scale;
@@ -138,12 +164,15 @@ std::size_t CurveSkeletonAdvection::step() {
   const MeshAdjacency& adj = *R.adj;
   const int* fan = adj.vertex_faces.data();
   // A fan also gets thin where M_S folds over at the surface skeleton's rim; the curve skeleton
-  // is where the direction field breaks: some nearby original points point against others.
+  // is where the direction field breaks: some nearby original points point against others, or
+  // are tied (on the curve skeleton themselves).
   auto fieldIsSingular = [&](const Eigen::Vector3d& x) {
     const float q[3] = {static_cast<float>(x.x()), static_cast<float>(x.y()),
                         static_cast<float>(x.z())};
     const int found =
         R.tree->knn(q, params_.singular_neighbours, R.around.data(), R.around_d2.data());
+    for (int a = 0; a < found; ++a)
+      if (R.tied[R.around[a]]) return true;
     for (int a = 0; a < found; ++a)
       for (int b = a + 1; b < found; ++b)
         if (R.direction[R.around[a]].dot(R.direction[R.around[b]]) < params_.singular_cosine)

@@ -518,6 +518,26 @@ void FastMarchingQuery::tangents(int source, int target, GeodesicPath& out) cons
   };
   out.target_tangent = tangent(target, mesh.vertices[target], true);
   out.source_tangent = tangent(source, mesh.vertices[source], false);
+  // The tie: the field also falls steeply on the target's far side from the traced path (on a
+  // smooth field a neighbour there lies uphill: its rate is -cos of its angle to the path). On
+  // the cut locus itself the best of a ring of neighbours falls at about cos 30 = 0.87; 0.7
+  // admits a second path up to 0.3 edge longer, the order of the march's own error. (0.5 also
+  // marked points near the curve skeleton's ends, where the path over the end competes: the
+  // ends then stayed put, and a 15,000-point ellipsoid's graph grew 0.09 at one end.)
+  constexpr double kTieRate = 0.7;
+  out.tied = false;
+  if (target == source || out.target_tangent.squaredNorm() == 0) return;
+  const auto& adj = fm_->localAdjacency();
+  const Eigen::Vector3d& pv = mesh.vertices[target];
+  const double tv = localDistance(target);
+  for (int k = adj.neighbour_offsets[target]; k < adj.neighbour_offsets[target + 1]; ++k) {
+    const int w = adj.neighbours[k];
+    if ((mesh.vertices[w] - pv).dot(out.target_tangent) >= 0) continue;
+    if (tv - localDistance(w) >= kTieRate * fm_->edgeLengths()[k]) {
+      out.tied = true;
+      break;
+    }
+  }
 }
 
 // Where the descent is: at a vertex (vertex >= 0), or on edge (ea, eb) at parameter lambda,

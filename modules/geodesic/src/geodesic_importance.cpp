@@ -192,6 +192,7 @@ std::size_t marchAnchored(const MarchContext& context, const std::vector<Feature
         out.ta[j] = a_near[j] ? t_near : t_far;
         out.tb[j] = a_near[j] ? t_far : t_near;
         out.traced[j] = path.traced;
+        out.tied[j] = path.tied;
       }
       out.visited[group[0]] = visits;
       const long done = ++finished;
@@ -236,6 +237,7 @@ std::size_t marchSharedSources(const MarchContext& context, const std::vector<Fe
         out.ta[j] = (from_a ? path.source_tangent : path.target_tangent).cast<float>();
         out.tb[j] = (from_a ? path.target_tangent : path.source_tangent).cast<float>();
         out.traced[j] = path.traced;
+        out.tied[j] = path.tied;
       };
       std::size_t visits = 0;
       if (g.pairs.size() == 1) {
@@ -325,6 +327,7 @@ std::size_t marchEachPair(const MarchContext& context, const std::vector<Feature
       out.ta[j] = path.source_tangent.cast<float>();
       out.tb[j] = path.target_tangent.cast<float>();
       out.traced[j] = path.traced;
+      out.tied[j] = path.tied;
       out.visited[j] = visits;
       const long done = ++finished;
       if (context.progress && omp_get_thread_num() == 0 && (done & 255) == 0)
@@ -348,6 +351,7 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
   const std::size_t n = output.size();
   tangents.t1.assign(n, Eigen::Vector3f::Zero());
   tangents.t2.assign(n, Eigen::Vector3f::Zero());
+  tangents.tied.assign(n, 0);
   stats_ = GeodesicImportanceStats();
   stats_.points = n;
 
@@ -408,6 +412,8 @@ void GeodesicImportance::compute(PointCloud& output, GeodesicTangents& tangents)
     const bool forward = p.f1 == pairs[j].a;  // the march ran from f1
     tangents.t1[idx] = forward ? results.ta[j] : results.tb[j];
     tangents.t2[idx] = forward ? results.tb[j] : results.ta[j];
+    tangents.tied[idx] = results.tied[j];
+    stats_.tied += results.tied[j] ? 1 : 0;
     ++stats_.valid;
   }
   output.is_dense = stats_.valid == n;

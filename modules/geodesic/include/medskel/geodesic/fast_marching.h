@@ -32,6 +32,11 @@ struct GeodesicPath {
   Eigen::Vector3d source_tangent = Eigen::Vector3d::Zero();  ///< unit, at source, into the path
   Eigen::Vector3d target_tangent = Eigen::Vector3d::Zero();  ///< unit, at target, into the path
   bool traced = false;  ///< the descent reached the source across faces (else an edge path)
+  /** A second shortest path reaches the target from the other side: the field falls steeply
+   *  (rate >= 0.7) towards a neighbour of the target more than 90 degrees away from the traced
+   *  path. Then the target lies on the source's cut locus (two geodesics of equal length, as
+   *  between opposite points of a tube) and the end tangents name one of them arbitrarily. */
+  bool tied = false;
 };
 
 /** The mesh-side precomputation shared by all queries (read-only, thread-safe to share):

@@ -3,6 +3,7 @@
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -20,6 +21,10 @@ namespace medskel {
  *  advection direction is -(t1 + t2). Zero vectors for points without a geodesic. */
 struct GeodesicTangents {
   std::vector<Eigen::Vector3f> t1, t2;
+  /** Per point, 1 where its feature points are joined by two shortest geodesics from opposite
+   *  sides (see GeodesicPath::tied): the point lies on the curve skeleton, and t1, t2 are those
+   *  of one of the paths. Empty: no point is known to be tied. */
+  std::vector<std::uint8_t> tied;
 };
 
 struct GeodesicImportanceStats {
@@ -27,6 +32,7 @@ struct GeodesicImportanceStats {
   std::size_t unique_pairs = 0;       ///< distinct feature pairs ((a,b) and (b,a) once)
   std::size_t marched_pairs = 0;      ///< marches run (one per pair, or one per anchor cell)
   std::size_t traced = 0;             ///< paths traced across faces to the source
+  std::size_t tied = 0;               ///< points whose feature points two shortest paths join
   std::size_t unreachable = 0;        ///< feature points in different components
   double mean_visited_vertices = 0;   ///< vertices accepted per pair (all its marches)
   std::size_t pruning_fallbacks = 0;  ///< pruned marches that missed the target and were redone

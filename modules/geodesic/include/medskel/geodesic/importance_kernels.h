@@ -37,10 +37,10 @@ PairTable uniquePairs(const pcl::PointCloud<MedialPoint>& cloud, const std::vect
  *  once per march, on its first pair) and whether a pruned march had to be redone. */
 struct PairResults {
   explicit PairResults(std::size_t n)
-      : length(n), ta(n), tb(n), traced(n), fallback(n, 0), visited(n) {}
+      : length(n), ta(n), tb(n), traced(n), tied(n, 0), fallback(n, 0), visited(n) {}
   std::vector<double> length;
   std::vector<Eigen::Vector3f> ta, tb;
-  std::vector<char> traced, fallback;
+  std::vector<char> traced, tied, fallback;
   std::vector<std::size_t> visited;
 };
 
