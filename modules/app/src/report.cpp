@@ -181,7 +181,7 @@ std::string RunReport::toJson() const {
       << ", \"unique_pairs\": " << f.unique_pairs << ", \"marched\": " << f.marched
       << ", \"mean_visited_vertices\": " << num(f.mean_visited_vertices)
       << ", \"unreachable\": " << f.unreachable
-      << ", \"pruning_fallbacks\": " << f.pruning_fallbacks << "}";
+      << ", \"pruning_fallbacks\": " << f.pruning_fallbacks << ", \"tied\": " << f.tied << "}";
   if (f.has_curve)
     o << ",\n    \"advection\": {\"iterations\": " << f.advection_iterations
       << ", \"blocked\": " << f.blocked << ", \"last_max_move\": " << num(f.last_max_move)
@@ -356,6 +356,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.mean_visited_vertices = number(g["mean_visited_vertices"]);
       f.unreachable = g["unreachable"].as<long>(0);
       f.pruning_fallbacks = g["pruning_fallbacks"].as<long>(0);
+      f.tied = g["tied"].as<long>(0);
     }
     if (fig && fig["advection"]) {
       const YAML::Node a = fig["advection"], k = fig["graph"];

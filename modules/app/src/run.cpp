@@ -256,6 +256,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.mean_visited_vertices = g.mean_visited_vertices;
     f.unreachable = static_cast<long>(g.unreachable);
     f.pruning_fallbacks = static_cast<long>(g.pruning_fallbacks);
+    f.tied = static_cast<long>(g.tied);
     f.has_curve = curve;
     f.advection_iterations = a.iterations;
     f.blocked = static_cast<long>(a.blocked);

@@ -64,6 +64,7 @@ struct RunReport {
     std::string geodesic_mode;
     double anchor_spacing = 0, mean_visited_vertices = 0;
     long unique_pairs = 0, marched = 0, unreachable = 0, pruning_fallbacks = 0;
+    long tied = 0;  ///< skeleton points joined to their feature points by two shortest paths
     bool has_curve = false;  ///< advection and graph
     long advection_iterations = 0, blocked = 0;
     double last_max_move = 0;
