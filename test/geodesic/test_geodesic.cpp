@@ -247,10 +247,15 @@ TEST(GeodesicImportance, ThreadCountInvariant) {
   gi.compute(out1, t1);
   gi.setNumberOfThreads(2);
   gi.compute(out2, t2);
+  ASSERT_EQ(t1.tied.size(), out1.size());
+  std::size_t tied = 0;
   for (std::size_t i = 0; i < out1.size(); ++i) {
     ASSERT_EQ(out1[i].importance, out2[i].importance);
     ASSERT_EQ(t1.t1[i], t2.t1[i]);
+    ASSERT_EQ(t1.tied[i], t2.tied[i]);
+    tied += t1.tied[i];
   }
+  EXPECT_GT(tied, 0u);
   // Torus: every ball touches a whole cross-section circle; with the farthest contact as f2,
   // every geodesic goes half around the tube: rho = pi r, the contact at most one of the
   // tube's 40 segments (5% of pi r) short of the antipode, plus 1% for the polygon.
@@ -448,7 +453,8 @@ TEST(FastMarching, TraceOnAPlaneFollowsTheSegment) {
 // tied. An ellipsoid's sheet has its curve skeleton on the major axis (y = 0): points off it
 // have one shortest path, over the nearer half of the rim, and are not tied.
 TEST(GeodesicImportance, TiesMarkTheCurveSkeleton) {
-  auto importance = [](const TriangleMesh& mesh, pcl::PointCloud<MedialPoint>& out) {
+  auto importance = [](const TriangleMesh& mesh, pcl::PointCloud<MedialPoint>& out,
+                       double anchors = 0) {
     ShrinkingBallMedialAxis<pcl::PointNormal> sb;
     sb.setInputCloud(toPointNormalCloud(mesh));
     auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
@@ -456,6 +462,7 @@ TEST(GeodesicImportance, TiesMarkTheCurveSkeleton) {
     GeodesicImportance gi;
     gi.setInputCloud(medial);
     gi.setSurface(Surface::create(mesh));
+    gi.setAnchorSpacing(anchors);
     GeodesicTangents tangents;
     gi.compute(out, tangents);
     EXPECT_EQ(tangents.tied.size(), out.size());
@@ -486,6 +493,19 @@ TEST(GeodesicImportance, TiesMarkTheCurveSkeleton) {
                 opposite);
     EXPECT_EQ(mismatched, 0u);
     EXPECT_GE(opposite, valid / 4);
+    // Anchors: the march to the far end starts at the anchor, not at the near end, and its
+    // field's ridge passes near, not through, the far end.
+    pcl::PointCloud<MedialPoint> approx;
+    const GeodesicTangents ta = importance(torus, approx, 0.01);
+    std::size_t same = 0, tied_approx = 0;
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (out[i].isValid()) {
+        same += ta.tied[i] == t.tied[i];
+        tied_approx += ta.tied[i];
+      }
+    std::printf("torus, anchors 0.01: %zu tied, %zu of %zu points as exact\n", tied_approx, same,
+                valid);
+    EXPECT_GE(same, 0.99 * valid);  // measured: all 3,072
   }
   {
     const TriangleMesh ellipsoid = shapes::ellipsoid(2, 1.2, 0.6, 4);
