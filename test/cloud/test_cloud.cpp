@@ -162,10 +162,11 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CloudVariants,
 // Map frames: the skeleton of a cloud translated by (3e5, 5e6, 10) is the untranslated cloud's
 // skeleton translated back (symmetric Hausdorff on the edges). The goal is 1e-4 of the diagonal;
 // measured 1.6e-3 for this cloud: the coordinates in the local frame differ from the
-// untranslated ones by ~1e-9 (double rounding at 5e6), and the Poisson surface's triangulation
-// of a few square cells (equal diagonals) flips with that, which moves its normals by ~3e-3 and
-// the balls there by up to 0.02. Before the local frame, float32 rounding at such offsets (0.5
-// at 5e6) moved the skeleton by > 0.1.
+// untranslated ones by ~1e-9 (double rounding at 5e6); Poisson's float solve turns that into
+// vertices 6.4e-8 of the diagonal apart, and 63 of 16,832 triangles of square cells (equal
+// diagonals) the other way. Either alone is enough: the far vertices with the near triangles
+// still give 1.4e-3, while the near surface translated gives 5.2e-8. Before the local frame,
+// float32 rounding at such offsets (0.5 at 5e6) moved the skeleton by > 0.1.
 TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
   const TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
   const double diag = boundingBoxDiagonal(mesh.vertices);
