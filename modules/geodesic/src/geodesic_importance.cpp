@@ -140,14 +140,16 @@ std::size_t marchAnchored(const MarchContext& context, const std::vector<Feature
       std::size_t visits = 0;
       // First the guessed bound: each pair's guess plus 1.5 x its near end's offset from the
       // source (the way there is nearly straight), kept when every target is no farther.
-      double guess = context.pruning && !context.guess.empty() ? 0.0 : -1.0;
-      for (int j : group)
-        if (guess >= 0)
-          guess = context.guess[j] > 0
-                      ? std::max(guess, context.guess[j] + 1.5 * (V[nearEnd(j)] - V[source]).norm())
-                      : -1.0;
+      // (No bound to try when some pair of the group has no guess.)
+      bool have_guess = context.pruning && !context.guess.empty();
+      double guess = 0;
+      for (int j : group) {
+        if (!have_guess) break;
+        have_guess = context.guess[j] > 0;
+        guess = std::max(guess, context.guess[j] + 1.5 * (V[nearEnd(j)] - V[source]).norm());
+      }
       bool guessed = false;
-      if (guess > 0) {
+      if (have_guess && guess > 0) {
         query.marchToAll(source, targets, guess + context.margin);
         guessed = true;
         for (int t : targets) guessed = guessed && query.distance(t) <= guess;
