@@ -105,8 +105,9 @@ TEST(CurveSkeleton, AdvectionStaysOnTheSurfaceSkeleton) {
 }
 
 // Real meshes: one component, as many cycles as the genus, and at least 98% of the nodes inside
-// the surface (measured: hand and knot all, elk 1 of 361 and elephant 5 of 340 outside, on
-// resampled chords of long graph edges, at most 2.3% of the diagonal out).
+// the surface (measured with the tie-aware directions: every node inside, hand 177, elk 332,
+// knot 300, elephant 318; before them elk had 4 of 325 outside, on resampled chords of long
+// graph edges).
 TEST(CurveSkeleton, RealMeshesHaveTheirGenusInCycles) {
   struct Case {
     const char* file;
