@@ -448,19 +448,15 @@ TEST(FastMarching, TraceOnAPlaneFollowsTheSegment) {
 }
 
 // Ties: two shortest geodesics of equal length join a point's feature points exactly where the
-// point lies on the curve skeleton (the paths then loop around the shape). A torus's skeleton
-// points all lie on its core circle, with opposite feature points on the tube: every one is
-// tied. An ellipsoid's sheet has its curve skeleton on the major axis (y = 0): points off it
-// have one shortest path, over the nearer half of the rim, and are not tied.
+// point lies on the curve skeleton (the paths then loop around the shape). On a torus, a ball
+// whose far contact is the opposite point of the tube has two, one each way round. An
+// ellipsoid's sheet has its curve skeleton on the major axis (y = 0): points off it have one
+// shortest path, over the nearer half of the rim, and are not tied.
 TEST(GeodesicImportance, TiesMarkTheCurveSkeleton) {
   auto importance = [](const TriangleMesh& mesh, pcl::PointCloud<MedialPoint>& out,
                        double anchors = 0) {
-    ShrinkingBallMedialAxis<pcl::PointNormal> sb;
-    sb.setInputCloud(toPointNormalCloud(mesh));
-    auto medial = pcl::make_shared<pcl::PointCloud<MedialPoint>>();
-    sb.compute(*medial);
     GeodesicImportance gi;
-    gi.setInputCloud(medial);
+    gi.setInputCloud(medialOf(mesh));
     gi.setSurface(Surface::create(mesh));
     gi.setAnchorSpacing(anchors);
     GeodesicTangents tangents;
