@@ -522,8 +522,9 @@ void FastMarchingQuery::tangents(int source, int target, GeodesicPath& out) cons
   // smooth field a neighbour there lies uphill: its rate is -cos of its angle to the path). On
   // the cut locus itself the best of a ring of neighbours falls at about cos 30 = 0.87; 0.7
   // admits a second path up to 0.3 edge longer, the order of the march's own error. (0.5 also
-  // marked points near the curve skeleton's ends, where the path over the end competes: the
-  // ends then stayed put, and a 15,000-point ellipsoid's graph grew 0.09 at one end.)
+  // marked points near the curve skeleton's ends, where the path over the end competes: a
+  // 15,000-point ellipsoid cloud's graph then lay 0.026 of the diagonal from its mesh's graph,
+  // against 0.009 at 0.7.)
   constexpr double kTieRate = 0.7;
   out.tied = false;
   if (target == source || out.target_tangent.squaredNorm() == 0) return;
