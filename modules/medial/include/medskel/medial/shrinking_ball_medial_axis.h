@@ -243,9 +243,9 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly
   std::shared_ptr<const std::vector<pcl::Vertices>> polygons_;
-  bool surface_faces_ = false;   // the triangles are surface_'s faces (setSurface)
-  bool with_triangles_ = false;  // polygons_ or surface_faces_: set by initCompute()
-  std::shared_ptr<const TriangleSizeClasses> triangles_;  // the triangles for exact queries
+  bool surface_faces_ = false;  // the triangles are surface_'s faces (setSurface)
+  std::shared_ptr<const TriangleSizeClasses>
+      triangles_;              // by initCompute(), when triangles are set
   Surface::ConstPtr surface_;  // set by setSurface(): kept alive with its views
   Parameters params_;
   double denoise_planar_angle_ = 0, denoise_preserve_angle_ = 0;  // params_'s angles in radians

@@ -43,8 +43,7 @@ bool ShrinkingBallMedialAxis<PointNT>::initCompute() {
   // The triangles (checked: three corners inside the cloud), for exact ball-triangle queries;
   // a cloud with no finite coordinate there keeps NaN corners, which no query returns.
   triangles_.reset();
-  with_triangles_ = polygons_ || (surface_faces_ && surface_);
-  if (with_triangles_) {
+  if (polygons_ || (surface_faces_ && surface_)) {
     const std::size_t nv = input_->size();
     std::vector<Face> faces;
     if (polygons_) {
@@ -171,7 +170,7 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
   Ball ball;
   // With triangles, 8: a closed mesh keeps coincident vertices apart, and they must not hide the
   // nearest other sample (only for a caller's search method; the own tree skips them exactly).
-  const int k_query = with_triangles_ ? 8 : 4;
+  const int k_query = triangles_ ? 8 : 4;
   const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z())};
   constexpr double kWarm = 1.5;  // start radius / previous radius
@@ -384,7 +383,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         warm_restarts[k] = ball.warm_restarted;
         Outcome& out = ball.outcome;
         // Shrink further against triangles that cross the sample-empty ball.
-        if (with_triangles_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
+        if (triangles_ && (out == kValid || out == kMaxIter) && ball.contact >= 0)
           shrinkAgainstTriangles(i, p, nrm, ball);
         face_shrunk[k] = ball.face_shrunk;
         if ((out == kValid || out == kMaxIter) && ball.r < params_.min_radius) out = kTooSmall;
