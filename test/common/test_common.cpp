@@ -189,6 +189,39 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
           break;
         }
       EXPECT_EQ(tree.nearestApart(q, -1, x0, apart2, 3e38f), want);
+      // The same search collecting: the same nearest, and exactly the points (other than the
+      // skipped one and x0's duplicates) closer than the collect bound, when at most `cap`.
+      const int skip = all[5].second;
+      const float bound2 = all[12].first, collect2 = all[40].first;
+      std::vector<int> expect;
+      for (const auto& [d, i] : all)
+        if (d < collect2 && i != skip && d2d(i, x0) > apart2) expect.push_back(i);
+      int want_near = -1;
+      for (const auto& [d, i] : all)
+        if (d < bound2 && i != skip && d2d(i, x0) > apart2) {
+          want_near = i;
+          break;
+        }
+      std::vector<float> cx;
+      std::vector<int> ci;
+      int collected = 0;
+      float cd2 = 0;
+      const int cap = static_cast<int>(expect.size());
+      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, cap, cx, ci,
+                                         &collected, &cd2),
+                want_near);
+      ASSERT_EQ(collected, cap);
+      std::vector<int> got(ci.begin(), ci.begin() + collected);
+      std::sort(got.begin(), got.end());
+      std::sort(expect.begin(), expect.end());
+      EXPECT_EQ(got, expect);
+      for (int k = 0; k < collected; ++k)  // the coordinates come with them
+        EXPECT_EQ(KdTree3f::distance2(q, &cx[3 * k]), d2(ci[k], q));
+      // One point fewer room: no collection, the nearest all the same.
+      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, cap - 1, cx, ci,
+                                         &collected, &cd2),
+                want_near);
+      EXPECT_EQ(collected, -1);
     }
     int idx[8];
     float dd[8];

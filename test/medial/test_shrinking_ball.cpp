@@ -145,7 +145,8 @@ TEST(ShrinkingBallMedialAxis, ResultDoesNotDependOnThreadCount) {
   EXPECT_EQ(std::memcmp(one.data(), four.data(), one.size() * sizeof(MedialPoint)), 0);
 }
 
-// The warm start and the direct kd-tree change the cost, not the balls: every radius equals
+// The warm start, the direct kd-tree and its scans of collected samples change the cost, not
+// the balls: every radius equals
 // the cold start's through PCL's search (r* = min over samples of r(q) does not depend on the
 // start), up to the few points that a denoising rule treats differently. This holds with the
 // tree's certified empty regions in use (the torus's ring-mates) and with warm runs redone cold
@@ -192,6 +193,9 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
       EXPECT_GT(warm.getStats().warm_restarts, 0u);
     }
     EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
+    EXPECT_EQ(cold.getStats().scanned_queries, 0u);
+    // The later steps of a ball scan what its first small query collected.
+    EXPECT_GT(warm.getStats().scanned_queries, warm.getStats().points / 4);
     ++shape;
   }
 }

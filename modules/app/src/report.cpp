@@ -168,7 +168,8 @@ std::string RunReport::toJson() const {
     << ", \"shrunk_against_triangles\": " << f.shrunk_against_triangles
     << ", \"radius_bound_by_own_faces\": " << f.fan_clamped
     << ", \"warm_restarts\": " << f.warm_restarts
-    << ", \"certified_queries\": " << f.certified_queries;
+    << ", \"certified_queries\": " << f.certified_queries
+    << ", \"scanned_queries\": " << f.scanned_queries;
   // The share of valid balls empty of every triangle (centre >= 0.97 r from each); null when
   // the stage ran without triangles.
   o << ", \"empty_ball_share\": "
@@ -342,6 +343,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.fan_clamped = m["radius_bound_by_own_faces"].as<long>(0);
       f.warm_restarts = m["warm_restarts"].as<long>(0);
       f.certified_queries = m["certified_queries"].as<long>(0);
+      f.scanned_queries = m["scanned_queries"].as<long>(0);
       const YAML::Node share = m["empty_ball_share"];
       f.empty_balls =
           share && !share.IsNull() ? std::lround(number(share) * static_cast<double>(f.valid)) : -1;

@@ -60,6 +60,53 @@ struct NearestApartSet final : flann::ResultSet<float> {
   int found = -1;
 };
 
+// NearestApartSet that also keeps every point it would consider within `collect` (>= bound), in
+// the caller's arrays of room for cap points, until there are more than cap.
+struct CollectApartSet final : flann::ResultSet<float> {
+  CollectApartSet(const float* pts, const float* from, double apart2, float bound, float collect,
+                  int skip_index, int cap, float* xyz, int* ids)
+      : pts(pts),
+        from(from),
+        apart2(apart2),
+        best(bound),
+        collect(collect),
+        skip(skip_index),
+        cap(cap),
+        xyz(xyz),
+        ids(ids) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (static_cast<int>(index) == skip || (overflow && !(dist < best))) return;
+    const float* x = pts + 3 * index;
+    if (squaredDistance(x, from) <= apart2) return;
+    if (!overflow) {
+      if (count == cap) {
+        overflow = true;
+      } else {
+        xyz[3 * count] = x[0];
+        xyz[3 * count + 1] = x[1];
+        xyz[3 * count + 2] = x[2];
+        ids[count++] = static_cast<int>(index);
+      }
+    }
+    if (dist < best) {
+      best = dist;
+      found = static_cast<int>(index);
+    }
+  }
+  float worstDist() const override { return overflow ? best : collect; }
+  const float* pts;
+  const float* from;
+  double apart2;
+  float best, collect;
+  int skip, cap;
+  float* xyz;
+  int* ids;
+  int count = 0;
+  bool overflow = false;
+  int found = -1;
+};
+
 struct KnnSet final : flann::ResultSet<float> {
   KnnSet(int k, int* idx, float* d) : k(k), idx(idx), d(d) {}
   bool full() const override { return count == k; }
@@ -181,6 +228,23 @@ int KdTree3f::nearestApart(const float* q, int skip, const float* from, double a
   NearestApartSet rs(impl_->points.data(), from, apart2, bound2,
                      skip >= 0 ? impl_->local(skip) : -1);
   impl_->index->findNeighbors(rs, q, impl_->params);
+  if (d2) *d2 = rs.best;
+  return impl_->id(rs.found);
+}
+
+int KdTree3f::nearestApartCollect(const float* q, int skip, const float* from, double apart2,
+                                  float bound2, float collect2, int cap, std::vector<float>& xyz,
+                                  std::vector<int>& ids, int* collected, float* d2) const {
+  cap = std::max(cap, 0);
+  if (static_cast<int>(ids.size()) < cap) {
+    xyz.resize(3 * static_cast<std::size_t>(cap));
+    ids.resize(cap);
+  }
+  CollectApartSet rs(impl_->points.data(), from, apart2, bound2, std::max(bound2, collect2),
+                     skip >= 0 ? impl_->local(skip) : -1, cap, xyz.data(), ids.data());
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  *collected = rs.overflow ? -1 : rs.count;
+  for (int k = 0; k < *collected; ++k) ids[k] = impl_->id(ids[k]);
   if (d2) *d2 = rs.best;
   return impl_->id(rs.found);
 }

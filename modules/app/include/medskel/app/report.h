@@ -59,6 +59,7 @@ struct RunReport {
     long fan_clamped = 0;        ///< radii bound by the faces around their own vertex
     long warm_restarts = 0;      ///< warm starts redone cold (the preserve rule met on a warm run)
     long certified_queries = 0;  ///< sample queries answered by an earlier query's empty region
+    long scanned_queries = 0;    ///< ... by a scan of the samples an earlier step collected
     long empty_balls = -1;       ///< valid balls empty of every triangle; -1: not measured
     bool has_geodesic = false;
     std::string geodesic_mode;

@@ -32,6 +32,28 @@ class KdTree3f {
   int nearestApart(const float* q, int skip, const float* from, double apart2, float bound2,
                    float* d2 = nullptr) const;
 
+  /** nearestApart(), and in the same search every point it would skip neither as `skip` nor as
+   *  a duplicate of `from` with squared distance < collect2 (>= bound2): their coordinates
+   *  in `xyz` (3 floats each) and their indices in `ids` (both grown to room for `cap`, never
+   *  shrunk), in the search's order, and their number in *collected, unless more than `cap`
+   *  are (then the search goes on as nearestApart() and *collected = -1).
+   *  What a later nearestApart() whose ball lies inside this one would return, a scan of the
+   *  collected points with the same float distance returns too (up to ties of equal float
+   *  distance, met in another order). */
+  int nearestApartCollect(const float* q, int skip, const float* from, double apart2, float bound2,
+                          float collect2, int cap, std::vector<float>& xyz, std::vector<int>& ids,
+                          int* collected, float* d2 = nullptr) const;
+
+  /** The squared float distance the tree compares (FLANN's L2, summed in this order). */
+  static float distance2(const float* a, const float* b) {
+    float s = 0.0f;
+    for (int d = 0; d < 3; ++d) {
+      const float e = a[d] - b[d];
+      s += e * e;
+    }
+    return s;
+  }
+
   /** The k nearest points in increasing distance; returns how many were found (<= k). */
   int knn(const float* q, int k, int* indices, float* d2) const;
 

@@ -29,9 +29,10 @@ struct ShrinkingBallStats {
   std::size_t warm_restarts = 0;  ///< warm starts redone from the initial radius (denoising)
   std::size_t certified_queries =
       0;  ///< nearest-sample queries answered by an earlier one's empty region
-  std::size_t contact_moved = 0;  ///< f2 replaced by a farther contact (contact tolerance)
-  std::size_t face_shrunk = 0;    ///< balls shrunk further against a crossing triangle
-  std::size_t fan_clamped = 0;    ///< radius cut to the distance of the faces around p
+  std::size_t scanned_queries = 0;  ///< ... by a scan of the samples an earlier step collected
+  std::size_t contact_moved = 0;    ///< f2 replaced by a farther contact (contact tolerance)
+  std::size_t face_shrunk = 0;      ///< balls shrunk further against a crossing triangle
+  std::size_t fan_clamped = 0;      ///< radius cut to the distance of the faces around p
   /// With triangles: valid balls whose centre is at least kEmptyBallShare x radius from every
   /// point of every triangle (-1 without triangles).
   long empty = -1;
@@ -202,6 +203,15 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     Certificate certificates[kCertificates];
     int certificate_count = 0, certificate_next = 0;
     std::size_t certified = 0;  // queries answered by a certificate
+    /** The samples (other than p and its duplicates) within `reach` of `inside_c`, collected
+     *  by one of this ball's queries: a later step of the same ball, whose ball lies inside,
+     *  scans them instead of searching the tree (valid: they are all there). */
+    std::vector<float> inside_xyz;
+    std::vector<int> inside_ids;
+    int inside_count = -1;  // -1: none collected for this ball
+    Eigen::Vector3d inside_c = Eigen::Vector3d::Zero();
+    double inside_reach = 0;
+    std::size_t scanned = 0;  // queries answered by a scan of collected samples
   };
   /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
   struct Ball {
@@ -215,13 +225,17 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   };
   /** Distances are compared in double from float coordinates: this absorbs the float noise. */
   double tolerance() const { return 1e-6 * scale_; }
+  /** Most samples one query collects: a few times a tube's ring of contacts (~sqrt(N)). */
+  int collectCap() const {
+    return std::max(512, static_cast<int>(3.0 * std::sqrt(static_cast<double>(input_->size()))));
+  }
   /** The k nearest samples to x by increasing distance (the kd-tree, or the user's search). */
   int knnAt(const Eigen::Vector3d& x, int k, pcl::Indices& idx, std::vector<float>& d2,
             PointNT& query) const;
   /** Shrinks point i's ball (at p, inward normal -nrm) against the samples, from the initial
    *  radius or, warm, from 1.5 x `hint` (the previous point's radius; 0 = none). */
   Ball shrinkAgainstSamples(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& nrm,
-                            double hint, Workspace& ws) const;
+                            double hint, bool warm_ok, Workspace& ws) const;
   /** Shrinks a sample-empty ball further while a triangle near its centre crosses it. */
   void shrinkAgainstTriangles(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& nrm,
                               Ball& ball) const;

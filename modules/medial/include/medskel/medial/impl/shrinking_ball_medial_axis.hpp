@@ -156,7 +156,7 @@ template <typename PointNT>
 typename ShrinkingBallMedialAxis<PointNT>::Ball
 ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vector3d& p,
                                                        const Eigen::Vector3d& nrm, double hint,
-                                                       Workspace& ws) const {
+                                                       bool warm_ok, Workspace& ws) const {
   const auto& cloud = *input_;
   const auto point = [&](int idx) {
     return Eigen::Vector3d(cloud[idx].x, cloud[idx].y, cloud[idx].z);
@@ -168,13 +168,20 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
   // warm run that meets a denoising rule is redone from the initial radius, so that the rules
   // (which depend on the path of the shrinking) act exactly as without a warm start.
   Ball ball;
+  ws.inside_count = -1;
   // With triangles, 8: a closed mesh keeps coincident vertices apart, and they must not hide the
   // nearest other sample (only for a caller's search method; the own tree skips them exactly).
   const int k_query = triangles_ ? 8 : 4;
   const float pf[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z())};
   constexpr double kWarm = 1.5;  // start radius / previous radius
-  bool warm = params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+  bool warm =
+      warm_ok && params_.warm_start && hint > 0.0 && kWarm * hint < effective_initial_radius_;
+  // A query also collects the samples near its ball when that ball is not much larger than the
+  // previous point's (or, with no previous point, after the first step): the later steps of
+  // the ball, the last one (that visits a tube's whole ring) among them, then scan those.
+  constexpr double kCollectRatio = 1.25;
+  const int collect_cap = collectCap();
   for (bool again = true; again;) {
     again = false;
     const bool started_warm = warm;
@@ -206,9 +213,56 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
                                static_cast<float>(c.z())};
           const double slack = 1e-5 * (r + c.norm() + scale_);
           const double bound = inner + slack;
-          float d2f = 0;
-          cand =
-              tree_->nearestApart(cf, i, pf, coincident2, static_cast<float>(bound * bound), &d2f);
+          // Float distances near `bound` are within `rounding` of the true ones.
+          const double rounding = 1e-6 * (c.norm() + bound);
+          const float bound2 = static_cast<float>(bound * bound);
+          float d2f = bound2;
+          bool searched = false;
+          if (ws.inside_count >= 0 &&
+              (c - ws.inside_c).norm() + bound + rounding <= ws.inside_reach) {
+            // Every sample the tree would find is among the collected ones: scan them. Two at
+            // the same float distance are left to the tree, whose order picks one of them.
+            bool tie = false;
+            const std::size_t count = static_cast<std::size_t>(ws.inside_count);
+            for (std::size_t j = 0; j < count; ++j) {
+              const float d2 = KdTree3f::distance2(cf, &ws.inside_xyz[3 * j]);
+              if (d2 < d2f) {
+                d2f = d2;
+                cand = ws.inside_ids[j];
+                tie = false;
+              } else if (d2 == d2f && cand >= 0) {
+                tie = true;
+              }
+            }
+            // The tree's pick does not matter when every sample at that distance is outside
+            // the ball in double (the proof of an empty ball, where a tube's ring ties).
+            if (tie) {
+              bool all_outside = true;
+              for (std::size_t j = 0; all_outside && j < count; ++j)
+                all_outside = KdTree3f::distance2(cf, &ws.inside_xyz[3 * j]) != d2f ||
+                              (c - point(ws.inside_ids[j])).norm() >= r - tol;
+              tie = !all_outside;
+            }
+            searched = !tie;
+            if (tie) {
+              d2f = bound2;
+              cand = -1;
+            } else {
+              ++ws.scanned;
+            }
+          }
+          if (!searched && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
+            // The same query, which also collects the samples of a slightly larger ball, if
+            // few: the later steps of this ball then need no search.
+            const double collect = bound + slack;
+            cand = tree_->nearestApartCollect(cf, i, pf, coincident2, bound2,
+                                              static_cast<float>(collect * collect), collect_cap,
+                                              ws.inside_xyz, ws.inside_ids, &ws.inside_count, &d2f);
+            ws.inside_c = c;
+            ws.inside_reach = collect - 1e-6 * (c.norm() + collect);
+          } else if (!searched) {
+            cand = tree_->nearestApart(cf, i, pf, coincident2, bound2, &d2f);
+          }
           far = cand < 0;
           // What the query proved: every other sample at least this far (a float distance
           // near r is within 6e-8 |c| + 1.5e-7 r of the true one: the query point's rounding,
@@ -342,7 +396,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
-  std::size_t certified = 0;
+  std::size_t certified = 0, scanned = 0;
   const int blocks = (n + kBlock - 1) / kBlock;
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
@@ -372,7 +426,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
         nrm.normalize();
         const bool try_warm = cold_left == 0;
         if (!try_warm) --cold_left;
-        Ball ball = shrinkAgainstSamples(i, p, nrm, try_warm ? hint : 0.0, ws);
+        Ball ball = shrinkAgainstSamples(i, p, nrm, hint, try_warm, ws);
         if (ball.warm_restarted) {
           cold_left = backoff;
           backoff = std::min(2 * backoff, 64);
@@ -412,9 +466,12 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     }
 #pragma omp atomic
     certified += ws.certified;
+#pragma omp atomic
+    scanned += ws.scanned;
   }
   tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts, clamped, empty);
   stats_.certified_queries = certified;
+  stats_.scanned_queries = scanned;
   output.is_dense = stats_.valid == stats_.points;
 }
 
