@@ -190,12 +190,14 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
         }
       EXPECT_EQ(tree.nearestApart(q, -1, x0, apart2, 3e38f), want);
       // The same search collecting: the same nearest, and exactly the points (other than the
-      // skipped one and x0's duplicates) closer than the collect bound, when at most `cap`.
+      // skipped one and x0's duplicates) closer than the collect bound from the front, those
+      // up to the outer bound from the back, when at most `cap` in all.
       const int skip = all[5].second;
-      const float bound2 = all[12].first, collect2 = all[40].first;
-      std::vector<int> expect;
+      const float bound2 = all[12].first, collect2 = all[40].first, outer2 = all[70].first;
+      std::vector<int> expect, expect_outer;
       for (const auto& [d, i] : all)
-        if (d < collect2 && i != skip && d2d(i, x0) > apart2) expect.push_back(i);
+        if (i != skip && d2d(i, x0) > apart2 && d < outer2)
+          (d < collect2 ? expect : expect_outer).push_back(i);
       int want_near = -1;
       for (const auto& [d, i] : all)
         if (d < bound2 && i != skip && d2d(i, x0) > apart2) {
@@ -204,24 +206,30 @@ TEST(KdTree3f, QueriesMatchBruteForce) {
         }
       std::vector<float> cx;
       std::vector<int> ci;
-      int collected = 0;
+      int collected = 0, outer = 0;
       float cd2 = 0;
-      const int cap = static_cast<int>(expect.size());
-      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, cap, cx, ci,
-                                         &collected, &cd2),
+      const int cap = static_cast<int>(expect.size() + expect_outer.size());
+      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, outer2, cap, cx, ci,
+                                         &collected, &outer, &cd2),
                 want_near);
-      ASSERT_EQ(collected, cap);
+      ASSERT_EQ(collected, static_cast<int>(expect.size()));
+      ASSERT_EQ(outer, static_cast<int>(expect_outer.size()));
       std::vector<int> got(ci.begin(), ci.begin() + collected);
+      std::vector<int> got_outer(ci.begin() + cap - outer, ci.begin() + cap);
       std::sort(got.begin(), got.end());
+      std::sort(got_outer.begin(), got_outer.end());
       std::sort(expect.begin(), expect.end());
+      std::sort(expect_outer.begin(), expect_outer.end());
       EXPECT_EQ(got, expect);
-      for (int k = 0; k < collected; ++k)  // the coordinates come with them
+      EXPECT_EQ(got_outer, expect_outer);
+      for (int k = 0; k < cap; ++k)  // the coordinates come with them
         EXPECT_EQ(KdTree3f::distance2(q, &cx[3 * k]), d2(ci[k], q));
       // One point fewer room: no collection, the nearest all the same.
-      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, cap - 1, cx, ci,
-                                         &collected, &cd2),
+      EXPECT_EQ(tree.nearestApartCollect(q, skip, x0, apart2, bound2, collect2, outer2, cap - 1, cx,
+                                         ci, &collected, &outer, &cd2),
                 want_near);
       EXPECT_EQ(collected, -1);
+      EXPECT_EQ(outer, -1);
     }
     int idx[8];
     float dd[8];

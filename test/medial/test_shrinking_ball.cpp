@@ -191,6 +191,8 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
     }
     if (shape == 2) {
       EXPECT_GT(warm.getStats().warm_restarts, 0u);
+      // Noisy normals: the shell is not found around the antipode but among collected samples.
+      EXPECT_GT(warm.getStats().scanned_shells, warm.getStats().points / 4);
     }
     EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
     EXPECT_EQ(cold.getStats().scanned_queries, 0u);

@@ -169,7 +169,8 @@ std::string RunReport::toJson() const {
     << ", \"radius_bound_by_own_faces\": " << f.fan_clamped
     << ", \"warm_restarts\": " << f.warm_restarts
     << ", \"certified_queries\": " << f.certified_queries
-    << ", \"scanned_queries\": " << f.scanned_queries;
+    << ", \"scanned_queries\": " << f.scanned_queries
+    << ", \"scanned_shells\": " << f.scanned_shells;
   // The share of valid balls empty of every triangle (centre >= 0.97 r from each); null when
   // the stage ran without triangles.
   o << ", \"empty_ball_share\": "
@@ -344,6 +345,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.warm_restarts = m["warm_restarts"].as<long>(0);
       f.certified_queries = m["certified_queries"].as<long>(0);
       f.scanned_queries = m["scanned_queries"].as<long>(0);
+      f.scanned_shells = m["scanned_shells"].as<long>(0);
       const YAML::Node share = m["empty_ball_share"];
       f.empty_balls =
           share && !share.IsNull() ? std::lround(number(share) * static_cast<double>(f.valid)) : -1;

@@ -248,6 +248,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.warm_restarts = static_cast<long>(m.warm_restarts);
     f.certified_queries = static_cast<long>(m.certified_queries);
     f.scanned_queries = static_cast<long>(m.scanned_queries);
+    f.scanned_shells = static_cast<long>(m.scanned_shells);
     f.empty_balls = m.empty;
     f.has_geodesic = last >= PipelineStage::Importance;
     f.geodesic_mode = r.geodesic_mode;

@@ -60,16 +60,18 @@ struct NearestApartSet final : flann::ResultSet<float> {
   int found = -1;
 };
 
-// NearestApartSet that also keeps every point it would consider within `collect` (>= bound), in
-// the caller's arrays of room for cap points, until there are more than cap.
+// NearestApartSet that also keeps every point it would consider within `collect` (>= bound) from
+// the front and those within `outer` (>= collect) from the back of the caller's arrays of room
+// for cap points, until there are more than cap.
 struct CollectApartSet final : flann::ResultSet<float> {
   CollectApartSet(const float* pts, const float* from, double apart2, float bound, float collect,
-                  int skip_index, int cap, float* xyz, int* ids)
+                  float outer, int skip_index, int cap, float* xyz, int* ids)
       : pts(pts),
         from(from),
         apart2(apart2),
         best(bound),
         collect(collect),
+        outer(outer),
         skip(skip_index),
         cap(cap),
         xyz(xyz),
@@ -80,13 +82,14 @@ struct CollectApartSet final : flann::ResultSet<float> {
     const float* x = pts + 3 * index;
     if (squaredDistance(x, from) <= apart2) return;
     if (!overflow) {
-      if (count == cap) {
+      if (count + outer_count == cap) {
         overflow = true;
       } else {
-        xyz[3 * count] = x[0];
-        xyz[3 * count + 1] = x[1];
-        xyz[3 * count + 2] = x[2];
-        ids[count++] = static_cast<int>(index);
+        const int k = dist < collect ? count++ : cap - 1 - outer_count++;
+        xyz[3 * k] = x[0];
+        xyz[3 * k + 1] = x[1];
+        xyz[3 * k + 2] = x[2];
+        ids[k] = static_cast<int>(index);
       }
     }
     if (dist < best) {
@@ -94,15 +97,15 @@ struct CollectApartSet final : flann::ResultSet<float> {
       found = static_cast<int>(index);
     }
   }
-  float worstDist() const override { return overflow ? best : collect; }
+  float worstDist() const override { return overflow ? best : outer; }
   const float* pts;
   const float* from;
   double apart2;
-  float best, collect;
+  float best, collect, outer;
   int skip, cap;
   float* xyz;
   int* ids;
-  int count = 0;
+  int count = 0, outer_count = 0;
   bool overflow = false;
   int found = -1;
 };
@@ -233,18 +236,23 @@ int KdTree3f::nearestApart(const float* q, int skip, const float* from, double a
 }
 
 int KdTree3f::nearestApartCollect(const float* q, int skip, const float* from, double apart2,
-                                  float bound2, float collect2, int cap, std::vector<float>& xyz,
-                                  std::vector<int>& ids, int* collected, float* d2) const {
+                                  float bound2, float collect2, float outer2, int cap,
+                                  std::vector<float>& xyz, std::vector<int>& ids, int* collected,
+                                  int* outer, float* d2) const {
   cap = std::max(cap, 0);
   if (static_cast<int>(ids.size()) < cap) {
     xyz.resize(3 * static_cast<std::size_t>(cap));
     ids.resize(cap);
   }
-  CollectApartSet rs(impl_->points.data(), from, apart2, bound2, std::max(bound2, collect2),
-                     skip >= 0 ? impl_->local(skip) : -1, cap, xyz.data(), ids.data());
+  collect2 = std::max(bound2, collect2);
+  CollectApartSet rs(impl_->points.data(), from, apart2, bound2, collect2,
+                     std::max(collect2, outer2), skip >= 0 ? impl_->local(skip) : -1, cap,
+                     xyz.data(), ids.data());
   impl_->index->findNeighbors(rs, q, impl_->params);
   *collected = rs.overflow ? -1 : rs.count;
+  *outer = rs.overflow ? -1 : rs.outer_count;
   for (int k = 0; k < *collected; ++k) ids[k] = impl_->id(ids[k]);
+  for (int k = cap - *outer; k<cap&& * outer> 0; ++k) ids[k] = impl_->id(ids[k]);
   if (d2) *d2 = rs.best;
   return impl_->id(rs.found);
 }

@@ -60,6 +60,7 @@ struct RunReport {
     long warm_restarts = 0;      ///< warm starts redone cold (the preserve rule met on a warm run)
     long certified_queries = 0;  ///< sample queries answered by an earlier query's empty region
     long scanned_queries = 0;    ///< ... by a scan of the samples an earlier step collected
+    long scanned_shells = 0;     ///< contact shells found among collected samples
     long empty_balls = -1;       ///< valid balls empty of every triangle; -1: not measured
     bool has_geodesic = false;
     std::string geodesic_mode;

@@ -33,16 +33,19 @@ class KdTree3f {
                    float* d2 = nullptr) const;
 
   /** nearestApart(), and in the same search every point it would skip neither as `skip` nor as
-   *  a duplicate of `from` with squared distance < collect2 (>= bound2): their coordinates
-   *  in `xyz` (3 floats each) and their indices in `ids` (both grown to room for `cap`, never
-   *  shrunk), in the search's order, and their number in *collected, unless more than `cap`
-   *  are (then the search goes on as nearestApart() and *collected = -1).
+   *  a duplicate of `from` with squared distance < outer2: their coordinates in `xyz` (3
+   *  floats each) and their indices in `ids` (both grown to room for `cap`, never shrunk), in
+   *  the search's order, those closer than collect2 (>= bound2) from the front (their number in
+   *  *collected), the others (up to outer2 >= collect2) from the back (slots cap - 1, cap - 2,
+   *  ...; their number in *outer), unless more than `cap` are in all (then the search goes on
+   *  as nearestApart() and both counts are -1).
    *  What a later nearestApart() whose ball lies inside this one would return, a scan of the
    *  collected points with the same float distance returns too (up to ties of equal float
    *  distance, met in another order). */
   int nearestApartCollect(const float* q, int skip, const float* from, double apart2, float bound2,
-                          float collect2, int cap, std::vector<float>& xyz, std::vector<int>& ids,
-                          int* collected, float* d2 = nullptr) const;
+                          float collect2, float outer2, int cap, std::vector<float>& xyz,
+                          std::vector<int>& ids, int* collected, int* outer,
+                          float* d2 = nullptr) const;
 
   /** The squared float distance the tree compares (FLANN's L2, summed in this order). */
   static float distance2(const float* a, const float* b) {

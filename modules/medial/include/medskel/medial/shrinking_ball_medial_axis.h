@@ -30,6 +30,7 @@ struct ShrinkingBallStats {
   std::size_t certified_queries =
       0;  ///< nearest-sample queries answered by an earlier one's empty region
   std::size_t scanned_queries = 0;  ///< ... by a scan of the samples an earlier step collected
+  std::size_t scanned_shells = 0;   ///< contact shells (f2) found among collected samples
   std::size_t contact_moved = 0;    ///< f2 replaced by a farther contact (contact tolerance)
   std::size_t face_shrunk = 0;      ///< balls shrunk further against a crossing triangle
   std::size_t fan_clamped = 0;      ///< radius cut to the distance of the faces around p
@@ -209,9 +210,17 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     std::vector<float> inside_xyz;
     std::vector<int> inside_ids;
     int inside_count = -1;  // -1: none collected for this ball
+    /** ... and in slots cap - inside_outer .. cap - 1 those farther, within `outer_reach` of
+     *  `inside_c`: the contact shell of the ball's end (see farthestContact). */
+    int inside_outer = 0, inside_cap = 0;
+    double outer_reach = 0;
+    /** Whether to collect out to the shell: the previous ball's shell was not found around its
+     *  antipode (on a clean tube it is, and the wider collection would only overflow). */
+    bool outer_wanted = false;
     Eigen::Vector3d inside_c = Eigen::Vector3d::Zero();
     double inside_reach = 0;
-    std::size_t scanned = 0;  // queries answered by a scan of collected samples
+    std::size_t scanned = 0;      // queries answered by a scan of collected samples
+    std::size_t shell_scans = 0;  // contact shells found among collected samples
   };
   /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
   struct Ball {
@@ -251,8 +260,7 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   /** The contact f2 of point i's ball (centre c, stored as `result`): the sample farthest from p
    *  within `shell_r` of the centre, starting from q_idx. */
   int farthestContact(int i, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
-                      const MedialPoint& result, double shell_r, int q_idx, pcl::Indices& shell,
-                      std::vector<float>& shell_d2, PointNT& query) const;
+                      const MedialPoint& result, double shell_r, int q_idx, Workspace& ws) const;
 
   SearchPtr search_;                      // set by the user: queries go through PCL
   std::shared_ptr<const KdTree3f> tree_;  // otherwise: FLANN directly

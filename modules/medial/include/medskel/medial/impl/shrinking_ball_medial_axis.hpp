@@ -87,9 +87,10 @@ template <typename PointNT>
 int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector3d& p,
                                                       const Eigen::Vector3d& c,
                                                       const MedialPoint& result, double shell_r,
-                                                      int q_idx, pcl::Indices& shell,
-                                                      std::vector<float>& shell_d2,
-                                                      PointNT& query) const {
+                                                      int q_idx, Workspace& ws) const {
+  pcl::Indices& shell = ws.shell;
+  std::vector<float>& shell_d2 = ws.shell_d2;
+  PointNT& query = ws.query;
   // f2 = the sample farthest from p within (1 + tolerance) r of the centre (exact either way). A
   // tube's ball touches a whole circle: there the sample nearest to the antipode 2c - p is a
   // contact, and a search around the antipode visits a few samples instead of the circle;
@@ -117,7 +118,36 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
       double far2d = far2;
       const int f = tree_->farthestInBall(pf, cf, static_cast<float>(shell_r * shell_r), i, &far2d);
       if (f >= 0 && (pointAt(f) - p).squaredNorm() > far2) f2 = f;
+      ws.outer_wanted = false;
       return f2;
+    }
+    ws.outer_wanted = true;
+    // The samples this ball's steps collected hold the shell: the farthest of them, unless two
+    // tie (the radius search's order would pick one).
+    const double rounding = 1e-6 * (c.norm() + shell_r);
+    if (ws.inside_count >= 0 && (c - ws.inside_c).norm() + shell_r + rounding <= ws.outer_reach) {
+      const float r2 = static_cast<float>(shell_r * shell_r);
+      int best = f2;
+      double best2 = far2;
+      bool tie = false;
+      const auto consider = [&](int k) {
+        if (KdTree3f::distance2(cf, &ws.inside_xyz[3 * k]) > r2) return;
+        const int j = ws.inside_ids[k];
+        const double d2 = (pointAt(j) - p).squaredNorm();
+        if (d2 > best2) {
+          best2 = d2;
+          best = j;
+          tie = false;
+        } else if (d2 == best2 && j != best) {
+          tie = true;
+        }
+      };
+      for (int k = 0; k < ws.inside_count; ++k) consider(k);
+      for (int k = ws.inside_cap - ws.inside_outer; k < ws.inside_cap; ++k) consider(k);
+      if (!tie || best2 == far2) {
+        ++ws.shell_scans;
+        return best;
+      }
     }
     tree_->radius(cf, static_cast<float>(shell_r * shell_r), shell, shell_d2);
   } else {
@@ -254,12 +284,20 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
           if (!searched && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
             // The same query, which also collects the samples of a slightly larger ball, if
             // few: the later steps of this ball then need no search.
+            // Out to the contact shell of this ball too, which holds those of the later ones.
             const double collect = bound + slack;
-            cand = tree_->nearestApartCollect(cf, i, pf, coincident2, bound2,
-                                              static_cast<float>(collect * collect), collect_cap,
-                                              ws.inside_xyz, ws.inside_ids, &ws.inside_count, &d2f);
+            const double outer =
+                params_.contact_tolerance > 0.0 && ws.outer_wanted
+                    ? std::max(collect, (1.0 + params_.contact_tolerance) * r + tol + slack)
+                    : collect;
+            cand = tree_->nearestApartCollect(
+                cf, i, pf, coincident2, bound2, static_cast<float>(collect * collect),
+                static_cast<float>(outer * outer), collect_cap, ws.inside_xyz, ws.inside_ids,
+                &ws.inside_count, &ws.inside_outer, &d2f);
+            ws.inside_cap = collect_cap;
             ws.inside_c = c;
             ws.inside_reach = collect - 1e-6 * (c.norm() + collect);
+            ws.outer_reach = outer - 1e-6 * (c.norm() + outer);
           } else if (!searched) {
             cand = tree_->nearestApart(cf, i, pf, coincident2, bound2, &d2f);
           }
@@ -396,7 +434,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
-  std::size_t certified = 0, scanned = 0;
+  std::size_t certified = 0, scanned = 0, shell_scans = 0;
   const int blocks = (n + kBlock - 1) / kBlock;
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
@@ -411,6 +449,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       // go on; a warm run that holds sets the count back to 1. Cold is the reference.
       int cold_left = 0, backoff = 1;
       ws.certificate_count = ws.certificate_next = 0;
+      ws.outer_wanted = false;
       for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
         const int k = order[kk];
         const int i = (*indices_)[k];
@@ -449,8 +488,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
           result.f2 = ball.contact;
           if (params_.contact_tolerance > 0.0) {
             const double shell_r = (1.0 + params_.contact_tolerance) * ball.r + tolerance();
-            result.f2 = farthestContact(i, p, ball.c, result, shell_r, ball.contact, ws.shell,
-                                        ws.shell_d2, ws.query);
+            result.f2 = farthestContact(i, p, ball.c, result, shell_r, ball.contact, ws);
             moved[k] = result.f2 != ball.contact;
           }
           if (triangles_) {
@@ -468,10 +506,13 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     certified += ws.certified;
 #pragma omp atomic
     scanned += ws.scanned;
+#pragma omp atomic
+    shell_scans += ws.shell_scans;
   }
   tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts, clamped, empty);
   stats_.certified_queries = certified;
   stats_.scanned_queries = scanned;
+  stats_.scanned_shells = shell_scans;
   output.is_dense = stats_.valid == stats_.points;
 }
 
