@@ -212,7 +212,7 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     int inside_count = -1;  // -1: none collected for this ball
     /** ... and in slots cap - inside_outer .. cap - 1 those farther, within `outer_reach` of
      *  `inside_c`: the contact shell of the ball's end (see farthestContact). */
-    int inside_outer = 0, inside_cap = 0;
+    int inside_outer = 0;
     double outer_reach = 0;
     /** Whether to collect out to the shell: the previous ball's shell was not found around its
      *  antipode (on a clean tube it is, and the wider collection would only overflow). */
@@ -234,6 +234,11 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   };
   /** Distances are compared in double from float coordinates: this absorbs the float noise. */
   double tolerance() const { return 1e-6 * scale_; }
+  /** A float distance near `radius` from a query at c is within this of the true one (10x
+   *  the query point's rounding plus that of the squared sum). */
+  static double floatMargin(const Eigen::Vector3d& c, double radius) {
+    return 1e-6 * (c.norm() + radius);
+  }
   /** Most samples one query collects: a few times a tube's ring of contacts (~sqrt(N)). */
   int collectCap() const {
     return std::max(512, static_cast<int>(3.0 * std::sqrt(static_cast<double>(input_->size()))));

@@ -124,8 +124,8 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
     ws.outer_wanted = true;
     // The samples this ball's steps collected hold the shell: the farthest of them, unless two
     // tie (the radius search's order would pick one).
-    const double rounding = 1e-6 * (c.norm() + shell_r);
-    if (ws.inside_count >= 0 && (c - ws.inside_c).norm() + shell_r + rounding <= ws.outer_reach) {
+    if (ws.inside_count >= 0 &&
+        (c - ws.inside_c).norm() + shell_r + floatMargin(c, shell_r) <= ws.outer_reach) {
       const float r2 = static_cast<float>(shell_r * shell_r);
       int best = f2;
       double best2 = far2;
@@ -143,7 +143,8 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
         }
       };
       for (int k = 0; k < ws.inside_count; ++k) consider(k);
-      for (int k = ws.inside_cap - ws.inside_outer; k < ws.inside_cap; ++k) consider(k);
+      const int cap = collectCap();
+      for (int k = cap - ws.inside_outer; k < cap; ++k) consider(k);
       if (!tie || best2 == far2) {
         ++ws.shell_scans;
         return best;
@@ -243,13 +244,11 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
                                static_cast<float>(c.z())};
           const double slack = 1e-5 * (r + c.norm() + scale_);
           const double bound = inner + slack;
-          // Float distances near `bound` are within `rounding` of the true ones.
-          const double rounding = 1e-6 * (c.norm() + bound);
           const float bound2 = static_cast<float>(bound * bound);
           float d2f = bound2;
           bool searched = false;
           if (ws.inside_count >= 0 &&
-              (c - ws.inside_c).norm() + bound + rounding <= ws.inside_reach) {
+              (c - ws.inside_c).norm() + bound + floatMargin(c, bound) <= ws.inside_reach) {
             // Every sample the tree would find is among the collected ones: scan them. Two at
             // the same float distance are left to the tree, whose order picks one of them.
             bool tie = false;
@@ -294,10 +293,9 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
                 cf, i, pf, coincident2, bound2, static_cast<float>(collect * collect),
                 static_cast<float>(outer * outer), collect_cap, ws.inside_xyz, ws.inside_ids,
                 &ws.inside_count, &ws.inside_outer, &d2f);
-            ws.inside_cap = collect_cap;
             ws.inside_c = c;
-            ws.inside_reach = collect - 1e-6 * (c.norm() + collect);
-            ws.outer_reach = outer - 1e-6 * (c.norm() + outer);
+            ws.inside_reach = collect - floatMargin(c, collect);
+            ws.outer_reach = outer - floatMargin(c, outer);
           } else if (!searched) {
             cand = tree_->nearestApart(cf, i, pf, coincident2, bound2, &d2f);
           }
