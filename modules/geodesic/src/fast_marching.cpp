@@ -421,6 +421,20 @@ double FastMarchingQuery::run(int source, int target, const std::vector<int>* ta
     if (state_[v].alive) continue;
     state_[v].alive = 1;
     ++visited_;
+    // The relaxations below read scattered tables (the neighbours' states and corners): ask for
+    // them all first, so that their cache misses overlap instead of following one another; and
+    // for the tables of the vertex likely next (the heap's top), a whole visit ahead.
+    if (!heap_.empty()) {
+      const int next = heap_.front().second, first = adj.neighbour_offsets[next];
+      __builtin_prefetch(&adj.neighbours[first]);
+      __builtin_prefetch(&edge_offsets[first]);
+      __builtin_prefetch(&lengths[first]);
+    }
+    for (int k = adj.neighbour_offsets[v]; k < adj.neighbour_offsets[v + 1]; ++k) {
+      __builtin_prefetch(&state_[adj.neighbours[k]]);
+      for (int e = edge_offsets[k]; e < edge_offsets[k + 1]; ++e)
+        __builtin_prefetch(&corners[edge_corners[e]]);
+    }
     // Corners [first, last) of edgeCorners() when given, else all of w's corners (scanned).
     auto relax = [&](int w, double edge_candidate, const int* first, const int* last) {
       touch(w);

@@ -119,13 +119,21 @@ std::size_t marchAnchored(const MarchContext& context, const std::vector<Feature
     const double len = u.norm();
     return len > 1e-9 ? Eigen::Vector3f((u / len).cast<float>()) : Eigen::Vector3f::Zero();
   };
+  // The groups in the marching layout's (Morton) order of a near end: consecutive marches
+  // cover overlapping patches, whose tables are then still in the cache.
+  std::vector<long> order(groups.size());
+  for (std::size_t g = 0; g < groups.size(); ++g) order[g] = static_cast<long>(g);
+  std::sort(order.begin(), order.end(), [&](long x, long y) {
+    return context.surface->local(nearEnd(groups[x][0])) <
+           context.surface->local(nearEnd(groups[y][0]));
+  });
 #pragma omp parallel num_threads(context.threads)
   {
     FastMarchingQuery query(context.surface);
     std::vector<int> targets;
 #pragma omp for schedule(dynamic, 4)
     for (long g = 0; g < total; ++g) {
-      const auto& group = groups[g];
+      const auto& group = groups[order[g]];
       Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
       for (int j : group) centroid += V[nearEnd(j)] / static_cast<double>(group.size());
       int source = nearEnd(group[0]);
