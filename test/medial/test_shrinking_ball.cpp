@@ -137,6 +137,43 @@ TEST(ShrinkingBallMedialAxis, BoxTwoSmallestFaceDistancesEqual) {
   EXPECT_GE(checked, static_cast<int>(0.9 * cloud.size()));
 }
 
+// Shared collections (a ball's query collects out to a tenth of its radius beyond it, later
+// balls of the block scan that) are a speed-up only: every ball, contact and radius bit for
+// bit as without them, on a smooth shape, a tube and a raw marching-tetrahedra shape with
+// noisy normals; on the latter two most balls are answered from an earlier ball's samples.
+// And on the armadillo, whose large balls' collections overflow (a collection that overflows
+// leaves nothing behind).
+TEST(ShrinkingBallMedialAxis, SharedCollectionsKeepEveryBit) {
+  std::vector<TriangleMesh> meshes = {shapes::ellipsoid(2, 1.2, 0.6, 4),
+                                      shapes::torus(1.0, 0.3, 192, 48),
+                                      shapes::doubleTorus(1.0, 0.35, 0.08, 0)};
+  const std::string armadillo = test::sharedMesh("armadillo.off");
+  if (!armadillo.empty()) meshes.push_back(loadSurfaceMesh(armadillo));
+  int shape = 0;
+  for (const auto& mesh : meshes) {
+    const auto cloud = toPointNormalCloud(mesh);
+    const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
+    ShrinkingBallMedialAxis<pcl::PointNormal> on, off;
+    on.setInputCloud(cloud);
+    on.setInputPolygons(polygons);
+    off.setInputCloud(cloud);
+    off.setInputPolygons(polygons);
+    off.setSharedCollection(false);
+    pcl::PointCloud<MedialPoint> a, b;
+    on.compute(a);
+    off.compute(b);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MedialPoint)), 0) << shape;
+    EXPECT_EQ(off.getStats().shared_queries, 0u);
+    if (shape > 0) {
+      EXPECT_GT(on.getStats().shared_queries, on.getStats().points / 4) << shape;
+    }
+    std::printf("shape %d: %zu queries answered by shared samples (%zu balls), %zu ties\n", shape,
+                on.getStats().shared_queries, on.getStats().points, on.getStats().tie_queries);
+    ++shape;
+  }
+}
+
 TEST(ShrinkingBallMedialAxis, ResultDoesNotDependOnThreadCount) {
   const TriangleMesh mesh = shapes::ellipsoid(2, 1.2, 0.6, 4);
   const auto one = medialAxis(mesh, 1), two = medialAxis(mesh, 2), four = medialAxis(mesh, 4);
@@ -196,8 +233,10 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
     }
     EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
     EXPECT_EQ(cold.getStats().scanned_queries, 0u);
-    // The later steps of a ball scan what its first small query collected.
-    EXPECT_GT(warm.getStats().scanned_queries, warm.getStats().points / 4);
+    // The later steps of a ball scan what its first small query, or an earlier ball's,
+    // collected.
+    EXPECT_GT(warm.getStats().scanned_queries + warm.getStats().shared_queries,
+              warm.getStats().points / 4);
     ++shape;
   }
 }

@@ -170,7 +170,8 @@ std::string RunReport::toJson() const {
     << ", \"warm_restarts\": " << f.warm_restarts
     << ", \"certified_queries\": " << f.certified_queries
     << ", \"scanned_queries\": " << f.scanned_queries
-    << ", \"scanned_shells\": " << f.scanned_shells;
+    << ", \"scanned_shells\": " << f.scanned_shells << ", \"shared_queries\": " << f.shared_queries
+    << ", \"tie_queries\": " << f.tie_queries;
   // The share of valid balls empty of every triangle (centre >= 0.97 r from each); null when
   // the stage ran without triangles.
   o << ", \"empty_ball_share\": "
@@ -346,6 +347,8 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.certified_queries = m["certified_queries"].as<long>(0);
       f.scanned_queries = m["scanned_queries"].as<long>(0);
       f.scanned_shells = m["scanned_shells"].as<long>(0);
+      f.shared_queries = m["shared_queries"].as<long>(0);
+      f.tie_queries = m["tie_queries"].as<long>(0);
       const YAML::Node share = m["empty_ball_share"];
       f.empty_balls =
           share && !share.IsNull() ? std::lround(number(share) * static_cast<double>(f.valid)) : -1;

@@ -249,6 +249,8 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.certified_queries = static_cast<long>(m.certified_queries);
     f.scanned_queries = static_cast<long>(m.scanned_queries);
     f.scanned_shells = static_cast<long>(m.scanned_shells);
+    f.shared_queries = static_cast<long>(m.shared_queries);
+    f.tie_queries = static_cast<long>(m.tie_queries);
     f.empty_balls = m.empty;
     f.has_geodesic = last >= PipelineStage::Importance;
     f.geodesic_mode = r.geodesic_mode;

@@ -146,6 +146,34 @@ struct RadiusSet final : flann::ResultSet<float> {
   std::vector<float>& d;
 };
 
+// RadiusSet into caller arrays of room for cap points, with their coordinates; past cap it
+// stops the search (worst distance 0).
+struct CollectSet final : flann::ResultSet<float> {
+  CollectSet(const float* pts, float r2, int cap, float* xyz, int* ids)
+      : pts(pts), r2(r2), cap(cap), xyz(xyz), ids(ids) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (overflow || !(dist <= r2)) return;
+    if (count == cap) {
+      overflow = true;
+      return;
+    }
+    const float* x = pts + 3 * index;
+    xyz[3 * count] = x[0];
+    xyz[3 * count + 1] = x[1];
+    xyz[3 * count + 2] = x[2];
+    ids[count++] = static_cast<int>(index);
+  }
+  float worstDist() const override { return overflow ? 0.0f : std::nextafter(r2, 3.0e38f); }
+  const float* pts;
+  float r2;
+  int cap;
+  float* xyz;
+  int* ids;
+  int count = 0;
+  bool overflow = false;
+};
+
 struct FarthestInBallSet final : flann::ResultSet<float> {
   FarthestInBallSet(const float* pts, const float* from, const float* c, float r2, float from_c2,
                     int skip, double far2)
@@ -255,6 +283,20 @@ int KdTree3f::nearestApartCollect(const float* q, int skip, const float* from, d
   for (int k = cap - *outer; k<cap&& * outer> 0; ++k) ids[k] = impl_->id(ids[k]);
   if (d2) *d2 = rs.best;
   return impl_->id(rs.found);
+}
+
+int KdTree3f::collect(const float* q, float r2, int cap, std::vector<float>& xyz,
+                      std::vector<int>& ids) const {
+  cap = std::max(cap, 0);
+  if (static_cast<int>(ids.size()) < cap) {
+    xyz.resize(3 * static_cast<std::size_t>(cap));
+    ids.resize(cap);
+  }
+  CollectSet rs(impl_->points.data(), r2, cap, xyz.data(), ids.data());
+  impl_->index->findNeighbors(rs, q, impl_->params);
+  if (rs.overflow) return -1;
+  for (int k = 0; k < rs.count; ++k) ids[k] = impl_->id(ids[k]);
+  return rs.count;
 }
 
 int KdTree3f::knn(const float* q, int k, int* indices, float* d2) const {

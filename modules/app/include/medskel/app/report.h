@@ -61,6 +61,8 @@ struct RunReport {
     long certified_queries = 0;  ///< sample queries answered by an earlier query's empty region
     long scanned_queries = 0;    ///< ... by a scan of the samples an earlier step collected
     long scanned_shells = 0;     ///< contact shells found among collected samples
+    long shared_queries = 0;     ///< ... by a scan of samples an earlier ball collected
+    long tie_queries = 0;        ///< scans whose float tie the tree decided
     long empty_balls = -1;       ///< valid balls empty of every triangle; -1: not measured
     bool has_geodesic = false;
     std::string geodesic_mode;

@@ -47,6 +47,12 @@ class KdTree3f {
                           std::vector<int>& ids, int* collected, int* outer,
                           float* d2 = nullptr) const;
 
+  /** Every point within float distance^2 r2 of q (as radius() finds them), their coordinates
+   *  and indices into xyz and ids (resized to room for cap points); the count, or -1 when
+   *  there are more than cap (the search then stops early). */
+  int collect(const float* q, float r2, int cap, std::vector<float>& xyz,
+              std::vector<int>& ids) const;
+
   /** The squared float distance the tree compares (FLANN's L2, summed in this order). */
   static float distance2(const float* a, const float* b) {
     float s = 0.0f;

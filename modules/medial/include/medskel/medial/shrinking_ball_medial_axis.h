@@ -31,6 +31,8 @@ struct ShrinkingBallStats {
       0;  ///< nearest-sample queries answered by an earlier one's empty region
   std::size_t scanned_queries = 0;  ///< ... by a scan of the samples an earlier step collected
   std::size_t scanned_shells = 0;   ///< contact shells (f2) found among collected samples
+  std::size_t shared_queries = 0;   ///< ... by a scan of samples an earlier ball collected
+  std::size_t tie_queries = 0;      ///< scans whose float tie the tree decided (to the tie only)
   std::size_t contact_moved = 0;    ///< f2 replaced by a farther contact (contact tolerance)
   std::size_t face_shrunk = 0;      ///< balls shrunk further against a crossing triangle
   std::size_t fan_clamped = 0;      ///< radius cut to the distance of the faces around p
@@ -168,6 +170,11 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   /** Warm start [on]: points are visited in Morton order and each ball starts at 1.5 times the
    *  previous point's radius instead of the initial radius (grown while it is empty). */
   void setWarmStart(bool on) { params_.warm_start = on; }
+  /** Shared collections [on]: a query near the end of a ball collects the samples out to a
+   *  tenth of its radius beyond it, and later balls of its block whose balls lie inside scan
+   *  them instead of searching the tree. A speed-up only: the balls are the same bit for bit
+   *  (the tests compare); off, every such query searches the tree. */
+  void setSharedCollection(bool on) { shared_collection_ = on; }
   bool getWarmStart() const { return params_.warm_start; }
   void setMinRadius(double r) { params_.min_radius = r; }
   double getMinRadius() const { return params_.min_radius; }
@@ -219,8 +226,28 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     bool outer_wanted = false;
     Eigen::Vector3d inside_c = Eigen::Vector3d::Zero();
     double inside_reach = 0;
-    std::size_t scanned = 0;      // queries answered by a scan of collected samples
-    std::size_t shell_scans = 0;  // contact shells found among collected samples
+    /** Every sample (p's own and its duplicates too) within `shared_reach` of `shared_c`,
+     *  collected by a query of an earlier ball of this block with room around its ball: a
+     *  step of a later ball whose ball lies inside scans them (a tube's balls of neighbouring
+     *  cross-sections lie inside one another's collection; their own query would visit the
+     *  ring again). -1: none. */
+    std::vector<float> shared_xyz;
+    std::vector<int> shared_ids;
+    int shared_count = -1;
+    Eigen::Vector3d shared_c = Eigen::Vector3d::Zero();
+    double shared_reach = 0;
+    double share_room = 0;  // the room of the next shared collection, x r (0: none)
+    /** The shared samples ordered by their distance from shared_c in kShells equal shells
+     *  from shared_lo on: shell k holds slots shared_shell[k] .. shared_shell[k + 1] - 1. */
+    static constexpr int kShells = 64;
+    int shared_shell[kShells + 1] = {};
+    double shared_lo = 0, shared_width = 0;
+    std::vector<float> sort_xyz;
+    std::vector<int> sort_ids, sort_shell;
+    std::size_t shared_scans = 0;  // queries answered by a scan of the shared samples
+    std::size_t tie_queries = 0;   // ties of a scan the tree decided, searching to the tie
+    std::size_t scanned = 0;       // queries answered by a scan of collected samples
+    std::size_t shell_scans = 0;   // contact shells found among collected samples
   };
   /** One point's ball: centre c = p - r n, its contact sample, and how the shrinking ended. */
   struct Ball {
@@ -238,6 +265,16 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
    *  the query point's rounding plus that of the squared sum). */
   static double floatMargin(const Eigen::Vector3d& c, double radius) {
     return 1e-6 * (c.norm() + radius);
+  }
+  /** Orders the shared samples by shells of distance from the collection's centre cf. */
+  static void sortShared(Workspace& ws, const float* cf, double reach);
+  /** How many of the ordered shared samples can lie nearer than `limit` to its centre. */
+  static int sharedWithin(const Workspace& ws, double limit);
+  /** Room a shared collection leaves around its ball at first, x the radius. */
+  static constexpr double shareRoom() { return 0.1; }
+  /** Most samples a shared collection holds (a band of a tube some rings wide). */
+  int sharedCap() const {
+    return std::max(2048, static_cast<int>(16.0 * std::sqrt(static_cast<double>(input_->size()))));
   }
   /** Most samples one query collects: a few times a tube's ring of contacts (~sqrt(N)). */
   int collectCap() const {
@@ -280,6 +317,7 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
   double effective_initial_radius_ = 0.0;
   double scale_ = 0.0;
   ShrinkingBallStats stats_;
+  bool shared_collection_ = true;
 };
 
 }  // namespace medskel

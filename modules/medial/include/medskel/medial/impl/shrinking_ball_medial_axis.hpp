@@ -124,15 +124,18 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
     ws.outer_wanted = true;
     // The samples this ball's steps collected hold the shell: the farthest of them, unless two
     // tie (the radius search's order would pick one).
-    if (ws.inside_count >= 0 &&
-        (c - ws.inside_c).norm() + shell_r + floatMargin(c, shell_r) <= ws.outer_reach) {
+    const bool in_shared =
+        ws.shared_count >= 0 &&
+        (c - ws.shared_c).norm() + shell_r + floatMargin(c, shell_r) <= ws.shared_reach;
+    if (in_shared ||
+        (ws.inside_count >= 0 &&
+         (c - ws.inside_c).norm() + shell_r + floatMargin(c, shell_r) <= ws.outer_reach)) {
       const float r2 = static_cast<float>(shell_r * shell_r);
       int best = f2;
       double best2 = far2;
       bool tie = false;
-      const auto consider = [&](int k) {
-        if (KdTree3f::distance2(cf, &ws.inside_xyz[3 * k]) > r2) return;
-        const int j = ws.inside_ids[k];
+      const auto consider = [&](const float* x, int j) {
+        if (KdTree3f::distance2(cf, x) > r2) return;
         const double d2 = (pointAt(j) - p).squaredNorm();
         if (d2 > best2) {
           best2 = d2;
@@ -142,9 +145,17 @@ int ShrinkingBallMedialAxis<PointNT>::farthestContact(int i, const Eigen::Vector
           tie = true;
         }
       };
-      for (int k = 0; k < ws.inside_count; ++k) consider(k);
-      const int cap = collectCap();
-      for (int k = cap - ws.inside_outer; k < cap; ++k) consider(k);
+      if (in_shared) {
+        const int within =
+            sharedWithin(ws, (c - ws.shared_c).norm() + shell_r + 2 * floatMargin(c, shell_r));
+        for (int k = 0; k < within; ++k)
+          if (ws.shared_ids[k] != i) consider(&ws.shared_xyz[3 * k], ws.shared_ids[k]);
+      } else {
+        for (int k = 0; k < ws.inside_count; ++k) consider(&ws.inside_xyz[3 * k], ws.inside_ids[k]);
+        const int cap = collectCap();
+        for (int k = cap - ws.inside_outer; k < cap; ++k)
+          consider(&ws.inside_xyz[3 * k], ws.inside_ids[k]);
+      }
       if (!tie || best2 == far2) {
         ++ws.shell_scans;
         return best;
@@ -181,6 +192,48 @@ int ShrinkingBallMedialAxis<PointNT>::knnAt(const Eigen::Vector3d& x, int k, pcl
   query.y = static_cast<float>(x.y());
   query.z = static_cast<float>(x.z());
   return search_->nearestKSearch(query, k, idx, d2);
+}
+
+template <typename PointNT>
+void ShrinkingBallMedialAxis<PointNT>::sortShared(Workspace& ws, const float* cf, double reach) {
+  const int n = ws.shared_count;
+  ws.sort_xyz.resize(ws.shared_xyz.size());
+  ws.sort_ids.resize(ws.shared_ids.size());
+  ws.sort_shell.resize(ws.shared_ids.size());
+  double lo = reach;
+  for (int j = 0; j < n; ++j)
+    lo = std::min(lo,
+                  std::sqrt(static_cast<double>(KdTree3f::distance2(cf, &ws.shared_xyz[3 * j]))));
+  ws.shared_lo = lo;
+  ws.shared_width = std::max(reach - lo, 1e-300) / Workspace::kShells;
+  int* start = ws.shared_shell;
+  std::fill(start, start + Workspace::kShells + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    const double d = std::sqrt(static_cast<double>(KdTree3f::distance2(cf, &ws.shared_xyz[3 * j])));
+    const int k =
+        std::min(Workspace::kShells - 1, std::max(0, static_cast<int>((d - lo) / ws.shared_width)));
+    ws.sort_shell[j] = k;
+    ++start[k + 1];
+  }
+  for (int k = 0; k < Workspace::kShells; ++k) start[k + 1] += start[k];
+  int cursor[Workspace::kShells];
+  std::copy(start, start + Workspace::kShells, cursor);
+  for (int j = 0; j < n; ++j) {
+    const int slot = cursor[ws.sort_shell[j]]++;
+    std::copy(&ws.shared_xyz[3 * j], &ws.shared_xyz[3 * j] + 3, &ws.sort_xyz[3 * slot]);
+    ws.sort_ids[slot] = ws.shared_ids[j];
+  }
+  ws.shared_xyz.swap(ws.sort_xyz);
+  ws.shared_ids.swap(ws.sort_ids);
+}
+
+template <typename PointNT>
+int ShrinkingBallMedialAxis<PointNT>::sharedWithin(const Workspace& ws, double limit) {
+  // Every sample nearer than `limit` to shared_c (as a float distance, up to its rounding) lies
+  // in the shells up to limit's, and one more for the shells' own rounding.
+  const double k = std::floor((limit - ws.shared_lo) / ws.shared_width) + 1;
+  if (!(k < Workspace::kShells)) return ws.shared_count;
+  return k < 0 ? 0 : ws.shared_shell[static_cast<int>(k) + 1];
 }
 
 template <typename PointNT>
@@ -247,40 +300,95 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
           const float bound2 = static_cast<float>(bound * bound);
           float d2f = bound2;
           bool searched = false;
-          if (ws.inside_count >= 0 &&
-              (c - ws.inside_c).norm() + bound + floatMargin(c, bound) <= ws.inside_reach) {
-            // Every sample the tree would find is among the collected ones: scan them. Two at
-            // the same float distance are left to the tree, whose order picks one of them.
+          // The nearest of n collected samples (p's duplicates and i left out when `filter`)
+          // strictly within bound2, as the tree would find it; false when two tie at that float
+          // distance and one of them is inside the ball (the tree's order picks one of them).
+          const auto scan = [&](const float* xyz, const int* ids, std::size_t n, bool filter) {
+            const auto skip = [&](std::size_t j) {
+              if (!filter) return false;
+              if (ids[j] == i) return true;
+              double s2 = 0;
+              for (int d = 0; d < 3; ++d) {
+                const double e = static_cast<double>(xyz[3 * j + d]) - static_cast<double>(pf[d]);
+                s2 += e * e;
+              }
+              return s2 <= coincident2;
+            };
+            float best = bound2;
+            int found = -1;
             bool tie = false;
-            const std::size_t count = static_cast<std::size_t>(ws.inside_count);
-            for (std::size_t j = 0; j < count; ++j) {
-              const float d2 = KdTree3f::distance2(cf, &ws.inside_xyz[3 * j]);
-              if (d2 < d2f) {
-                d2f = d2;
-                cand = ws.inside_ids[j];
+            for (std::size_t j = 0; j < n; ++j) {
+              const float d2 = KdTree3f::distance2(cf, &xyz[3 * j]);
+              if (d2 > best || (d2 == best && found < 0) || skip(j)) continue;
+              if (d2 < best) {
+                best = d2;
+                found = ids[j];
                 tie = false;
-              } else if (d2 == d2f && cand >= 0) {
+              } else {
                 tie = true;
               }
             }
             // The tree's pick does not matter when every sample at that distance is outside
             // the ball in double (the proof of an empty ball, where a tube's ring ties).
-            if (tie) {
-              bool all_outside = true;
-              for (std::size_t j = 0; all_outside && j < count; ++j)
-                all_outside = KdTree3f::distance2(cf, &ws.inside_xyz[3 * j]) != d2f ||
-                              (c - point(ws.inside_ids[j])).norm() >= r - tol;
-              tie = !all_outside;
+            bool inside = false;
+            for (std::size_t j = 0; tie && !inside && j < n; ++j)
+              inside = KdTree3f::distance2(cf, &xyz[3 * j]) == best && !skip(j) &&
+                       (c - point(ids[j])).norm() < r - tol;
+            if (inside) {
+              // The tree decides, searching no farther than the tie: it visits its cells in
+              // the same order as with the full bound and keeps the first of the tied samples
+              // it meets, as the full search would.
+              cand =
+                  tree_->nearestApart(cf, i, pf, coincident2, std::nextafter(best, 3.0e38f), &d2f);
+              ++ws.tie_queries;
+              return true;
             }
-            searched = !tie;
-            if (tie) {
-              d2f = bound2;
-              cand = -1;
+            cand = found;
+            d2f = best;
+            return true;
+          };
+          bool shared_tried = false;  // a tie among the shared samples: the tree decides
+          if (ws.shared_count >= 0 &&
+              (c - ws.shared_c).norm() + bound + floatMargin(c, bound) <= ws.shared_reach) {
+            shared_tried = true;
+            const double limit = (c - ws.shared_c).norm() + bound + 2 * floatMargin(c, bound);
+            searched = scan(ws.shared_xyz.data(), ws.shared_ids.data(),
+                            static_cast<std::size_t>(sharedWithin(ws, limit)), true);
+            if (searched) ++ws.shared_scans;
+          }
+          if (!searched && ws.inside_count >= 0 &&
+              (c - ws.inside_c).norm() + bound + floatMargin(c, bound) <= ws.inside_reach) {
+            // Every sample the tree would find is among this ball's collected ones.
+            searched = scan(ws.inside_xyz.data(), ws.inside_ids.data(),
+                            static_cast<std::size_t>(ws.inside_count), false);
+            ++ws.scanned;
+          }
+          if (!searched && !shared_tried && ws.share_room > 0.0 &&
+              (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
+            // Room around this ball for the balls of the next cross-sections: collect every
+            // sample out to a share of the radius beyond it, for this block's later balls (half
+            // the room after an overflow; none below a 64th).
+            const double reach = bound + slack + ws.share_room * r;
+            const int count = tree_->collect(cf, static_cast<float>(reach * reach), sharedCap(),
+                                             ws.shared_xyz, ws.shared_ids);
+            ws.shared_count = -1;  // an overflowing collection wrote over the buffers too
+            if (count < 0) {
+              ws.share_room *= 0.5;
+              if (ws.share_room < shareRoom() / 64) ws.share_room = 0.0;
             } else {
-              ++ws.scanned;
+              shared_tried = true;
+              ws.shared_count = count;
+              ws.shared_c = c;
+              ws.shared_reach = reach - floatMargin(c, reach);
+              sortShared(ws, cf, reach);
+              searched = scan(
+                  ws.shared_xyz.data(), ws.shared_ids.data(),
+                  static_cast<std::size_t>(sharedWithin(ws, bound + 2 * floatMargin(c, bound))),
+                  true);
+              if (searched) ++ws.shared_scans;
             }
           }
-          if (!searched && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
+          if (!searched && !shared_tried && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
             // The same query, which also collects the samples of a slightly larger ball, if
             // few: the later steps of this ball then need no search.
             // Out to the contact shell of this ball too, which holds those of the later ones.
@@ -432,7 +540,7 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     order = mortonOrder(at);
   }
   constexpr int kBlock = 128;
-  std::size_t certified = 0, scanned = 0, shell_scans = 0;
+  std::size_t certified = 0, scanned = 0, shell_scans = 0, shared_scans = 0, tie_queries = 0;
   const int blocks = (n + kBlock - 1) / kBlock;
 
 #pragma omp parallel num_threads(threads_ ? threads_ : omp_get_max_threads())
@@ -448,6 +556,8 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
       int cold_left = 0, backoff = 1;
       ws.certificate_count = ws.certificate_next = 0;
       ws.outer_wanted = false;
+      ws.shared_count = -1;
+      ws.share_room = shared_collection_ ? shareRoom() : 0.0;
       for (int kk = b * kBlock; kk < std::min(n, (b + 1) * kBlock); ++kk) {
         const int k = order[kk];
         const int i = (*indices_)[k];
@@ -506,11 +616,17 @@ void ShrinkingBallMedialAxis<PointNT>::computeImpl(PointCloudOut& output) {
     scanned += ws.scanned;
 #pragma omp atomic
     shell_scans += ws.shell_scans;
+#pragma omp atomic
+    shared_scans += ws.shared_scans;
+#pragma omp atomic
+    tie_queries += ws.tie_queries;
   }
   tallyStats(output, outcome, iterations, moved, face_shrunk, warm_restarts, clamped, empty);
   stats_.certified_queries = certified;
   stats_.scanned_queries = scanned;
   stats_.scanned_shells = shell_scans;
+  stats_.shared_queries = shared_scans;
+  stats_.tie_queries = tie_queries;
   output.is_dense = stats_.valid == stats_.points;
 }
 
