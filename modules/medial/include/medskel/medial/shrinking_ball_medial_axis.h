@@ -244,6 +244,7 @@ class ShrinkingBallMedialAxis : public pcl::PCLBase<PointNT> {
     double shared_lo = 0, shared_width = 0;
     std::vector<float> sort_xyz;
     std::vector<int> sort_ids, sort_shell;
+    std::vector<double> sort_dist;
     std::size_t shared_scans = 0;  // queries answered by a scan of the shared samples
     std::size_t tie_queries = 0;   // ties of a scan the tree decided, searching to the tie
     std::size_t scanned = 0;       // queries answered by a scan of collected samples

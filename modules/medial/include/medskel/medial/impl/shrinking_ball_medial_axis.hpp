@@ -200,18 +200,20 @@ void ShrinkingBallMedialAxis<PointNT>::sortShared(Workspace& ws, const float* cf
   ws.sort_xyz.resize(ws.shared_xyz.size());
   ws.sort_ids.resize(ws.shared_ids.size());
   ws.sort_shell.resize(ws.shared_ids.size());
+  ws.sort_dist.resize(ws.shared_ids.size());
   double lo = reach;
-  for (int j = 0; j < n; ++j)
-    lo = std::min(lo,
-                  std::sqrt(static_cast<double>(KdTree3f::distance2(cf, &ws.shared_xyz[3 * j]))));
+  for (int j = 0; j < n; ++j) {
+    ws.sort_dist[j] =
+        std::sqrt(static_cast<double>(KdTree3f::distance2(cf, &ws.shared_xyz[3 * j])));
+    lo = std::min(lo, ws.sort_dist[j]);
+  }
   ws.shared_lo = lo;
   ws.shared_width = std::max(reach - lo, 1e-300) / Workspace::kShells;
   int* start = ws.shared_shell;
   std::fill(start, start + Workspace::kShells + 1, 0);
   for (int j = 0; j < n; ++j) {
-    const double d = std::sqrt(static_cast<double>(KdTree3f::distance2(cf, &ws.shared_xyz[3 * j])));
-    const int k =
-        std::min(Workspace::kShells - 1, std::max(0, static_cast<int>((d - lo) / ws.shared_width)));
+    const int k = std::min(Workspace::kShells - 1,
+                           std::max(0, static_cast<int>((ws.sort_dist[j] - lo) / ws.shared_width)));
     ws.sort_shell[j] = k;
     ++start[k + 1];
   }
