@@ -14,7 +14,9 @@
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
+#include "medskel/io/mesh_io.h"
 #include "medskel/pipeline/pipeline.h"
+#include "test_support.h"
 
 using namespace medskel;
 
@@ -159,54 +161,110 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CloudVariants,
                                   kVariants[std::get<1>(info.param)].name;
                          });
 
-// Map frames: the skeleton of a cloud translated by (3e5, 5e6, 10) is the untranslated cloud's
-// skeleton translated back (symmetric Hausdorff on the edges). The goal is 1e-4 of the diagonal;
-// measured 1.6e-3 for this cloud: the coordinates in the local frame differ from the
-// untranslated ones by ~1e-9 (double rounding at 5e6); Poisson's float solve turns that into
-// vertices 6.4e-8 of the diagonal apart, and 63 of 16,832 triangles of square cells (equal
-// diagonals) the other way. Either alone is enough: the far vertices with the near triangles
-// still give 1.4e-3, while the near surface translated gives 5.2e-8. Before the local frame,
-// float32 rounding at such offsets (0.5 at 5e6) moved the skeleton by > 0.1.
-TEST(CloudFrames, FarAwayCloudGivesTheSameSkeleton) {
-  const TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
+// Map frames: the skeleton of a shape translated by (3e5, 5e6, 10) is the untranslated one's
+// translated, to 1e-4 of the diagonal (symmetric Hausdorff on the densified edges). The stages
+// compute in frames whose origins move with the shape (the cloud's box centre; the mesh
+// stages' frameOrigin, that centre rounded to a power of two), so coordinates that the offset
+// does not round reach the stages as the same numbers and the skeletons agree to the rounding
+// of adding the offset back (measured 1e-10). Here those are coordinates on a fixed-point grid
+// of 2^-29 units (a float32 coordinate of magnitude 2^-6 or more is on it). Coordinates the
+// offset rounds (by up to 4.7e-10 at 5e6) give the pipeline's discrete choices (which of two
+// near-equidistant samples becomes a ball's far contact, the smoothing's importance threshold,
+// the graph's collapses) a different input, which they can turn into 1e-3 of the diagonal and
+// more: the README's known gaps list what was measured.
+constexpr double kMapGrid = 1.0 / (1 << 29);
+std::pair<CurveSkeleton, CurveSkeleton> nearAndFar(const TriangleMesh& mesh,
+                                                   const Eigen::Vector3d& offset, double grid) {
+  TriangleMesh near = mesh;
+  if (grid > 0)
+    for (auto& v : near.vertices)
+      for (int k = 0; k < 3; ++k) v[k] = grid * std::round(v[k] / grid);
+  TriangleMesh far = near;
+  for (auto& v : far.vertices) v += offset;
+  for (std::size_t i = 0; grid > 0 && i < far.vertices.size(); ++i)  // the offset is exact
+    EXPECT_EQ(far.vertices[i] - offset, near.vertices[i]);
+  return {runPipeline(near, PipelineParameters()).curve_skeleton,
+          runPipeline(far, PipelineParameters()).curve_skeleton};
+}
+double frameGap(const CurveSkeleton& near, const CurveSkeleton& far, const Eigen::Vector3d& offset,
+                double diag) {
+  const auto a = densify(near, 0.002 * diag);
+  const auto b = densify(far, 0.002 * diag, offset);
+  return std::max(directed(a, b), directed(b, a)) / diag;
+}
+
+class FarAway : public ::testing::TestWithParam<int> {};
+
+TEST_P(FarAway, MeshGivesTheTranslatedSkeleton) {
+  if (std::string(kShapes[GetParam()].name) == "double_torus")
+    GTEST_SKIP() << "its mesh (27,544 vertices) takes 18 s; its cloud below covers genus 2";
+  const TriangleMesh mesh = kShapes[GetParam()].make();
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const Eigen::Vector3d offset(3e5, 5e6, 10);
+  const auto [near, far] = nearAndFar(mesh, offset, kMapGrid);
+  const double gap = frameGap(near, far, offset, diag);
+  std::printf("far-away %s mesh: %.2e diag\n", kShapes[GetParam()].name, gap);
+  EXPECT_EQ(near.nodes.size(), far.nodes.size());
+  EXPECT_EQ(near.edges.size(), far.edges.size());
+  EXPECT_LE(gap, 1e-4);
+}
+
+TEST_P(FarAway, CloudGivesTheTranslatedSkeleton) {
+  const TriangleMesh mesh = kShapes[GetParam()].make();
   const double diag = boundingBoxDiagonal(mesh.vertices);
   const Eigen::Vector3d offset(3e5, 5e6, 10);
   shapes::CloudSampling s = sampling(false);
+  s.grid = kMapGrid;
   PipelineParameters params;
   params.cloud.poisson_depth = kTestDepth;
   const CloudPipelineResult near = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
   s.offset = offset;
   const CloudPipelineResult far = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
-  const auto a = densify(near.result.curve_skeleton, 0.002 * diag);
-  const auto b = densify(far.result.curve_skeleton, 0.002 * diag, offset);
-  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
-  std::printf("far-away cloud: hausdorff %.2e diag, surfaces %ld / %ld vertices\n", hausdorff,
-              near.cloud.surface_vertices, far.cloud.surface_vertices);
+  const double gap = frameGap(near.result.curve_skeleton, far.result.curve_skeleton, offset, diag);
+  std::printf("far-away %s cloud: %.2e diag\n", kShapes[GetParam()].name, gap);
   EXPECT_EQ(near.cloud.surface_vertices, far.cloud.surface_vertices);
-  EXPECT_LE(hausdorff, 5e-3);
-  EXPECT_EQ(near.result.curve_skeleton.cycles(), far.result.curve_skeleton.cycles());
+  EXPECT_EQ(near.result.curve_skeleton.nodes.size(), far.result.curve_skeleton.nodes.size());
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_EQ(near.point_node, far.point_node);  // every point keeps its node
 }
 
-// A meshed torus far away gives the skeleton of the one at the origin, translated, to 1e-4 of
-// the diagonal (measured 1.3e-10). Before the tie-aware directions it was 1.0e-3: every point
-// of the tube opposite its feature point has two shortest geodesics of equal length, and the
-// one the march traced (its tangents, the advection's direction) flipped with rounding. Other
-// shapes are not there yet (measured: ellipsoid 8.8e-3, double torus 1.4e-3, box 9.3e-3,
-// capsule 1.2e-2): a shrinking ball stopped by the denoising rule keeps its previous ball,
-// which depends on the order in which near-equidistant samples were met (the capsule's cap
-// rim: radii 0.29867 and 0.29839 for the same point, the exact largest ball 0.29197).
-TEST(CloudFrames, FarAwayMeshGivesTheSameSkeleton) {
-  TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
-  const double diag = boundingBoxDiagonal(mesh.vertices);
+INSTANTIATE_TEST_SUITE_P(Shapes, FarAway, ::testing::Range(0, int(std::size(kShapes))),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(kShapes[info.param].name);
+                         });
+
+// A torus in double precision, whose coordinates the offset rounds (by up to 4.7e-10): its
+// skeleton is still the translated one (measured 1.2e-10): on a tube every point opposite its
+// feature point has two shortest geodesics of equal length, and the directions the advection
+// follows are tie-aware (two equal paths cancel), so the rounding flips no choice (1.0e-3
+// before). Other shapes are not there in double precision (measured: ellipsoid 8.8e-3, box
+// 9.3e-3, capsule 1.2e-2, fertility 8.1e-2).
+TEST(FarAway, TorusInDoublePrecision) {
+  const TriangleMesh mesh = shapes::torus(1.0, 0.3, 96, 32);
   const Eigen::Vector3d offset(3e5, 5e6, 10);
-  const PipelineResult near = runPipeline(mesh, PipelineParameters());
-  for (auto& v : mesh.vertices) v += offset;
-  const PipelineResult far = runPipeline(mesh, PipelineParameters());
-  const auto a = densify(near.curve_skeleton, 0.002 * diag);
-  const auto b = densify(far.curve_skeleton, 0.002 * diag, offset);
-  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
-  std::printf("far-away mesh: hausdorff %.2e diag\n", hausdorff);
-  EXPECT_LE(hausdorff, 1e-4);
+  const auto [near, far] = nearAndFar(mesh, offset, 0);
+  const double gap = frameGap(near, far, offset, boundingBoxDiagonal(mesh.vertices));
+  std::printf("far-away torus in double precision: %.2e diag\n", gap);
+  EXPECT_LE(gap, 1e-4);
+}
+
+// The shared meshes on the grid scaled like the offset: by the power of two nearest each
+// mesh's diagonal (their sizes span 1 to 500 units).
+TEST(FarAway, SharedMeshesGiveTheTranslatedSkeleton) {
+  for (const char* file : {"fertility.obj", "hand.off", "cow.off", "armadillo.off"}) {
+    const std::string path = test::sharedMesh(file);
+    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
+    SCOPED_TRACE(file);
+    const TriangleMesh mesh = loadSurfaceMesh(path);
+    const double diag = boundingBoxDiagonal(mesh.vertices);
+    const double scale = std::exp2(std::round(std::log2(diag)));
+    const Eigen::Vector3d offset = Eigen::Vector3d(3e5, 5e6, 10) * scale;
+    const auto [near, far] = nearAndFar(mesh, offset, kMapGrid * scale);
+    const double gap = frameGap(near, far, offset, diag);
+    std::printf("far-away %s: %.2e diag\n", file, gap);
+    EXPECT_EQ(near.nodes.size(), far.nodes.size());
+    EXPECT_LE(gap, 1e-4);
+  }
 }
 
 // One side of an object (the upper half of an ellipsoid, as a single view sees it): Poisson

@@ -464,6 +464,9 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
     std::normal_distribution<double> G(0, s.noise * diag);
     for (auto& p : out.points) p += Eigen::Vector3d(G(rng), G(rng), G(rng));
   }
+  if (s.grid > 0)
+    for (auto& p : out.points)
+      for (int k = 0; k < 3; ++k) p[k] = s.grid * std::round(p[k] / s.grid);
   for (auto& p : out.points) p += s.offset;
   if (!s.normals) out.normals.clear();
   return out;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <sstream>
 
@@ -199,6 +200,25 @@ Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points) {
   const double reach = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
   if (!(reach > kLocalFrameDistance * (hi - lo).norm())) return Eigen::Vector3d::Zero();
   return 0.5 * (lo + hi);
+}
+
+Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double eighth = (hi - lo).norm() / 8;
+  if (!(eighth > 0) || !std::isfinite(eighth) || !lo.allFinite() || !hi.allFinite())
+    return Eigen::Vector3d::Zero();
+  const double h = std::ldexp(1.0, std::ilogb(eighth));  // a power of two: c / h is exact
+  Eigen::Vector3d origin;
+  for (int k = 0; k < 3; ++k)
+    // floor(x + 1/2), not round(): round() breaks ties away from zero, which would make the
+    // origins of a shape and its translate differ by h at a tie.
+    origin[k] = h * std::floor(0.5 * (lo[k] + hi[k]) / h + 0.5);
+  return origin;
 }
 
 double signedVolume(const TriangleMesh& mesh) {

@@ -48,22 +48,31 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
                            const std::function<void(const std::string&, double)>& progress) {
   if (!input) throw Error("runPipeline: no surface");
   PipelineResult R;
-  // Far from the world origin the stages' float32 positions would lose digits (a unit sphere at
-  // x = 1e7 lost 144 of its 642 vertices to rounding): they run on a translated copy.
-  R.origin = localFrameOrigin(input->vertices());
-  const bool translated = !R.origin.isZero();
+  // The stages compute in a frame centred on the surface: far from the world origin their
+  // float32 positions would lose digits (a unit sphere at x = 1e7 lost 144 of its 642 vertices
+  // to rounding), and a frame whose origin moves with the shape (frameOrigin) gives a
+  // translated copy the same numbers, so the same skeleton.
+  const Eigen::Vector3d frame = frameOrigin(input->vertices());
+  const bool translated = !frame.isZero();
+  // Only far from the origin does the float medial cloud stay in the frame (PipelineResult).
+  if (!localFrameOrigin(input->vertices()).isZero()) R.origin = frame;
   Surface::ConstPtr surface = input;
   if (translated) {
     TriangleMesh local = input->mesh();
-    for (auto& v : local.vertices) v -= R.origin;
+    for (auto& v : local.vertices) v -= frame;
     surface = Surface::create(std::move(local));
   }
-  // Every result but the float medial cloud goes back to world coordinates (double: exact).
+  // Every result goes back to world coordinates (double: exact), the medial cloud too unless
+  // it is kept relative to R.origin.
   auto finish = [&]() -> PipelineResult& {
-    if (translated)
+    if (translated) {
       for (auto* points :
            {&R.surface_skeleton.mesh.vertices, &R.collapsed.mesh.vertices, &R.curve_skeleton.nodes})
-        for (auto& p : *points) p += R.origin;
+        for (auto& p : *points) p += frame;
+      if (R.origin.isZero() && R.medial)
+        for (auto& m : *R.medial)
+          m.getVector3fMap() = (m.getVector3fMap().cast<double>() + frame).cast<float>();
+    }
     return R;
   };
   auto done = [&](const std::string& stage, const Clock& c, const std::string& detail) {

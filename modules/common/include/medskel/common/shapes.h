@@ -70,12 +70,15 @@ struct CloudSampling {
   double dense_factor = 1;   ///< the half x < centre is sampled this many times denser
   double hole_fraction = 0;  ///< this share of the points removed in `holes` round holes
   int holes = 3;
+  /// Positions rounded to multiples of this before the offset (0: not rounded); on a fine
+  /// enough grid the offset adds exactly (fixed-point coordinates).
+  double grid = 0;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< added to every point (map frames)
   unsigned seed = 1;
 };
 
 /** Points drawn uniformly by area from `mesh`'s triangles (then thinned, perforated, noised and
- *  offset as `s` says), in double precision. */
+ *  offset as `s` says), in double precision (on `s.grid` if set). */
 PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s);
 
 }  // namespace shapes

@@ -66,9 +66,10 @@ double effectiveAnchorSpacing(const PipelineParameters& params, double estimated
 /** All outputs of the four stages, for one mesh. */
 struct PipelineResult {
   std::vector<std::string> warnings;  ///< e.g. the automatic switch to anchors
-  /// The stages run in a local frame whose origin is localFrameOrigin(surface.vertices): zero
-  /// unless the surface lies far from the world origin. The medial cloud (single precision) is
-  /// stored in that frame, world = point + origin; every other result is in world coordinates.
+  /// The stages run in a frame centred on the surface (frameOrigin(surface.vertices)). Zero
+  /// unless the surface lies far from the world origin (localFrameOrigin() not zero); then it
+  /// is that frame's origin and the medial cloud (single precision) is stored relative to it,
+  /// world = point + origin. Every other result is in world coordinates.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   pcl::PointCloud<MedialPoint>::Ptr medial;    ///< stage 1+2: with importance, relative to origin
   std::shared_ptr<GeodesicTangents> tangents;  ///< stage 2
@@ -97,7 +98,8 @@ enum class PipelineStage { Medial = 1, Importance = 2, SurfaceSkeleton = 3, Curv
 
 /** Runs stages 1..`last` on a cleaned surface (closed, outward unit normals). `on_stage`
  *  (optional) is called after each stage with its timing. Throws medskel::Error. Every stage
- *  shares `surface` (no copy, unless it lies far from the origin: see PipelineResult::origin). */
+ *  shares `surface` (no copy, unless frameOrigin(surface) is not zero: see PipelineResult::origin).
+ */
 PipelineResult runPipeline(
     const Surface::ConstPtr& surface, const PipelineParameters& params,
     PipelineStage last = PipelineStage::CurveSkeleton,
