@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -25,6 +26,29 @@ pcl::PointCloud<MedialPoint> medialAxis(const TriangleMesh& mesh, unsigned threa
   sb.setNumberOfThreads(threads);
   pcl::PointCloud<MedialPoint> out;
   sb.compute(out);
+  return out;
+}
+// The balls of `mesh` (with its triangles) by a stage as it comes (a) and by one that `vary`
+// set up otherwise (b), with both stages' statistics.
+struct TwoRuns {
+  pcl::PointCloud<MedialPoint> a, b;
+  ShrinkingBallStats stats_a, stats_b;
+};
+TwoRuns twoRuns(const TriangleMesh& mesh,
+                const std::function<void(ShrinkingBallMedialAxis<pcl::PointNormal>&)>& vary) {
+  const auto cloud = toPointNormalCloud(mesh);
+  const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
+  ShrinkingBallMedialAxis<pcl::PointNormal> first, second;
+  first.setInputCloud(cloud);
+  first.setInputPolygons(polygons);
+  second.setInputCloud(cloud);
+  second.setInputPolygons(polygons);
+  vary(second);
+  TwoRuns out;
+  first.compute(out.a);
+  second.compute(out.b);
+  out.stats_a = first.getStats();
+  out.stats_b = second.getStats();
   return out;
 }
 double fractionValid(const pcl::PointCloud<MedialPoint>& c) {
@@ -151,25 +175,17 @@ TEST(ShrinkingBallMedialAxis, SharedCollectionsKeepEveryBit) {
   if (!armadillo.empty()) meshes.push_back(loadSurfaceMesh(armadillo));
   int shape = 0;
   for (const auto& mesh : meshes) {
-    const auto cloud = toPointNormalCloud(mesh);
-    const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
-    ShrinkingBallMedialAxis<pcl::PointNormal> on, off;
-    on.setInputCloud(cloud);
-    on.setInputPolygons(polygons);
-    off.setInputCloud(cloud);
-    off.setInputPolygons(polygons);
-    off.setSharedCollection(false);
-    pcl::PointCloud<MedialPoint> a, b;
-    on.compute(a);
-    off.compute(b);
+    const TwoRuns run = twoRuns(mesh, [](auto& off) { off.setSharedCollection(false); });
+    const auto &a = run.a, &b = run.b;
+    const ShrinkingBallStats &on = run.stats_a, &off = run.stats_b;
     ASSERT_EQ(a.size(), b.size());
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MedialPoint)), 0) << shape;
-    EXPECT_EQ(off.getStats().shared_queries, 0u);
+    EXPECT_EQ(off.shared_queries, 0u);
     if (shape > 0) {
-      EXPECT_GT(on.getStats().shared_queries, on.getStats().points / 4) << shape;
+      EXPECT_GT(on.shared_queries, on.points / 4) << shape;
     }
     std::printf("shape %d: %zu queries answered by shared samples (%zu balls), %zu ties\n", shape,
-                on.getStats().shared_queries, on.getStats().points, on.getStats().tie_queries);
+                on.shared_queries, on.points, on.tie_queries);
     ++shape;
   }
 }
@@ -192,20 +208,14 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
   int shape = 0;
   for (const auto& mesh : {shapes::ellipsoid(2, 1.2, 0.6, 4), shapes::torus(1.0, 0.3, 192, 48),
                            shapes::doubleTorus(1.0, 0.35, 0.08, 0)}) {
-    const auto cloud = toPointNormalCloud(mesh);
-    const auto polygons = std::make_shared<std::vector<pcl::Vertices>>(toPclPolygons(mesh));
-    ShrinkingBallMedialAxis<pcl::PointNormal> warm, cold;
-    warm.setInputCloud(cloud);
-    warm.setInputPolygons(polygons);
-    cold.setInputCloud(cloud);
-    cold.setInputPolygons(polygons);
-    cold.setWarmStart(false);
-    cold.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>(false));
-    pcl::PointCloud<MedialPoint> a, b;
-    warm.compute(a);
-    cold.compute(b);
+    const TwoRuns run = twoRuns(mesh, [](auto& cold) {
+      cold.setWarmStart(false);
+      cold.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>(false));
+    });
+    const auto &a = run.a, &b = run.b;
+    const ShrinkingBallStats &warm = run.stats_a, &cold = run.stats_b;
     ASSERT_EQ(a.size(), b.size());
-    EXPECT_LT(warm.getStats().mean_iterations, cold.getStats().mean_iterations);
+    EXPECT_LT(warm.mean_iterations, cold.mean_iterations);
     int both = 0, same_f2 = 0, apart = 0;
     double worst = 0;
     for (std::size_t k = 0; k < a.size(); ++k) {
@@ -224,19 +234,18 @@ TEST(ShrinkingBallMedialAxis, WarmStartAndDirectTreeKeepTheBalls) {
     }
     EXPECT_GE(same_f2, static_cast<int>(0.99 * both));
     if (shape == 1) {
-      EXPECT_GT(warm.getStats().certified_queries, 0u);  // 24 (and 78,648 at 200K)
+      EXPECT_GT(warm.certified_queries, 0u);  // 24 (and 78,648 at 200K)
     }
     if (shape == 2) {
-      EXPECT_GT(warm.getStats().warm_restarts, 0u);
+      EXPECT_GT(warm.warm_restarts, 0u);
       // Noisy normals: the shell is not found around the antipode but among collected samples.
-      EXPECT_GT(warm.getStats().scanned_shells, warm.getStats().points / 4);
+      EXPECT_GT(warm.scanned_shells, warm.points / 4);
     }
-    EXPECT_EQ(cold.getStats().certified_queries, 0u);  // PCL's search: every query is run
-    EXPECT_EQ(cold.getStats().scanned_queries, 0u);
+    EXPECT_EQ(cold.certified_queries, 0u);  // PCL's search: every query is run
+    EXPECT_EQ(cold.scanned_queries, 0u);
     // The later steps of a ball scan what its first small query, or an earlier ball's,
     // collected.
-    EXPECT_GT(warm.getStats().scanned_queries + warm.getStats().shared_queries,
-              warm.getStats().points / 4);
+    EXPECT_GT(warm.scanned_queries + warm.shared_queries, warm.points / 4);
     ++shape;
   }
 }

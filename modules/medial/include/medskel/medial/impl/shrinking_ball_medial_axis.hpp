@@ -303,8 +303,7 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
           float d2f = bound2;
           bool searched = false;
           // The nearest of n collected samples (p's duplicates and i left out when `filter`)
-          // strictly within bound2, as the tree would find it; false when two tie at that float
-          // distance and one of them is inside the ball (the tree's order picks one of them).
+          // strictly within bound2, as the tree would find it: into cand and d2f.
           const auto scan = [&](const float* xyz, const int* ids, std::size_t n, bool filter) {
             const auto skip = [&](std::size_t j) {
               if (!filter) return false;
@@ -343,29 +342,28 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
               cand =
                   tree_->nearestApart(cf, i, pf, coincident2, std::nextafter(best, 3.0e38f), &d2f);
               ++ws.tie_queries;
-              return true;
+              return;
             }
             cand = found;
             d2f = best;
-            return true;
           };
-          bool shared_tried = false;  // a tie among the shared samples: the tree decides
           if (ws.shared_count >= 0 &&
               (c - ws.shared_c).norm() + bound + floatMargin(c, bound) <= ws.shared_reach) {
-            shared_tried = true;
             const double limit = (c - ws.shared_c).norm() + bound + 2 * floatMargin(c, bound);
-            searched = scan(ws.shared_xyz.data(), ws.shared_ids.data(),
-                            static_cast<std::size_t>(sharedWithin(ws, limit)), true);
-            if (searched) ++ws.shared_scans;
+            scan(ws.shared_xyz.data(), ws.shared_ids.data(),
+                 static_cast<std::size_t>(sharedWithin(ws, limit)), true);
+            searched = true;
+            ++ws.shared_scans;
           }
           if (!searched && ws.inside_count >= 0 &&
               (c - ws.inside_c).norm() + bound + floatMargin(c, bound) <= ws.inside_reach) {
             // Every sample the tree would find is among this ball's collected ones.
-            searched = scan(ws.inside_xyz.data(), ws.inside_ids.data(),
-                            static_cast<std::size_t>(ws.inside_count), false);
+            scan(ws.inside_xyz.data(), ws.inside_ids.data(),
+                 static_cast<std::size_t>(ws.inside_count), false);
+            searched = true;
             ++ws.scanned;
           }
-          if (!searched && !shared_tried && ws.share_room > 0.0 &&
+          if (!searched && ws.share_room > 0.0 &&
               (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
             // Room around this ball for the balls of the next cross-sections: collect every
             // sample out to a share of the radius beyond it, for this block's later balls (half
@@ -378,19 +376,18 @@ ShrinkingBallMedialAxis<PointNT>::shrinkAgainstSamples(int i, const Eigen::Vecto
               ws.share_room *= 0.5;
               if (ws.share_room < shareRoom() / 64) ws.share_room = 0.0;
             } else {
-              shared_tried = true;
               ws.shared_count = count;
               ws.shared_c = c;
               ws.shared_reach = reach - floatMargin(c, reach);
               sortShared(ws, cf, reach);
-              searched = scan(
-                  ws.shared_xyz.data(), ws.shared_ids.data(),
-                  static_cast<std::size_t>(sharedWithin(ws, bound + 2 * floatMargin(c, bound))),
-                  true);
-              if (searched) ++ws.shared_scans;
+              scan(ws.shared_xyz.data(), ws.shared_ids.data(),
+                   static_cast<std::size_t>(sharedWithin(ws, bound + 2 * floatMargin(c, bound))),
+                   true);
+              searched = true;
+              ++ws.shared_scans;
             }
           }
-          if (!searched && !shared_tried && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
+          if (!searched && (hint > 0.0 ? r <= kCollectRatio * hint : it > 0)) {
             // The same query, which also collects the samples of a slightly larger ball, if
             // few: the later steps of this ball then need no search.
             // Out to the contact shell of this ball too, which holds those of the later ones.
