@@ -71,6 +71,30 @@ struct ShapeCase {
   double rel_tol;  // polyhedral volume is below the smooth one by O(h^2)
 };
 
+// The stages' frame: the box centre rounded to h = 2^floor(log2(diagonal / 8)). A centred
+// shape is not moved; a translate by a multiple of h gets the origin moved by exactly that,
+// also when the centre sits on a tie (c / h = k + 1/2), where round() would pick differently
+// for negative and positive k.
+TEST(TriangleMesh, FrameOriginMovesExactlyWithTheShape) {
+  const std::vector<Eigen::Vector3d> box = {{-1, -0.5, -0.25}, {1, 0.5, 0.25}};  // diag 2.29
+  EXPECT_TRUE(frameOrigin(box).isZero());                                        // h = 0.25
+  EXPECT_TRUE(frameOrigin({}).isZero());
+  EXPECT_TRUE(frameOrigin({{3, 4, 5}, {3, 4, 5}}).isZero());                   // no extent
+  const std::vector<Eigen::Vector3d> tie = {{-1.125, -1, -1}, {0.875, 0, 0}};  // centre -0.125
+  ASSERT_EQ(frameOrigin(tie), Eigen::Vector3d(0, -0.5, -0.5));                 // -0.5 h -> 0
+  for (const Eigen::Vector3d& t :
+       {Eigen::Vector3d(3e5, 5e6, 10), Eigen::Vector3d(-7e6, 0.25, -1e5)}) {
+    for (const auto& shape : {box, tie}) {
+      std::vector<Eigen::Vector3d> moved = shape;
+      for (auto& p : moved) p += t;
+      EXPECT_EQ(frameOrigin(moved), frameOrigin(shape) + t) << t.transpose();
+    }
+  }
+  // Off-centre by more than h / 2: moved to the nearest multiple of h.
+  const std::vector<Eigen::Vector3d> off = {{9.9, 0, 0}, {11.9, 1, 0.5}};  // centre 10.9, h 0.25
+  EXPECT_EQ(frameOrigin(off), Eigen::Vector3d(11.0, 0.5, 0.25));
+}
+
 TEST(Shapes, TopologyAndVolumeMatchClosedForms) {
   const double a = 2, b = 1.2, c = 0.6;
   std::vector<ShapeCase> cases;

@@ -83,11 +83,12 @@ Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points);
 /** The origin of the frame the stages compute in: the centre of the bounding box of `points`,
  *  rounded to the nearest multiple of h, the largest power of two not above 1/8 of the
  *  diagonal (so zero for a shape whose centre lies within h/2 of the world origin). Rounded so
- *  that translating a shape by a multiple of h moves its origin by exactly that much: when
- *  the translated coordinates are exact (float32 coordinates, as PCL clouds and most mesh
- *  files hold them, moved by such an offset: (3e5, 5e6, 10) for any shape up to 8 units
- *  across), the stages see the same numbers in their frame and give the same skeleton, bit for
- *  bit, translated. Zero for an empty or degenerate point set. */
+ *  that translating a shape by a multiple of h moves its origin by exactly that much
+ *  ((3e5, 5e6, 10) is one for any shape under 32 units across). When the translation adds
+ *  exactly (coordinates on a fixed-point grid fine enough for the offset: 2^-29 units below
+ *  2^23; a float32 coordinate of magnitude 2^-6 or more is on it), the stages see the same
+ *  numbers in their frame and give the same skeleton, bit for bit, translated. Zero for an
+ *  empty or degenerate point set. */
 Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points);
 
 /** Signed volume enclosed by the mesh (positive for an outward-oriented closed surface). */
