@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "medskel/common/geometry.h"
 #include "medskel/common/union_find.h"
@@ -180,23 +181,27 @@ void computeVertexNormals(TriangleMesh& mesh) {
   }
 }
 
-double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
-  if (points.empty()) return 0.0;
+namespace {
+// The corners of the axis-aligned bounding box of a non-empty point set.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> boxCorners(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d lo = points[0], hi = points[0];
   for (const auto& p : points) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
+  return {lo, hi};
+}
+}  // namespace
+
+double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  const auto [lo, hi] = boxCorners(points);
   return (hi - lo).norm();
 }
 
 Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d lo = points[0], hi = points[0];
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
+  const auto [lo, hi] = boxCorners(points);
   const double reach = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
   if (!(reach > kLocalFrameDistance * (hi - lo).norm())) return Eigen::Vector3d::Zero();
   return 0.5 * (lo + hi);
@@ -204,11 +209,7 @@ Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points) {
 
 Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d lo = points[0], hi = points[0];
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
+  const auto [lo, hi] = boxCorners(points);
   const double eighth = (hi - lo).norm() / 8;
   if (!(eighth > 0) || !std::isfinite(eighth) || !lo.allFinite() || !hi.allFinite())
     return Eigen::Vector3d::Zero();
