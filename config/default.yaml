@@ -28,10 +28,13 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
   singular_cosine: 0          # ... two of which point against each other (dot product below this)
   smoothing_weight: 0.1       # weight of the Laplacian pass after each advection iteration
   tolerance: 1.0e-5           # stop when no vertex moved more than this x diagonal
+  noise_importance: 0.1       # a ball below this x the largest rho ...
+  noise_ratio: 0              # ... and below this x the largest rho one mesh edge away is surface noise: it does not steer; 0 = off (clouds: cloud.noise_ratio)
   min_branch_length: 0.03     # prune leaf branches shorter than this x diagonal ...
   branch_radius_factor: 1.0   # ... or shorter than this x the radius at their junction
   node_spacing: 0.01          # spacing of the graph's nodes along branches, x diagonal
   max_junction_degree: 6      # a junction keeps at most this many branches (its least reaching leaf branches go); < 3 = off
+  tip_containment: 0.02       # trim a leaf's end nodes whose ball lies inside another of its branch (to this x its radius): not maximal, not medial; 0 = off
 cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how they become a closed surface
   voxel_size: 0.002           # voxel-grid downsampling, cell x diagonal; 0 = off
   outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off
@@ -43,6 +46,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
   coverage_distance: 0.02     # surface farther than this x diagonal from every point counts as uncovered ...
   max_uncovered: 0.25         # ... above this share the cloud does not enclose a volume (warning)
+  noise_ratio: 0.3            # curve.noise_ratio on a cloud's surface (a scan's noise: its small balls do not steer); 0 = curve's
 mesh:                         # mesh files: how loading cleans them
   max_hole_perimeter: 0.1     # fill holes whose perimeter is at most this x diagonal; larger stay open (warning); 0 = none
 run:

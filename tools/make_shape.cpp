@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
          {"cloud", "POINTS", "write a point cloud of this many points instead (.pcd, .ply, .xyz)",
           ""},
          {"no-normals", "", "cloud: leave the normals out", ""},
-         {"noise", "F", "cloud: Gaussian position noise, F x diagonal", "0"},
+         {"noise", "F",
+          "Gaussian noise, F x diagonal: a cloud's positions, a mesh's vertices along their "
+          "normals",
+          "0"},
          {"dense", "F", "cloud: the half x < centre F times denser", "1"},
          {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
@@ -93,6 +96,10 @@ int main(int argc, char** argv) {
                   cloud.hasNormals() ? " with normals" : "");
       return 0;
     }
+    const double noise = args.getDouble("noise");
+    if (!(noise >= 0)) throw tools::UsageError("--noise must be >= 0");
+    if (noise > 0)
+      mesh = shapes::withNormalNoise(mesh, noise, static_cast<unsigned>(args.getInt("seed")));
     saveMesh(out, mesh);
     const MeshStatistics s = computeStatistics(mesh);
     std::printf("%s: %s\n", out.c_str(), s.toString().c_str());

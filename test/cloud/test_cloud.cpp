@@ -23,12 +23,14 @@ using namespace medskel;
 namespace {
 
 // hausdorff: the bound on the distance to the mesh's own graph (x diagonal). The goal is 0.02
-// for every shape; what is asserted is what the Poisson surface gives today (measured at depth
-// 6: torus <= 0.0051, double torus <= 0.030, capsule <= 0.018 but 0.034 with uneven density,
-// ellipsoid <= 0.016 but 0.14 with noise, box 0.16 to 0.32: Poisson rounds the corners the box's
-// corner branches run to; noise grows spurious branches; and the flat box's graph is the
-// leftover of a sheet, whose junction of 12 spokes keeps 6 (max_junction_degree), not the same 6
-// on the mesh and on a cloud). The capsule is meshed finely enough for its own graph to be a
+// for every shape, met by the torus, the ellipsoid and the capsule (measured at depth 6: <= 0.005,
+// <= 0.017, <= 0.012; before the advection left noise balls out and tips were trimmed, the noisy
+// ellipsoid gave 0.14 and the capsule with uneven density 0.034). Not met: the double torus
+// (0.009 to 0.030: its two junctions sit on a saddle of the surface skeleton, where the mesh's
+// own graph is off the symmetry plane by 1.2% of the diagonal) and the box (0.04 to 0.16: Poisson
+// rounds the corners its corner branches run to, and the flat box's graph is the leftover of a
+// sheet, whose junction of 12 spokes keeps 6 (max_junction_degree), not the same 6 on the mesh
+// and on a cloud). The capsule is meshed finely enough for its own graph to be a
 // reference (4,034 vertices): the capsule of 994 vertices (8 rings per cap) gave a graph
 // ending at |z| = 0.93 instead of 1 (at 4,034 vertices 0.997), which the clouds, closer to 1,
 // were then measured against (0.027 x diagonal on every variant).
@@ -41,9 +43,9 @@ struct Shape {
 const Shape kShapes[] = {
     {"torus", [] { return shapes::torus(1.0, 0.3, 96, 32); }, 1, 0.02, 0.02},
     {"double_torus", [] { return shapes::doubleTorus(1.0, 0.35, 1.0 / 16); }, 2, 0.035, 0.035},
-    {"ellipsoid", [] { return shapes::ellipsoid(2, 1.2, 0.6, 4); }, 0, 0.03, 0.2},
-    {"box", [] { return shapes::box(1.0, 0.6, 0.3, 1.0 / 12); }, 0, 0.35, 0.35},
-    {"capsule", [] { return shapes::capsule(0.3, 1.0, 64, 16, 32); }, 0, 0.04, 0.025},
+    {"ellipsoid", [] { return shapes::ellipsoid(2, 1.2, 0.6, 4); }, 0, 0.02, 0.02},
+    {"box", [] { return shapes::box(1.0, 0.6, 0.3, 1.0 / 12); }, 0, 0.2, 0.2},
+    {"capsule", [] { return shapes::capsule(0.3, 1.0, 64, 16, 32); }, 0, 0.02, 0.02},
 };
 
 struct Variant {
@@ -159,6 +161,49 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CloudVariants,
                          [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
                            return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
                                   kVariants[std::get<1>(info.param)].name;
+                         });
+
+// Scanned meshes are noisy too: the mesh of every shape with its vertices moved along their
+// normals by Gaussian noise of 0.2% and 0.5% of the diagonal keeps the topology of the clean
+// mesh's graph (cycles = genus, one component) and >= 98% of its nodes inside the clean surface.
+// Its shape is not kept everywhere (a known gap, README): noise of a tenth of an edge stops
+// most balls at a neighbouring vertex, and the surface skeleton becomes a field of small balls.
+// Measured (Hausdorff to the clean graph, x diagonal, at 0.2% / 0.5%): torus 0.007 / 0.014,
+// double torus 0.054 / 0.059, ellipsoid 0.21 / 0.21, box 0.18 / 0.17, capsule 0.015 / 0.099
+// (curve.noise_ratio 0.3 changed none of them below 2%). Asserted: the torus's 2%.
+class NoisyMeshes : public ::testing::TestWithParam<std::tuple<int, double>> {};
+
+TEST_P(NoisyMeshes, SkeletonMatchesTheCleanMeshs) {
+  const auto [si, sigma] = GetParam();
+  const Shape& shape = kShapes[si];
+  const TriangleMesh clean = shape.make();
+  const double diag = boundingBoxDiagonal(clean.vertices);
+  const PipelineResult r = runPipeline(shapes::withNormalNoise(clean, sigma), PipelineParameters());
+  const CurveSkeleton& g = r.curve_skeleton;
+  long inside = 0;
+  for (const auto& n : g.nodes) inside += insideClosedMesh(n, clean) ? 1 : 0;
+  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const auto a = densify(g, 0.002 * diag), b = densify(meshGraph(si), 0.002 * diag);
+  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  std::printf(
+      "noisy mesh %-13s sigma %.3f  cycles %d/%d  comps %d  inside %.1f%%  hausdorff %.4f "
+      "diag  noise balls %zu\n",
+      shape.name, sigma, g.cycles(), shape.genus, g.components(), 100 * inside_share, hausdorff,
+      r.advection_stats.noise_points);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(inside_share, 0.98);
+  if (std::string(shape.name) == "torus") {
+    EXPECT_LE(hausdorff, 0.02);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, NoisyMeshes,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                                            ::testing::Values(0.002, 0.005)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, double>>& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
+                                  (std::get<1>(info.param) < 0.003 ? "0p2" : "0p5");
                          });
 
 // Map frames: the skeleton of a shape translated by (3e5, 5e6, 10) is the untranslated one's

@@ -516,6 +516,44 @@ TEST(GraphSteps, CapJunctionDegreeMergesTheLeastReachingLeaves) {
   EXPECT_EQ(off.pos.size(), 13u);
 }
 
+// Step 5 on a capsule's axis (radius 0.3 around the segment z in [0, 1], r(x) = 0.3 - the
+// distance to the segment): nodes 0.1 apart from z = 0 to the cap's centre z = 1, then a hook
+// of four nodes wandering into the cap, whose balls all lie inside the cap centre's (r(x) =
+// 0.3 - |x - c|: slack 0). The hook goes, into the node at the cap's centre, which does not
+// move; the other end (the next ball 0.1 along is no larger: slack -0.1) stays, as does a
+// tapering tip (r falls by half the distance: slack -0.5 x the spacing); 0 = off.
+TEST(GraphSteps, TrimNonMaximalTipsRemovesHooksInsideACapsBall) {
+  const auto capsule = [](const Eigen::Vector3d& x) {
+    const double z = std::clamp(x.z(), 0.0, 1.0);
+    return 0.3 - (x - Eigen::Vector3d(0, 0, z)).norm();
+  };
+  const auto hooked = [] {
+    std::vector<Eigen::Vector3d> pos;
+    std::vector<std::pair<int, int>> edges;
+    for (int k = 0; k <= 10; ++k) pos.emplace_back(0, 0, 0.1 * k);
+    for (int k = 1; k <= 4; ++k) pos.emplace_back(0.03 * k, 0.02 * k, 1 + 0.02 * k);
+    for (int k = 0; k + 1 < static_cast<int>(pos.size()); ++k) edges.emplace_back(k, k + 1);
+    return graphOf(pos, edges);
+  };
+  SkeletonGraph g = hooked();
+  EXPECT_EQ(trimNonMaximalTips(g, capsule, 0.02), 4);
+  ASSERT_EQ(g.pos.size(), 11u);
+  EXPECT_EQ(g.edges.size(), 10u);
+  const int tip = g.vertex_node[10];
+  EXPECT_NEAR((g.pos[tip] - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-15);
+  for (int v = 11; v <= 14; ++v) EXPECT_EQ(g.vertex_node[v], tip);
+  EXPECT_NE(g.vertex_node[0], g.vertex_node[1]);  // the blunt end stays
+  SkeletonGraph off = hooked();
+  EXPECT_EQ(trimNonMaximalTips(off, capsule, 0), 0);
+  EXPECT_EQ(off.pos.size(), 15u);
+  // A cone's axis: r = 0.5 (1 - z) on nodes 0.1 apart, nothing is inside another ball.
+  SkeletonGraph cone = graphOf({{0, 0, 0}, {0, 0, 0.1}, {0, 0, 0.2}, {0, 0, 0.3}, {0, 0, 0.4}},
+                               {{0, 1}, {1, 2}, {2, 3}, {3, 4}});
+  EXPECT_EQ(trimNonMaximalTips(
+                cone, [](const Eigen::Vector3d& x) { return 0.5 * (1 - x.z()); }, 0.02),
+            0);
+}
+
 // Step 4 on a straight path 2 long: nodes 0.25 apart, the ends kept, every vertex on a node.
 TEST(GraphSteps, ResampleBranchesSpacesNodesEvenly) {
   const SkeletonGraph g = graphOf({{0, 0, 0}, {0.3, 0, 0}, {2, 0, 0}}, {{0, 1}, {1, 2}});

@@ -188,11 +188,12 @@ std::string RunReport::toJson() const {
   if (f.has_curve)
     o << ",\n    \"advection\": {\"iterations\": " << f.advection_iterations
       << ", \"blocked\": " << f.blocked << ", \"last_max_move\": " << num(f.last_max_move)
-      << ", \"stop\": " << jsonString(f.stop)
+      << ", \"stop\": " << jsonString(f.stop) << ", \"noise_points\": " << f.noise_points
       << "},\n    \"graph\": {\"collapsed_edges\": " << f.collapsed_edges
       << ", \"spurious_cycles_removed\": " << f.spurious_cycles_removed
       << ", \"branches_pruned\": " << f.branches_pruned
-      << ", \"bursts_pruned\": " << f.bursts_pruned << "}";
+      << ", \"bursts_pruned\": " << f.bursts_pruned
+      << ", \"tip_nodes_trimmed\": " << f.tip_nodes_trimmed << "}";
   o << "},\n";
   o << "  \"stages\": [";
   for (std::size_t i = 0; i < stages.size(); ++i) {
@@ -372,11 +373,13 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       f.blocked = a["blocked"].as<long>(0);
       f.last_max_move = number(a["last_max_move"]);
       f.stop = a["stop"].as<std::string>("");
+      f.noise_points = a["noise_points"].as<long>(0);
       if (k) {
         f.collapsed_edges = k["collapsed_edges"].as<long>(0);
         f.spurious_cycles_removed = k["spurious_cycles_removed"].as<long>(0);
         f.branches_pruned = k["branches_pruned"].as<long>(0);
         f.bursts_pruned = k["bursts_pruned"].as<long>(0);
+        f.tip_nodes_trimmed = k["tip_nodes_trimmed"].as<long>(0);
       }
     }
     for (const auto& s : j["stages"])

@@ -265,6 +265,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.advection_iterations = a.iterations;
     f.blocked = static_cast<long>(a.blocked);
     f.last_max_move = a.last_max_move;
+    f.noise_points = static_cast<long>(a.noise_points);
     f.stop = a.stop == AdvectionStats::Stop::AllBlocked  ? "all blocked"
              : a.stop == AdvectionStats::Stop::Converged ? "converged"
                                                          : "max iterations";
@@ -272,6 +273,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.spurious_cycles_removed = k.spurious_cycles_removed;
     f.branches_pruned = k.branches_pruned;
     f.bursts_pruned = k.bursts_pruned;
+    f.tip_nodes_trimmed = k.tip_nodes_trimmed;
   }
   for (const auto& t : r.timings)
     rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});

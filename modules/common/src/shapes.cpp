@@ -408,6 +408,16 @@ TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double dupl
   return m;
 }
 
+TriangleMesh withNormalNoise(const TriangleMesh& input, double sigma, unsigned seed) {
+  TriangleMesh m = input;
+  if (m.normals.size() != m.vertices.size()) computeVertexNormals(m);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> G(0, sigma * boundingBoxDiagonal(m.vertices));
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) m.vertices[v] += G(rng) * m.normals[v];
+  computeVertexNormals(m);
+  return m;
+}
+
 PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
   std::mt19937_64 rng(s.seed);
   std::uniform_real_distribution<double> U(0, 1);

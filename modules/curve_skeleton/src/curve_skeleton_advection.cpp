@@ -35,6 +35,36 @@ Eigen::Vector3d projectOntoFan(const Eigen::Vector3d& p, const TriangleMesh& mes
 }
 
 namespace {
+// The original points that are balls of surface noise (see noise_importance): low importance
+// overall and a small fraction of the importance found one mesh edge away. A bump of noise
+// makes a small ball between two nearby samples, whose short geodesic points the advection
+// anywhere; its mesh neighbours' balls span the shape. A thin limb, unimportant overall, is
+// kept: its neighbours are as unimportant as it is. Needs the surface (its adjacency).
+std::vector<char> noiseBalls(const pcl::PointCloud<MedialPoint>& cloud, const Surface* surface,
+                             double noise_importance, double noise_ratio) {
+  std::vector<char> noise(cloud.size(), 0);
+  if (!surface || noise_importance <= 0 || noise_ratio <= 0) return noise;
+  const int nv = static_cast<int>(surface->numVertices());
+  float rho_max = 0;
+  std::vector<float> at_vertex(nv, -1.f);  // the largest rho of the points with f1 = v
+  for (const MedialPoint& p : cloud) {
+    if (!p.isValid() || p.f1 < 0 || p.f1 >= nv) continue;
+    rho_max = std::max(rho_max, p.importance);
+    at_vertex[p.f1] = std::max(at_vertex[p.f1], p.importance);
+  }
+  const MeshAdjacency& adj = surface->adjacency();
+  const float low = static_cast<float>(noise_importance) * rho_max;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const MedialPoint& p = cloud[i];
+    if (!p.isValid() || p.f1 < 0 || p.f1 >= nv || !(p.importance < low)) continue;
+    float around = 0;
+    for (int j = adj.neighbour_offsets[p.f1]; j < adj.neighbour_offsets[p.f1 + 1]; ++j)
+      around = std::max(around, at_vertex[adj.neighbours[j]]);
+    noise[i] = p.importance < static_cast<float>(noise_ratio) * around;
+  }
+  return noise;
+}
+
 double fanArea(const TriangleMesh& m, const MeshAdjacency& adj, int v) {
   double area = 0;
   for (int k = adj.face_offsets[v]; k < adj.face_offsets[v + 1]; ++k) {
@@ -85,10 +115,18 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   }
   const MeshAdjacency& adj = *R.adj;
 
-  // Kd-tree over the original (valid) skeleton points, with their directions.
+  // Kd-tree over the original (valid) skeleton points, with their directions; the balls of
+  // surface noise are left out (their nearest neighbours in the tree steer instead).
+  stats_ = AdvectionStats();
+  const std::vector<char> noise =
+      noiseBalls(*cloud_, surface_.get(), params_.noise_importance, params_.noise_ratio);
   for (std::size_t i = 0; i < cloud_->size(); ++i) {
     const MedialPoint& p = (*cloud_)[i];
     if (!p.isValid()) continue;
+    if (noise[i]) {
+      ++stats_.noise_points;
+      continue;
+    }
     R.points.emplace_back(p.x, p.y, p.z);
     // Two shortest geodesics from opposite sides: the point lies on the curve skeleton, and the
     // march's tangents are those of whichever path it traced (a tie, decided by rounding).
@@ -146,7 +184,6 @@ void CurveSkeletonAdvection::begin(SurfaceSkeletonMesh& ms) {
   }
   R.around.resize(std::max(1, params_.singular_neighbours));
   R.around_d2.resize(R.around.size());
-  stats_ = AdvectionStats();
   R.next.resize(nv);
   R.nearest.assign(nv, -1);
   R.done = params_.max_iterations == 0;

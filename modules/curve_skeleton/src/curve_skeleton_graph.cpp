@@ -483,6 +483,60 @@ SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing) {
   return out;
 }
 
+int trimNonMaximalTips(SkeletonGraph& g,
+                       const std::function<double(const Eigen::Vector3d&)>& radius,
+                       double tolerance) {
+  if (!(tolerance > 0)) return 0;
+  const int n = static_cast<int>(g.pos.size());
+  const auto adj = g.adjacency();
+  std::vector<int> into(n);
+  std::iota(into.begin(), into.end(), 0);
+  std::vector<double> r(n, -1.0);
+  const auto radiusAt = [&](int x) {
+    if (r[x] < 0) r[x] = radius(g.pos[x]);
+    return r[x];
+  };
+  std::vector<char> trimmed(n, 0);
+  std::vector<int> branch;
+  int count = 0;
+  for (int leaf = 0; leaf < n; ++leaf) {
+    if (adj[leaf].size() != 1 || trimmed[leaf]) continue;
+    branch.assign(1, leaf);
+    for (int prev = leaf, cur = adj[leaf][0];;) {
+      branch.push_back(cur);
+      if (adj[cur].size() != 2) break;
+      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      prev = cur;
+      cur = next;
+    }
+    // A path's two ends trim towards each other: nodes the other end took are not balls here.
+    std::size_t end = branch.size();
+    while (end > 0 && trimmed[branch[end - 1]]) --end;
+    for (std::size_t t = 0; t + 2 < end; ++t) {
+      const int x = branch[t];
+      const double rx = radiusAt(x);
+      double slack = -std::numeric_limits<double>::infinity();
+      for (std::size_t j = t + 1; j < end && slack < -tolerance * rx; ++j)
+        slack = std::max(slack, radiusAt(branch[j]) - (g.pos[branch[j]] - g.pos[x]).norm() - rx);
+      if (slack < -tolerance * rx) break;
+      into[x] = branch[t + 1];
+      trimmed[x] = 1;
+      g.weight[x] = 0;  // the kept nodes do not move
+      ++count;
+    }
+  }
+  if (count > 0) {
+    for (int x = 0; x < n; ++x) {  // a trimmed node passes its vertices along its branch
+      int y = x;
+      while (into[y] != y) y = into[y];
+      into[x] = y;
+    }
+    g.contract(into);
+    for (auto& w : g.weight) w = std::max(w, 1e-12);
+  }
+  return count;
+}
+
 SurfaceDistance::SurfaceDistance(const Surface& surface) : surface_(surface) {
   // The surface's PointNormal cloud: x y z lead each point, 8 floats apart.
   const auto& cloud = *surface.cloud();
@@ -544,6 +598,7 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, CurveSkeleton& o
   stats_.bursts_pruned = capJunctionDegree(g, params_.max_junction_degree, distance);
   stats_.nodes_before_resampling = g.pos.size();
   SkeletonGraph r = resampleBranches(g, params_.node_spacing * diag);
+  stats_.tip_nodes_trimmed = trimNonMaximalTips(r, distance, params_.tip_containment);
   out.nodes = r.pos;
   out.edges = r.edges;
   out.vertex_to_node = r.vertex_node;

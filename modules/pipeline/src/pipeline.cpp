@@ -154,7 +154,8 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
     R.advection_stats = adv.getStats();
     done("advection", c,
          std::to_string(adv.getStats().iterations) + " iterations, " +
-             std::to_string(adv.getStats().blocked) + " blocked");
+             std::to_string(adv.getStats().blocked) + " blocked, " +
+             std::to_string(adv.getStats().noise_points) + " noise balls left out");
   }
   {
     Clock c;
@@ -195,7 +196,9 @@ CloudPipelineResult runCloudPipeline(
        rss}};
   if (on_stage)
     for (const auto& t : cloud_steps) on_stage(t);
-  out.result = runPipeline(Surface::create(out.surface), P, last, on_stage, progress);
+  PipelineParameters surface_params = P;  // a scan's surface: its noise balls do not steer
+  if (P.cloud.noise_ratio > 0) surface_params.curve.noise_ratio = P.cloud.noise_ratio;
+  out.result = runPipeline(Surface::create(out.surface), surface_params, last, on_stage, progress);
   out.result.timings.insert(out.result.timings.begin(), cloud_steps.begin(), cloud_steps.end());
   for (const auto& w : c.warnings) out.result.warnings.insert(out.result.warnings.begin(), w);
   out.point_node.assign(cloud.points.size(), -1);

@@ -72,8 +72,10 @@ struct RunReport {
     bool has_curve = false;  ///< advection and graph
     long advection_iterations = 0, blocked = 0;
     double last_max_move = 0;
+    long noise_points = 0;
     std::string stop;
-    long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0, bursts_pruned = 0;
+    long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0, bursts_pruned = 0,
+         tip_nodes_trimmed = 0;
   } figures;
 
   struct Stage {

@@ -37,6 +37,10 @@ struct CloudParameters {
   /// object, a flat patch) and the result is a best effort, with a warning.
   double coverage_distance = 0.02;
   double max_uncovered = 0.25;
+  /// The advection's curve.noise_ratio on a cloud's surface: a scan's noise survives Poisson as
+  /// bumps whose small balls would steer the advection (the noisy ellipsoid's graph was 0.14 x
+  /// its diagonal off the mesh's without, 0.016 with). 0 = off.
+  double noise_ratio = 0.3;
 
   template <class V>
   static void describe(V&& v) {
@@ -51,6 +55,7 @@ struct CloudParameters {
     v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
     v("coverage_distance", &P::coverage_distance, 0, 1, true);
     v("max_uncovered", &P::max_uncovered, 0, 1, false);
+    v("noise_ratio", &P::noise_ratio, 0, 1, false);
   }
 };
 

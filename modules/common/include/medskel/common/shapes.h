@@ -62,6 +62,11 @@ TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double dupl
  *  surface), as the coarse meshes of public repositories are. Closed, same genus. */
 TriangleMesh decimate(const TriangleMesh& input, long target_faces);
 
+/** Failure-class generator: `input` (closed, oriented) with every vertex moved along its
+ *  normal by Gaussian noise of standard deviation `sigma` x the bounding-box diagonal, as the
+ *  meshes of scanners are (the triangles kept: same genus). Deterministic in `seed`. */
+TriangleMesh withNormalNoise(const TriangleMesh& input, double sigma, unsigned seed = 1);
+
 /** How sampleCloud draws a point cloud from a closed mesh (the failure classes of scans). */
 struct CloudSampling {
   long points = 20000;

@@ -23,7 +23,8 @@ Eigen::Vector3d projectOntoFan(const Eigen::Vector3d& p, const TriangleMesh& mes
 struct AdvectionStats {
   int iterations = 0;
   std::size_t blocked = 0;
-  double last_max_move = 0;  ///< largest displacement in the last iteration
+  double last_max_move = 0;      ///< largest displacement in the last iteration
+  std::size_t noise_points = 0;  ///< original points left out of the direction field as noise
   enum class Stop { AllBlocked, Converged, MaxIterations } stop = Stop::MaxIterations;
 };
 
@@ -40,6 +41,14 @@ struct CurveSkeletonAdvectionParameters {
       0.0;  ///< ... two of which point against each other (dot below this), [-1, 1]
   double smoothing_weight = 0.1;  ///< Laplacian weight after each iteration, [0, 1]
   double tolerance = 1e-5;        ///< stop when no vertex moved more than this x scale, [0, 1]
+  /// An original point below noise_importance x the largest rho AND below noise_ratio x the
+  /// largest rho of the points whose feature point is a mesh neighbour of its own is the ball
+  /// of a bump of surface noise: its direction does not steer the advection, [0, 1]; 0 = off.
+  /// Off for meshes: on coarse ones most balls touch a neighbouring vertex (70% of hand.off's
+  /// are below 0.1 x the largest rho) and are the only directions there are (leaving 39% out
+  /// lost hand.off's wrist branch). A cloud's Poisson surface sets cloud.noise_ratio here.
+  double noise_importance = 0.1;
+  double noise_ratio = 0.0;  ///< ... see noise_importance, [0, 1]; 0 = off
 
   template <class V>
   static void describe(V&& v) {
@@ -52,6 +61,8 @@ struct CurveSkeletonAdvectionParameters {
     v("singular_cosine", &P::singular_cosine, -1, 1, false);
     v("smoothing_weight", &P::smoothing_weight, 0, 1, false);
     v("tolerance", &P::tolerance, 0, 1, false);
+    v("noise_importance", &P::noise_importance, 0, 1, false);
+    v("noise_ratio", &P::noise_ratio, 0, 1, false);
   }
 };
 

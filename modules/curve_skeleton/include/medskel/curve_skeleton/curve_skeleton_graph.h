@@ -19,7 +19,8 @@ struct CurveSkeletonGraphStats {
   std::size_t collapsed_edges = 0;
   int spurious_cycles_removed = 0;
   int branches_pruned = 0;
-  int bursts_pruned = 0;  ///< leaf branches removed to bring junctions to max_junction_degree
+  int bursts_pruned = 0;      ///< leaf branches removed to bring junctions to max_junction_degree
+  int tip_nodes_trimmed = 0;  ///< leaf end nodes whose balls were not maximal (tip_containment)
   std::size_t nodes_before_resampling = 0;
 };
 
@@ -74,6 +75,16 @@ int capJunctionDegree(SkeletonGraph& g, int max_degree,
  *  and leaves kept); vertex_node follows each old node to the nearest new node of its branch. */
 SkeletonGraph resampleBranches(const SkeletonGraph& g, double spacing);
 
+/** Step 5: from every leaf, while the end node's ball B(x, r(x)) lies inside the ball of a
+ *  node y further along its branch, r(y) - |x - y| - r(x) >= -tolerance * r(x), the end node
+ *  goes (into its neighbour; the node positions kept do not move). A medial ball is maximal:
+ *  one inside another is the trace of a degenerate contact set (a hemispherical cap, touched
+ *  everywhere by one ball, makes the branch end in a hook that wanders into the cap). A branch
+ *  keeps at least its far end and one node. Returns the nodes trimmed. */
+int trimNonMaximalTips(SkeletonGraph& g,
+                       const std::function<double(const Eigen::Vector3d&)>& radius,
+                       double tolerance);
+
 /** Parameters of the graph, with their defaults (lengths x the surface's diagonal). */
 struct CurveSkeletonGraphParameters {
   double min_branch_length = 0.03;  ///< prune leaf branches shorter than this, [0, 1] ...
@@ -81,6 +92,9 @@ struct CurveSkeletonGraphParameters {
       1.0;                      ///< ... or shorter than this x their junction's radius, [0, 100]
   double node_spacing = 0.01;   ///< node spacing along branches, (0, 1]
   int max_junction_degree = 6;  ///< junctions keep at most this many branches, [0, 64]; < 3 off
+  /// A leaf's end node whose ball lies inside another ball of its branch, to within this x its
+  /// radius, is trimmed (a ball that is not maximal is not medial), [0, 1]; 0 = off.
+  double tip_containment = 0.02;
 
   template <class V>
   static void describe(V&& v) {
@@ -89,6 +103,7 @@ struct CurveSkeletonGraphParameters {
     v("branch_radius_factor", &P::branch_radius_factor, 0, 100, false);
     v("node_spacing", &P::node_spacing, 0, 1, true);
     v("max_junction_degree", &P::max_junction_degree, 0, 64, false);
+    v("tip_containment", &P::tip_containment, 0, 1, false);
   }
 };
 
@@ -103,7 +118,8 @@ struct CurveSkeletonGraphParameters {
  *     junction radius) are pruned into their junction, repeatedly; then a junction with more
  *     than max_junction_degree branches (a flat part's leftover disc, collapsed into spokes)
  *     loses the leaf branches that reach least beyond its ball (capJunctionDegree);
- *  4. every branch is resampled with nodes `node_spacing * diagonal` apart.
+ *  4. every branch is resampled with nodes `node_spacing * diagonal` apart;
+ *  5. leaf end nodes whose balls are not maximal are trimmed (trimNonMaximalTips).
  *  Parameters [defaults]: min branch length [0.03], branch radius factor [1.0], node spacing
  *  [0.01], all relative to the surface's bounding-box diagonal; max junction degree [6]. */
 class CurveSkeletonGraph {
