@@ -93,6 +93,16 @@ TEST(TriangleMesh, FrameOriginMovesExactlyWithTheShape) {
   // Off-centre by more than h / 2: moved to the nearest multiple of h.
   const std::vector<Eigen::Vector3d> off = {{9.9, 0, 0}, {11.9, 1, 0.5}};  // centre 10.9, h 0.25
   EXPECT_EQ(frameOrigin(off), Eigen::Vector3d(11.0, 0.5, 0.25));
+  // `far` says what localFrameOrigin says: beyond 100 diagonals (here 2.29) from the origin.
+  for (const Eigen::Vector3d& t : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 228, 0),
+                                   Eigen::Vector3d(0, 230, 0), Eigen::Vector3d(3e5, 5e6, 10)}) {
+    std::vector<Eigen::Vector3d> moved = box;
+    for (auto& p : moved) p += t;
+    bool far = true;
+    frameOrigin(moved, &far);
+    EXPECT_EQ(far, !localFrameOrigin(moved).isZero()) << t.transpose();
+    EXPECT_EQ(far, t.norm() > 229) << t.transpose();
+  }
 }
 
 TEST(Shapes, TopologyAndVolumeMatchClosedForms) {

@@ -191,6 +191,13 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> boxCorners(const std::vector<Eigen::
   }
   return {lo, hi};
 }
+
+// Whether a corner of the box (lo, hi) lies farther than kLocalFrameDistance diagonals from
+// the world origin.
+bool farFromOrigin(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const double reach = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  return reach > kLocalFrameDistance * (hi - lo).norm();
+}
 }  // namespace
 
 double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
@@ -202,14 +209,14 @@ double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
 Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return Eigen::Vector3d::Zero();
   const auto [lo, hi] = boxCorners(points);
-  const double reach = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
-  if (!(reach > kLocalFrameDistance * (hi - lo).norm())) return Eigen::Vector3d::Zero();
-  return 0.5 * (lo + hi);
+  return farFromOrigin(lo, hi) ? Eigen::Vector3d(0.5 * (lo + hi)) : Eigen::Vector3d::Zero();
 }
 
-Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points) {
+Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points, bool* far) {
+  if (far) *far = false;
   if (points.empty()) return Eigen::Vector3d::Zero();
   const auto [lo, hi] = boxCorners(points);
+  if (far) *far = farFromOrigin(lo, hi);
   const double eighth = (hi - lo).norm() / 8;
   if (!(eighth > 0) || !std::isfinite(eighth) || !lo.allFinite() || !hi.allFinite())
     return Eigen::Vector3d::Zero();

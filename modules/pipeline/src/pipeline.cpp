@@ -52,10 +52,11 @@ PipelineResult runPipeline(const Surface::ConstPtr& input, const PipelineParamet
   // float32 positions would lose digits (a unit sphere at x = 1e7 lost 144 of its 642 vertices
   // to rounding), and a frame whose origin moves with the shape (frameOrigin) gives a
   // translated copy the same numbers, so the same skeleton.
-  const Eigen::Vector3d frame = frameOrigin(input->vertices());
+  bool far = false;
+  const Eigen::Vector3d frame = frameOrigin(input->vertices(), &far);
   const bool translated = !frame.isZero();
   // Only far from the origin does the float medial cloud stay in the frame (PipelineResult).
-  if (!localFrameOrigin(input->vertices()).isZero()) R.origin = frame;
+  if (far) R.origin = frame;
   Surface::ConstPtr surface = input;
   if (translated) {
     TriangleMesh local = input->mesh();

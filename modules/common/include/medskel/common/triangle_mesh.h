@@ -88,8 +88,9 @@ Eigen::Vector3d localFrameOrigin(const std::vector<Eigen::Vector3d>& points);
  *  exactly (coordinates on a fixed-point grid fine enough for the offset: 2^-29 units below
  *  2^23; a float32 coordinate of magnitude 2^-6 or more is on it), the stages see the same
  *  numbers in their frame and give the same skeleton, bit for bit, translated. Zero for an
- *  empty or degenerate point set. */
-Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points);
+ *  empty or degenerate point set. `far`, if given, receives whether localFrameOrigin would be
+ *  non-zero (the same box, scanned once). */
+Eigen::Vector3d frameOrigin(const std::vector<Eigen::Vector3d>& points, bool* far = nullptr);
 
 /** Signed volume enclosed by the mesh (positive for an outward-oriented closed surface). */
 double signedVolume(const TriangleMesh& mesh);
