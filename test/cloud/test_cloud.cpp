@@ -147,6 +147,10 @@ TEST_P(CloudVariants, SkeletonMatchesTheMeshs) {
   EXPECT_GE(inside_share, 0.98);
   EXPECT_LE(hausdorff, variant.sampling.noise > 0 ? shape.hausdorff_noise : shape.hausdorff);
   EXPECT_TRUE(run.cloud.encloses_volume);
+  // A cloud's surface has the noise-ball rule on (cloud.noise_ratio); a noisy scan has some.
+  if (variant.sampling.noise > 0) {
+    EXPECT_GT(run.result.advection_stats.noise_points, 0u);
+  }
   // Every input point maps to a node.
   ASSERT_EQ(run.point_node.size(), cloud.points.size());
   for (int node : run.point_node) {
@@ -193,6 +197,7 @@ TEST_P(NoisyMeshes, SkeletonMatchesTheCleanMeshs) {
   EXPECT_EQ(g.cycles(), shape.genus);
   EXPECT_EQ(g.components(), 1);
   EXPECT_GE(inside_share, 0.98);
+  EXPECT_EQ(r.advection_stats.noise_points, 0u);  // off for meshes (curve.noise_ratio 0)
   if (std::string(shape.name) == "torus") {
     EXPECT_LE(hausdorff, 0.02);
   }
