@@ -39,7 +39,8 @@ struct CloudParameters {
   double max_uncovered = 0.25;
   /// The advection's curve.noise_ratio on a cloud's surface: a scan's noise survives Poisson as
   /// bumps whose small balls would steer the advection (the noisy ellipsoid's graph was 0.14 x
-  /// its diagonal off the mesh's without, 0.016 with). 0 = off.
+  /// its diagonal off the mesh's without, 0.016 with). 0 = curve.noise_ratio's value (0, off,
+  /// unless set).
   double noise_ratio = 0.3;
 
   template <class V>
