@@ -274,6 +274,21 @@ int removeSpuriousCycles(SkeletonGraph& g, int target) {
   return removed;
 }
 
+namespace {
+// Merges every node along its chain of into[] links to the chain's end (a node merged into one
+// that was itself merged later passes its vertices on), contracts, and gives the merged nodes,
+// whose weights were zeroed so the kept positions do not move, a positive weight again.
+void contractMerged(SkeletonGraph& g, std::vector<int>& into) {
+  for (std::size_t x = 0; x < into.size(); ++x) {
+    int r = static_cast<int>(x);
+    while (into[r] != r) r = into[r];
+    into[x] = r;
+  }
+  g.contract(into);
+  for (auto& w : g.weight) w = std::max(w, 1e-12);
+}
+}  // namespace
+
 // The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
 // surface distance, costly) is evaluated only for branches at least `floor` long.
 int pruneBranches(SkeletonGraph& g, double floor,
@@ -333,15 +348,7 @@ int pruneBranches(SkeletonGraph& g, double floor,
     }
     for (int x : dropped) adj[x].clear();
   }
-  if (pruned > 0) {
-    for (int x = 0; x < n; ++x) {  // a junction pruned in a later round passes its branches on
-      int r = x;
-      while (into[r] != r) r = into[r];
-      into[x] = r;
-    }
-    g.contract(into);
-    for (auto& w : g.weight) w = std::max(w, 1e-12);
-  }
+  if (pruned > 0) contractMerged(g, into);  // a junction pruned later passes its branches on
   return pruned;
 }
 
@@ -408,10 +415,7 @@ int capJunctionDegree(SkeletonGraph& g, int max_degree,
       changed = true;
     }
   }
-  if (pruned > 0) {
-    g.contract(into);
-    for (auto& w : g.weight) w = std::max(w, 1e-12);
-  }
+  if (pruned > 0) contractMerged(g, into);
   return pruned;
 }
 
@@ -525,15 +529,7 @@ int trimNonMaximalTips(SkeletonGraph& g,
       ++count;
     }
   }
-  if (count > 0) {
-    for (int x = 0; x < n; ++x) {  // a trimmed node passes its vertices along its branch
-      int y = x;
-      while (into[y] != y) y = into[y];
-      into[x] = y;
-    }
-    g.contract(into);
-    for (auto& w : g.weight) w = std::max(w, 1e-12);
-  }
+  if (count > 0) contractMerged(g, into);  // a trimmed node passes its vertices along
   return count;
 }
 
