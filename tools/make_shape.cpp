@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
          {"dense", "F", "cloud: the half x < centre F times denser", "1"},
          {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
-         {"seed", "N", "cloud: random seed", "1"},
+         {"seed", "N", "random seed (a cloud's samples, a mesh's --noise)", "1"},
          {"raw", "", "double_torus: the marching-tetrahedra triangles as they come (no relaxation)",
           ""},
          {"grading", "G", "torus: the longest major segment G times the shortest (irregular)", "1"},

@@ -287,6 +287,22 @@ void contractMerged(SkeletonGraph& g, std::vector<int>& into) {
   g.contract(into);
   for (auto& w : g.weight) w = std::max(w, 1e-12);
 }
+
+// The radius of a node of `g` (positions fixed meanwhile), computed once, when first asked.
+class NodeRadii {
+ public:
+  NodeRadii(const SkeletonGraph& g, const std::function<double(const Eigen::Vector3d&)>& radius)
+      : g_(g), radius_(radius), r_(g.pos.size(), -1.0) {}
+  double operator()(int x) {
+    if (r_[x] < 0) r_[x] = radius_(g_.pos[x]);
+    return r_[x];
+  }
+
+ private:
+  const SkeletonGraph& g_;
+  const std::function<double(const Eigen::Vector3d&)>& radius_;
+  std::vector<double> r_;
+};
 }  // namespace
 
 // The shortest leaf branch kept at a junction at position p is max(floor, extra(p)); extra (a
@@ -364,11 +380,7 @@ int capJunctionDegree(SkeletonGraph& g, int max_degree,
   auto adj = g.adjacency();
   std::vector<int> into(n);
   std::iota(into.begin(), into.end(), 0);
-  std::vector<double> r(n, -1.0);
-  const auto radiusAt = [&](int x) {
-    if (r[x] < 0) r[x] = radius(g.pos[x]);
-    return r[x];
-  };
+  NodeRadii radiusAt(g, radius);
   int pruned = 0;
   for (bool changed = true; changed;) {
     changed = false;
@@ -495,11 +507,7 @@ int trimNonMaximalTips(SkeletonGraph& g,
   const auto adj = g.adjacency();
   std::vector<int> into(n);
   std::iota(into.begin(), into.end(), 0);
-  std::vector<double> r(n, -1.0);
-  const auto radiusAt = [&](int x) {
-    if (r[x] < 0) r[x] = radius(g.pos[x]);
-    return r[x];
-  };
+  NodeRadii radiusAt(g, radius);
   std::vector<char> trimmed(n, 0);
   std::vector<int> branch;
   int count = 0;
