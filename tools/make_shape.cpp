@@ -18,7 +18,9 @@ int main(int argc, char** argv) {
         "Writes a closed, outward-oriented triangle mesh. SHAPE is one of: sphere, ellipsoid, "
         "torus,\ncapsule, cylinder, box, double_torus (genus 2). --resolution sets the detail: "
         "icosphere\nsubdivisions for sphere/ellipsoid, segments around for the others (box: cells "
-        "per unit length,\ndouble_torus: grid cells per unit length).",
+        "per unit length,\ndouble_torus: grid cells per unit length). SHAPE may also be a mesh "
+        "file (.ply, .obj, .off,\n.stl): with --cloud, a cloud sampled from its surface; else "
+        "--noise or --decimate applied to it.",
         {"SHAPE", "OUTPUT"},
         {{"a", "A", "ellipsoid/box half-axis x", "2"},
          {"b", "B", "ellipsoid/box half-axis y", "1.2"},
@@ -70,9 +72,12 @@ int main(int argc, char** argv) {
       mesh = shapes::box(a, b, c, 1.0 / n);
     else if (shape == "double_torus")
       mesh = shapes::doubleTorus(R, r, 1.0 / n, args.has("raw") ? 0 : 5);
+    else if (isMeshFileName(shape))
+      mesh = loadSurfaceMesh(shape);
     else
-      throw tools::UsageError("unknown shape '" + shape +
-                              "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus)");
+      throw tools::UsageError(
+          "unknown shape '" + shape +
+          "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus, or a mesh file)");
     const double keep = args.getDouble("decimate");
     if (!(keep > 0 && keep <= 1)) throw tools::UsageError("--decimate must be in (0, 1]");
     if (keep < 1)
