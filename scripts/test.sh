@@ -23,7 +23,9 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # Under ASan the double torus's cloud variants take about 100 s each; five of them run the code
   # paths of its exact-normals variant and of the other shapes' variants on other data, so the
   # sanitizer run keeps that one (the Release run keeps all). Its noisy meshes (12 s in Release)
-  # run the code of the other shapes' noisy meshes.
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus")
+  # run the code of the other shapes' noisy meshes. The shared-mesh clouds of fertility and
+  # armadillo (the largest meshes; each also runs the mesh's own pipeline) run the code of the
+  # knot's, bob's and elephant's.
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

@@ -400,3 +400,58 @@ TEST(CloudComponents, EveryObjectOfAScanGetsItsOwnSkeleton) {
   }
   EXPECT_EQ(wrong, 0);
 }
+
+// Clouds sampled from the shared meshes (real shapes, thin parts): 30,000 points without
+// normals, exact and with noise of 0.5% of the diagonal, Poisson depth 6. Asserted: graph
+// cycles = the mesh's genus, one component, >= 95% of the nodes inside the mesh. Before the
+// orientation's tree cuts were repaired (estimateOrientedNormals), the noisy fertility cloud's
+// surface had genus 7 and its graph 6 cycles with 85.5% inside, the noisy elephant's surface
+// was open (4 cycles, 78.6% inside). Not asserted, measured and printed: the Hausdorff distance
+// to the mesh's own graph (0.01 to 0.12 of the diagonal; README Known gaps lists every shared
+// mesh and variant, with the ones whose topology the cloud path still loses).
+struct SharedCloud {
+  const char* file;
+  int genus;
+};
+class SharedMeshClouds : public ::testing::TestWithParam<std::tuple<SharedCloud, double>> {};
+
+TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
+  const auto [entry, noise] = GetParam();
+  const std::string path = test::sharedMesh(entry.file);
+  if (path.empty()) GTEST_SKIP() << "shared meshes not found";
+  const TriangleMesh mesh = loadSurfaceMesh(path);
+  shapes::CloudSampling s = sampling(false, noise);
+  s.points = 30000;
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  long inside = 0;
+  for (const auto& n : g.nodes) inside += insideClosedMesh(n, mesh) ? 1 : 0;
+  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
+  const auto a = densify(g, 0.002 * diag), b = densify(own, 0.002 * diag);
+  std::printf(
+      "shared cloud %-14s noise %.3f  surface V %ld genus %d  cycles %d/%d  comps %d  inside "
+      "%.1f%%  hausdorff %.4f diag\n",
+      entry.file, noise, run.cloud.surface_vertices, run.cloud.surface_genus, g.cycles(),
+      entry.genus, g.components(), 100 * inside_share,
+      std::max(directed(a, b), directed(b, a)) / diag);
+  EXPECT_EQ(g.cycles(), entry.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(inside_share, 0.95);
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshClouds,
+                         ::testing::Combine(::testing::Values(SharedCloud{"knot.off", 1},
+                                                              SharedCloud{"bob_tri.obj", 1},
+                                                              SharedCloud{"elephant.off", 3},
+                                                              SharedCloud{"fertility.obj", 4},
+                                                              SharedCloud{"armadillo.off", 0}),
+                                            ::testing::Values(0.0, 0.005)),
+                         [](const ::testing::TestParamInfo<std::tuple<SharedCloud, double>>& info) {
+                           std::string name = std::get<0>(info.param).file;
+                           name = name.substr(0, name.find('.'));
+                           return name + (std::get<1>(info.param) > 0 ? "_noise" : "_exact");
+                         });

@@ -65,6 +65,97 @@ long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
   return dropped;
 }
 
+// The spanning tree fixes every sign through one chain of links, and one wrong link (two
+// points on the two sides of a sheet thinner than the spacing: their PCA normals agree, their
+// outward normals do not) flips everything behind it. Every other k-nearest-neighbour link
+// that crosses the same cut of the tree then disagrees. For each tree link, the sum of
+// n_i . n_j over the links crossing its cut (through their lowest common ancestor) says how
+// well its subtree agrees with the rest; while some sum is below -1 (more disagreement than
+// one link's worth of agreement), the subtree of the worst is flipped. Returns the flips.
+long repairTreeCuts(std::vector<Eigen::Vector3d>& N, const std::vector<int>& offsets,
+                    const std::vector<int>& adjacent, const std::vector<int>& parent,
+                    const std::vector<int>& visit) {
+  const int n = static_cast<int>(N.size());
+  if (n < 3) return 0;
+  // Depths, binary lifting and a preorder (subtree = a range of it).
+  std::vector<int> depth(n, 0);
+  for (int v : visit)
+    if (parent[v] >= 0) depth[v] = depth[parent[v]] + 1;
+  int levels = 1;
+  while ((1 << levels) < n) ++levels;
+  std::vector<std::vector<int>> up(levels, std::vector<int>(n));
+  for (int v = 0; v < n; ++v) up[0][v] = parent[v] >= 0 ? parent[v] : v;
+  for (int k = 1; k < levels; ++k)
+    for (int v = 0; v < n; ++v) up[k][v] = up[k - 1][up[k - 1][v]];
+  auto lca = [&](int a, int b) {
+    if (depth[a] < depth[b]) std::swap(a, b);
+    for (int k = levels - 1; k >= 0; --k)
+      if (depth[a] - (1 << k) >= depth[b]) a = up[k][a];
+    if (a == b) return a;
+    for (int k = levels - 1; k >= 0; --k)
+      if (up[k][a] != up[k][b]) {
+        a = up[k][a];
+        b = up[k][b];
+      }
+    return up[0][a];
+  };
+  std::vector<int> child_offsets(n + 1, 0), children(n), pre(n), size(n, 1);
+  for (int v = 0; v < n; ++v)
+    if (parent[v] >= 0) ++child_offsets[parent[v] + 1];
+  for (int v = 0; v < n; ++v) child_offsets[v + 1] += child_offsets[v];
+  {
+    std::vector<int> fill(child_offsets.begin(), child_offsets.end() - 1);
+    for (int v : visit)
+      if (parent[v] >= 0) children[fill[parent[v]]++] = v;
+  }
+  for (auto it = visit.rbegin(); it != visit.rend(); ++it)
+    if (parent[*it] >= 0) size[parent[*it]] += size[*it];
+  {
+    int next = 0;
+    std::vector<int> stack;
+    for (int r : visit) {
+      if (parent[r] >= 0) continue;
+      stack.push_back(r);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        pre[v] = next++;
+        for (int c = child_offsets[v]; c < child_offsets[v + 1]; ++c) stack.push_back(children[c]);
+      }
+    }
+  }
+  std::vector<int> by_pre(n);
+  for (int v = 0; v < n; ++v) by_pre[pre[v]] = v;
+  std::vector<int> meet;  // the lowest common ancestor of every link, once
+  meet.reserve(adjacent.size() / 2);
+  for (int i = 0; i < n; ++i)
+    for (int a = offsets[i]; a < offsets[i + 1]; ++a)
+      if (adjacent[a] > i) meet.push_back(lca(i, adjacent[a]));
+  long flips = 0;
+  std::vector<double> cut(n);
+  for (int round = 0; round < 64; ++round) {
+    std::fill(cut.begin(), cut.end(), 0.0);
+    std::size_t e = 0;
+    for (int i = 0; i < n; ++i)
+      for (int a = offsets[i]; a < offsets[i + 1]; ++a) {
+        const int j = adjacent[a];
+        if (j <= i) continue;
+        const double agree = N[i].dot(N[j]);
+        cut[i] += agree;
+        cut[j] += agree;
+        cut[meet[e++]] -= 2 * agree;
+      }
+    for (auto it = visit.rbegin(); it != visit.rend(); ++it)
+      if (parent[*it] >= 0) cut[parent[*it]] += cut[*it];
+    int worst = -1;
+    for (int v = 0; v < n; ++v)
+      if (parent[v] >= 0 && cut[v] < -1.0 && (worst < 0 || cut[v] < cut[worst])) worst = v;
+    if (worst < 0) break;
+    for (int q = pre[worst]; q < pre[worst] + size[worst]; ++q) N[by_pre[q]] = -N[by_pre[q]];
+    flips += size[worst];
+  }
+  return flips;
+}
 }  // namespace
 
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
@@ -126,7 +217,8 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return cloud.points[a].z() > cloud.points[b].z(); });
   std::vector<char> done(n, 0);
-  std::vector<int> part(n, -1);
+  std::vector<int> part(n, -1), parent(n, -1), visit;
+  visit.reserve(n);
   long flips = 0;
   int parts = 0;
   using Item = std::pair<double, std::pair<int, int>>;  // weight, (from, to)
@@ -142,6 +234,8 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
       if (done[v]) continue;
       done[v] = 1;
       part[v] = parts;
+      visit.push_back(v);
+      if (v != from) parent[v] = from;
       if (v != from && N[from].dot(N[v]) < 0) {
         N[v] = -N[v];
         ++flips;
@@ -153,6 +247,7 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
     }
     ++parts;
   }
+  flips += repairTreeCuts(N, offsets, adjacent, parent, visit);
   // Outward per part: normals point away from the part's centroid on the whole.
   std::vector<Eigen::Vector3d> centroid(parts, Eigen::Vector3d::Zero());
   std::vector<long> count(parts, 0);

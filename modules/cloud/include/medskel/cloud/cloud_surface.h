@@ -82,7 +82,10 @@ struct CloudSurfaceReport {
  *  spanning tree of the k-nearest-neighbour graph whose edge weight is 1 - |n_i . n_j| plus
  *  |n_i . d_ij| (d_ij the unit direction between the points, so that links across a thin sheet
  *  cost more than links along it), starting in each part from its highest point with its normal
- *  up, then flipped per part so that sum n . (p - centroid) > 0 (outward). Points whose
+ *  up; then, while the graph links crossing some tree link's cut disagree with it on the whole
+ *  (sum of n_i . n_j below -1), the subtree of the worst is flipped (a wrong link across a thin
+ *  sheet flips everything behind it); then flipped per part so that sum n . (p - centroid) > 0
+ *  (outward). Points whose
  *  neighbourhood gives no normal get a zero normal. Returns the number of flips by the
  *  propagation; `parts` receives the number of connected parts. */
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
