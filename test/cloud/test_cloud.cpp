@@ -413,6 +413,7 @@ struct SharedCloud {
   const char* file;
   int genus;
 };
+void PrintTo(const SharedCloud& c, std::ostream* os) { *os << c.file; }
 class SharedMeshClouds : public ::testing::TestWithParam<std::tuple<SharedCloud, double>> {};
 
 TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
