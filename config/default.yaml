@@ -44,6 +44,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
   poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)
   min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
+  unsupported_part_ratio: 3    # drop parts whose median distance to the points is over this x the largest part's; 0 = off
   coverage_distance: 0.02     # surface farther than this x diagonal from every point counts as uncovered ...
   max_uncovered: 0.25         # ... above this share the cloud does not enclose a volume (warning)
   noise_ratio: 0.3            # curve.noise_ratio on a cloud's surface (a scan's noise: its small balls do not steer); 0 = curve's

@@ -348,6 +348,35 @@ TEST(CloudCoverage, TooFewPointsOrNoExtentAreRefused) {
   EXPECT_THROW(runCloudPipeline(flat, PipelineParameters()), Error);
 }
 
+// A second part of the surface that the points do not support (a Poisson bubble) is dropped; a
+// second object that the points cover is kept. Two spheres of radius 1, 3 apart (642 vertices
+// each): points on both keep both; points on the first and on a sphere of radius 1.2 around the
+// second (every vertex of the second 0.2 from the nearest point, the first's 0) drop the second.
+TEST(CloudSurface, PartsThePointsDoNotSupportAreDropped) {
+  TriangleMesh two = shapes::sphere(1.0, 3);
+  const long one = static_cast<long>(two.vertices.size());
+  {
+    const TriangleMesh b = shapes::sphere(1.0, 3);
+    for (const auto& v : b.vertices) two.vertices.push_back(v + Eigen::Vector3d(3, 0, 0));
+    for (const Face& f : b.faces)
+      two.faces.push_back({f[0] + static_cast<int>(one), f[1] + static_cast<int>(one),
+                           f[2] + static_cast<int>(one)});
+  }
+  std::vector<Eigen::Vector3d> covered = two.vertices, shifted = two.vertices;
+  for (long i = one; i < static_cast<long>(shifted.size()); ++i)
+    shifted[i] = Eigen::Vector3d(3, 0, 0) + 1.2 * (shifted[i] - Eigen::Vector3d(3, 0, 0));
+  TriangleMesh a = two;
+  EXPECT_EQ(dropUnsupportedParts(a, covered, 3.0), 0);
+  EXPECT_EQ(a.vertices.size(), two.vertices.size());
+  TriangleMesh b = two;
+  EXPECT_EQ(dropUnsupportedParts(b, shifted, 0.0), 0);  // off
+  EXPECT_EQ(dropUnsupportedParts(b, shifted, 3.0), one);
+  ASSERT_EQ(static_cast<long>(b.vertices.size()), one);
+  for (const auto& v : b.vertices) EXPECT_LT(v.x(), 1.5);  // the first sphere is left
+  EXPECT_EQ(computeStatistics(b).genus, 0);
+  EXPECT_EQ(computeStatistics(b).components, 1);
+}
+
 // A scan of several objects: one graph component per object, each object's cycles. A torus
 // (genus 1), a capsule and a double torus (genus 2), apart by about a torus' width, sampled
 // without normals into one cloud: 3 components, 3 cycles, every node inside one of the meshes,
@@ -406,9 +435,11 @@ TEST(CloudComponents, EveryObjectOfAScanGetsItsOwnSkeleton) {
 // cycles = the mesh's genus, one component, >= 95% of the nodes inside the mesh. Before the
 // orientation's tree cuts were repaired (estimateOrientedNormals), the noisy fertility cloud's
 // surface had genus 7 and its graph 6 cycles with 85.5% inside, the noisy elephant's surface
-// was open (4 cycles, 78.6% inside). Not asserted, measured and printed: the Hausdorff distance
-// to the mesh's own graph (0.01 to 0.12 of the diagonal; README Known gaps lists every shared
-// mesh and variant, with the ones whose topology the cloud path still loses).
+// was open (4 cycles, 78.6% inside). Before parts far from the points were dropped
+// (dropUnsupportedParts), both cow clouds' graphs had two components. Not asserted, measured and
+// printed: the Hausdorff distance to the mesh's own graph (0.01 to 0.12 of the diagonal; README
+// Known gaps lists every shared mesh and variant, with the ones whose topology the cloud path still
+// loses).
 struct SharedCloud {
   const char* file;
   int genus;
@@ -449,7 +480,8 @@ INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshClouds,
                                                               SharedCloud{"bob_tri.obj", 1},
                                                               SharedCloud{"elephant.off", 3},
                                                               SharedCloud{"fertility.obj", 4},
-                                                              SharedCloud{"armadillo.off", 0}),
+                                                              SharedCloud{"armadillo.off", 0},
+                                                              SharedCloud{"cow.off", 0}),
                                             ::testing::Values(0.0, 0.005)),
                          [](const ::testing::TestParamInfo<std::tuple<SharedCloud, double>>& info) {
                            std::string name = std::get<0>(info.param).file;

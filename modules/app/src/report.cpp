@@ -139,6 +139,7 @@ std::string RunReport::toJson() const {
       << ", \"surface_components\": " << k.surface_components
       << ", \"surface_genus\": " << k.surface_genus
       << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
+      << ", \"unsupported_part_vertices\": " << k.unsupported_part_vertices
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false") << "},\n";
   }
@@ -315,6 +316,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.surface_components = k["surface_components"].as<long>(0);
       c.surface_genus = k["surface_genus"].as<long>(-1);
       c.dropped_component_vertices = k["dropped_component_vertices"].as<long>(0);
+      c.unsupported_part_vertices = k["unsupported_part_vertices"].as<long>(0);
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
     }

@@ -510,6 +510,7 @@ class ItemRun {
     k.surface_components = c.surface_components;
     k.surface_genus = c.surface_genus;
     k.dropped_component_vertices = c.dropped_component_vertices;
+    k.unsupported_part_vertices = c.unsupported_part_vertices;
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
     rep.input.file_vertices = cloud_read_.points_read;

@@ -411,6 +411,13 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
   R.dropped_component_vertices = dropSmallComponents(
       mesh, static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())));
+  {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(cloud->size());
+    for (const auto& q : *cloud) points.push_back(q.getVector3fMap().cast<double>() + origin);
+    R.unsupported_part_vertices =
+        dropUnsupportedParts(mesh, points, P.unsupported_part_ratio, threads);
+  }
   MeshCleaningReport cleaning;
   cleanMesh(mesh, cleaning, what + " (reconstructed surface)");
   for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
@@ -434,6 +441,61 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     R.warnings.push_back(text);
   }
   return mesh;
+}
+
+long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& points,
+                          double ratio, int threads) {
+  if (!(ratio > 0) || points.empty()) return 0;
+  int count = 0;
+  const std::vector<int> label = vertexComponents(mesh, &count);
+  if (count <= 1) return 0;
+  const Eigen::Vector3d origin = boxCentre(points);
+  std::vector<float> xyz;
+  xyz.reserve(3 * points.size());
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = p - origin;
+    xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
+  }
+  const KdTree3f tree(xyz.data(), points.size());
+  std::vector<float> dist(mesh.vertices.size(), 0.f);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
+    const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
+    float d2 = 0;
+    tree.nearest(q.data(), &d2);
+    dist[v] = std::sqrt(d2);
+  }
+  std::vector<std::vector<float>> part(count);
+  for (std::size_t v = 0; v < label.size(); ++v) part[label[v]].push_back(dist[v]);
+  std::vector<float> median(count, 0.f);
+  int largest = 0;
+  for (int l = 0; l < count; ++l) {
+    auto& d = part[l];
+    if (d.size() > part[largest].size()) largest = l;
+    if (d.empty()) continue;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    median[l] = d[d.size() / 2];
+  }
+  std::vector<char> drop(count, 0);
+  bool any = false;
+  for (int l = 0; l < count; ++l)
+    if (l != largest && median[l] > ratio * median[largest]) drop[l] = any = true;
+  if (!any) return 0;
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  TriangleMesh kept;
+  long dropped = 0;
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (drop[label[v]]) {
+      ++dropped;
+      continue;
+    }
+    remap[v] = static_cast<int>(kept.vertices.size());
+    kept.vertices.push_back(mesh.vertices[v]);
+  }
+  for (const Face& f : mesh.faces)
+    if (remap[f[0]] >= 0) kept.faces.push_back({remap[f[0]], remap[f[1]], remap[f[2]]});
+  mesh = std::move(kept);
+  return dropped;
 }
 
 std::vector<int> nearestVertices(const TriangleMesh& mesh,

@@ -41,6 +41,7 @@ struct RunReport {
     int orientation_parts = 0;
     std::string surface;  ///< how the surface was made, e.g. "poisson depth 7"
     long surface_vertices = 0, surface_faces = 0, dropped_component_vertices = 0;
+    long unsupported_part_vertices = 0;  ///< in surface parts far from the points
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
   } cloud;

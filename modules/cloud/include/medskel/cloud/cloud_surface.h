@@ -32,6 +32,10 @@ struct CloudParameters {
   /// Parts of the reconstructed surface with fewer than this fraction of its vertices are
   /// dropped (Poisson's spurious bubbles).
   double min_component_fraction = 0.01;
+  /// A part of the reconstructed surface (not the largest) whose median distance to the points
+  /// exceeds this many times the largest part's is not supported by the points (a bubble that
+  /// Poisson closed where the normals disagree) and is dropped; 0 = off.
+  double unsupported_part_ratio = 3.0;
   /// Coverage check: the share of the surface's vertices farther than `coverage_distance` from
   /// every point; above `max_uncovered` the cloud does not enclose a volume (one side of an
   /// object, a flat patch) and the result is a best effort, with a warning.
@@ -54,6 +58,7 @@ struct CloudParameters {
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
     v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
+    v("unsupported_part_ratio", &P::unsupported_part_ratio, 0, kUnbounded, true);
     v("coverage_distance", &P::coverage_distance, 0, 1, true);
     v("max_uncovered", &P::max_uncovered, 0, 1, false);
     v("noise_ratio", &P::noise_ratio, 0, 1, false);
@@ -72,11 +77,18 @@ struct CloudSurfaceReport {
   long surface_vertices = 0, surface_faces = 0;
   int surface_components = 0, surface_genus = -1;
   long dropped_component_vertices = 0;  ///< in parts below min_component_fraction
+  long unsupported_part_vertices = 0;   ///< in parts far from the points (unsupported_part_ratio)
   double uncovered_fraction = 0;        ///< surface vertices far from every point
   bool encloses_volume = true;
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
   std::vector<std::string> warnings;
 };
+
+/** Drops the parts of `mesh` (face-connected, other than the largest) whose median distance from
+ *  a vertex to the nearest of `points` exceeds `ratio` x the largest part's: surfaces that
+ *  Poisson closed where no points are. Returns the vertices dropped; ratio <= 0 drops none. */
+long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& points,
+                          double ratio, int threads = 0);
 
 /** Unit normals for `cloud` (none given): PCA of the k nearest points, oriented along a minimum
  *  spanning tree of the k-nearest-neighbour graph whose edge weight is 1 - |n_i . n_j| plus
@@ -85,9 +97,8 @@ struct CloudSurfaceReport {
  *  up; then, while the graph links crossing some tree link's cut disagree with it on the whole
  *  (sum of n_i . n_j below -1), the subtree of the worst is flipped (a wrong link across a thin
  *  sheet flips everything behind it); then flipped per part so that sum n . (p - centroid) > 0
- *  (outward). Points whose
- *  neighbourhood gives no normal get a zero normal. Returns the number of flips by the
- *  propagation; `parts` receives the number of connected parts. */
+ *  (outward). Points whose neighbourhood gives no normal get a zero normal. Returns the number of
+ * flips by the propagation; `parts` receives the number of connected parts. */
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
                              int threads, int* parts = nullptr);
 
