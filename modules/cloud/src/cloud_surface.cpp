@@ -41,28 +41,36 @@ Eigen::Vector3d boxCentre(const std::vector<Eigen::Vector3d>& points) {
 }
 
 // Keeps the parts of `mesh` (face-connected) with at least `min_vertices` vertices.
-long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
-  int count = 0;
-  const std::vector<int> label = vertexComponents(mesh, &count);
-  if (count <= 1) return 0;
-  std::vector<long> size(count, 0);
-  for (int l : label) ++size[l];
+// Removes the parts of `mesh` whose label (per vertex) is marked in `drop`, unless that would
+// leave nothing. Returns the vertices removed.
+long dropParts(TriangleMesh& mesh, const std::vector<int>& label, const std::vector<char>& drop) {
   std::vector<int> remap(mesh.vertices.size(), -1);
   TriangleMesh kept;
   long dropped = 0;
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-    if (size[label[v]] < min_vertices) {
+    if (drop[label[v]]) {
       ++dropped;
       continue;
     }
     remap[v] = static_cast<int>(kept.vertices.size());
     kept.vertices.push_back(mesh.vertices[v]);
   }
-  if (kept.vertices.empty()) return 0;  // nothing large: keep all rather than nothing
+  if (kept.vertices.empty() || dropped == 0) return 0;  // keep all rather than nothing
   for (const Face& f : mesh.faces)
     if (remap[f[0]] >= 0) kept.faces.push_back({remap[f[0]], remap[f[1]], remap[f[2]]});
   mesh = std::move(kept);
   return dropped;
+}
+
+long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
+  int count = 0;
+  const std::vector<int> label = vertexComponents(mesh, &count);
+  if (count <= 1) return 0;
+  std::vector<long> size(count, 0);
+  for (int l : label) ++size[l];
+  std::vector<char> drop(count, 0);
+  for (int l = 0; l < count; ++l) drop[l] = size[l] < min_vertices;
+  return dropParts(mesh, label, drop);
 }
 
 // The spanning tree fixes every sign through one chain of links, and one wrong link (two
@@ -477,25 +485,8 @@ long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>
     median[l] = d[d.size() / 2];
   }
   std::vector<char> drop(count, 0);
-  bool any = false;
-  for (int l = 0; l < count; ++l)
-    if (l != largest && median[l] > ratio * median[largest]) drop[l] = any = true;
-  if (!any) return 0;
-  std::vector<int> remap(mesh.vertices.size(), -1);
-  TriangleMesh kept;
-  long dropped = 0;
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-    if (drop[label[v]]) {
-      ++dropped;
-      continue;
-    }
-    remap[v] = static_cast<int>(kept.vertices.size());
-    kept.vertices.push_back(mesh.vertices[v]);
-  }
-  for (const Face& f : mesh.faces)
-    if (remap[f[0]] >= 0) kept.faces.push_back({remap[f[0]], remap[f[1]], remap[f[2]]});
-  mesh = std::move(kept);
-  return dropped;
+  for (int l = 0; l < count; ++l) drop[l] = l != largest && median[l] > ratio * median[largest];
+  return dropParts(mesh, label, drop);
 }
 
 std::vector<int> nearestVertices(const TriangleMesh& mesh,
