@@ -40,7 +40,6 @@ Eigen::Vector3d boxCentre(const std::vector<Eigen::Vector3d>& points) {
   return 0.5 * (lo + hi);
 }
 
-// Keeps the parts of `mesh` (face-connected) with at least `min_vertices` vertices.
 // Removes the parts of `mesh` whose label (per vertex) is marked in `drop`, unless that would
 // leave nothing. Returns the vertices removed.
 long dropParts(TriangleMesh& mesh, const std::vector<int>& label, const std::vector<char>& drop) {
@@ -62,6 +61,7 @@ long dropParts(TriangleMesh& mesh, const std::vector<int>& label, const std::vec
   return dropped;
 }
 
+// Keeps the parts of `mesh` (face-connected) with at least `min_vertices` vertices.
 long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
   int count = 0;
   const std::vector<int> label = vertexComponents(mesh, &count);
