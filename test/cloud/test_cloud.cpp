@@ -3,6 +3,7 @@
 // frames), must give the skeleton of the mesh they were sampled from.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -375,6 +376,92 @@ TEST(CloudSurface, PartsThePointsDoNotSupportAreDropped) {
   for (const auto& v : b.vertices) EXPECT_LT(v.x(), 1.5);  // the first sphere is left
   EXPECT_EQ(computeStatistics(b).genus, 0);
   EXPECT_EQ(computeStatistics(b).components, 1);
+}
+
+// The orientation tree's repair, on a tree with a wrong link planted: points of a sphere with
+// their outward normals, the 10-nearest-neighbour graph, a breadth-first tree; flipping a
+// subtree is what one wrong link of the propagation does. A consistent orientation is left
+// alone; one wrong link, behind it 5% to 30% of the points or a single leaf, is undone exactly.
+// (Several planted at once can stop the greedy repair short: three of these together left 867
+// of the 2,562 signs wrong. Real clouds have not shown it: see docs/algorithms.md.)
+TEST(CloudNormals, TreeCutRepairUndoesAWrongLink) {
+  const TriangleMesh sphere = shapes::sphere(1.0, 4);
+  const std::vector<Eigen::Vector3d>& P = sphere.vertices;
+  const int n = static_cast<int>(P.size());
+  ASSERT_GT(n, 2000);
+  std::vector<std::vector<int>> rows(n);
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::pair<double, int>> d;
+    for (int j = 0; j < n; ++j)
+      if (j != i) d.push_back({(P[i] - P[j]).squaredNorm(), j});
+    std::partial_sort(d.begin(), d.begin() + 10, d.end());
+    for (int k = 0; k < 10; ++k) {
+      rows[i].push_back(d[k].second);
+      rows[d[k].second].push_back(i);
+    }
+  }
+  std::vector<int> offsets(1, 0), adjacent;
+  for (auto& r : rows) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+    adjacent.insert(adjacent.end(), r.begin(), r.end());
+    offsets.push_back(static_cast<int>(adjacent.size()));
+  }
+  std::vector<int> parent(n, -1), visit{0}, size(n, 1);
+  std::vector<char> seen(n, 0);
+  seen[0] = 1;
+  for (std::size_t q = 0; q < visit.size(); ++q)
+    for (int a = offsets[visit[q]]; a < offsets[visit[q] + 1]; ++a)
+      if (!seen[adjacent[a]]) {
+        seen[adjacent[a]] = 1;
+        parent[adjacent[a]] = visit[q];
+        visit.push_back(adjacent[a]);
+      }
+  ASSERT_EQ(static_cast<int>(visit.size()), n);
+  for (auto it = visit.rbegin(); it != visit.rend(); ++it)
+    if (parent[*it] >= 0) size[parent[*it]] += size[*it];
+  auto inside = [&](int v, int root) {  // v in root's subtree
+    for (; v >= 0; v = parent[v])
+      if (v == root) return true;
+    return false;
+  };
+  // Two subtrees of 5% to 30% of the points (disjoint), and one lone point.
+  std::vector<int> planted;
+  for (int v : visit) {
+    if (size[v] < n / 20 || size[v] > 3 * n / 10) continue;
+    if (!planted.empty() && (inside(v, planted[0]) || inside(planted[0], v))) continue;
+    planted.push_back(v);
+    if (planted.size() == 2) break;
+  }
+  ASSERT_EQ(planted.size(), 2u);
+  int lone = -1;
+  for (auto it = visit.rbegin(); it != visit.rend() && lone < 0; ++it)
+    if (!inside(*it, planted[0]) && !inside(*it, planted[1])) lone = *it;
+  ASSERT_EQ(size[lone], 1);
+  planted.push_back(lone);
+
+  std::vector<Eigen::Vector3d> N = P;  // the outward normals of a unit sphere
+  EXPECT_EQ(detail::repairTreeCuts(N, offsets, adjacent, parent, visit), 0);
+  auto plant = [&](std::vector<int> roots) {
+    long wrong = 0;
+    for (int v = 0; v < n; ++v)
+      for (int r : roots)
+        if (inside(v, r)) {
+          N[v] = -N[v];
+          ++wrong;
+        }
+    return wrong;
+  };
+  auto outward = [&] {
+    int count = 0;
+    for (int v = 0; v < n; ++v) count += N[v].dot(P[v]) > 0;
+    return count;
+  };
+  for (int r : planted) {
+    const long wrong = plant({r});
+    EXPECT_EQ(detail::repairTreeCuts(N, offsets, adjacent, parent, visit), wrong) << r;
+    EXPECT_EQ(outward(), n) << r;
+  }
 }
 
 // A scan of several objects: one graph component per object, each object's cycles. A torus

@@ -61,25 +61,72 @@ long dropParts(TriangleMesh& mesh, const std::vector<int>& label, const std::vec
   return dropped;
 }
 
-// Keeps the parts of `mesh` (face-connected) with at least `min_vertices` vertices.
-long dropSmallComponents(TriangleMesh& mesh, long min_vertices) {
-  int count = 0;
-  const std::vector<int> label = vertexComponents(mesh, &count);
-  if (count <= 1) return 0;
-  std::vector<long> size(count, 0);
-  for (int l : label) ++size[l];
+// Marks the parts (labels 0 .. count - 1 per vertex of `mesh`) other than the largest whose
+// median distance from a vertex to the nearest point of `tree` exceeds `ratio` x the largest
+// part's. The tree holds the points in the frame centred on `origin`.
+std::vector<char> unsupportedParts(const TriangleMesh& mesh, const std::vector<int>& label,
+                                   int count, const KdTree3f& tree, const Eigen::Vector3d& origin,
+                                   double ratio, int threads) {
   std::vector<char> drop(count, 0);
-  for (int l = 0; l < count; ++l) drop[l] = size[l] < min_vertices;
-  return dropParts(mesh, label, drop);
+  if (count <= 1 || !(ratio > 0)) return drop;
+  std::vector<float> dist(mesh.vertices.size(), 0.f);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
+    const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
+    float d2 = 0;
+    tree.nearest(q.data(), &d2);
+    dist[v] = std::sqrt(d2);
+  }
+  std::vector<std::vector<float>> part(count);
+  for (std::size_t v = 0; v < label.size(); ++v) part[label[v]].push_back(dist[v]);
+  std::vector<float> median(count, 0.f);
+  int largest = 0;
+  for (int l = 0; l < count; ++l) {
+    auto& d = part[l];
+    if (d.size() > part[largest].size()) largest = l;
+    if (d.empty()) continue;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    median[l] = d[d.size() / 2];
+  }
+  for (int l = 0; l < count; ++l) drop[l] = l != largest && median[l] > ratio * median[largest];
+  return drop;
 }
 
-// The spanning tree fixes every sign through one chain of links, and one wrong link (two
-// points on the two sides of a sheet thinner than the spacing: their PCA normals agree, their
-// outward normals do not) flips everything behind it. Every other k-nearest-neighbour link
-// that crosses the same cut of the tree then disagrees. For each tree link, the sum of
-// n_i . n_j over the links crossing its cut (through their lowest common ancestor) says how
-// well its subtree agrees with the rest; while some sum is below -1 (more disagreement than
-// one link's worth of agreement), the subtree of the worst is flipped. Returns the flips.
+// Drops, in one pass over one labelling, the parts of the Poisson surface with fewer than
+// `min_vertices` vertices and the others the points do not support (unsupportedParts; the
+// cleaned cloud, in the frame centred on `origin`). Counts each kind in the report.
+void dropSpuriousParts(TriangleMesh& mesh, const pcl::PointCloud<pcl::PointNormal>& cloud,
+                       const Eigen::Vector3d& origin, long min_vertices, double ratio, int threads,
+                       CloudSurfaceReport& R) {
+  R.dropped_component_vertices = R.unsupported_part_vertices = 0;
+  int count = 0;
+  const std::vector<int> label = vertexComponents(mesh, &count);
+  if (count <= 1) return;
+  std::vector<long> size(count, 0);
+  for (int l : label) ++size[l];
+  // A part too small to keep has no say in which parts the points support.
+  std::vector<char> drop(count, 0);
+  for (int l = 0; l < count; ++l) drop[l] = size[l] < min_vertices;
+  const KdTree3f tree(cloud[0].data, cloud.size(), sizeof(pcl::PointNormal) / sizeof(float));
+  const std::vector<char> unsupported =
+      unsupportedParts(mesh, label, count, tree, origin, ratio, threads);
+  long small = 0, unsupported_vertices = 0;
+  for (int l = 0; l < count; ++l) {
+    if (drop[l])
+      small += size[l];
+    else if (unsupported[l])
+      unsupported_vertices += size[l];
+    drop[l] = drop[l] || unsupported[l];
+  }
+  if (dropParts(mesh, label, drop) == 0) return;  // nothing would be left: all kept
+  R.dropped_component_vertices = small;
+  R.unsupported_part_vertices = unsupported_vertices;
+}
+
+}  // namespace
+
+namespace detail {
+
 long repairTreeCuts(std::vector<Eigen::Vector3d>& N, const std::vector<int>& offsets,
                     const std::vector<int>& adjacent, const std::vector<int>& parent,
                     const std::vector<int>& visit) {
@@ -164,7 +211,8 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& N, const std::vector<int>& off
   }
   return flips;
 }
-}  // namespace
+
+}  // namespace detail
 
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
                              int threads, int* parts_out) {
@@ -255,7 +303,7 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
     }
     ++parts;
   }
-  flips += repairTreeCuts(N, offsets, adjacent, parent, visit);
+  flips += detail::repairTreeCuts(N, offsets, adjacent, parent, visit);
   // Outward per part: normals point away from the part's centroid on the whole.
   std::vector<Eigen::Vector3d> centroid(parts, Eigen::Vector3d::Zero());
   std::vector<long> count(parts, 0);
@@ -417,15 +465,9 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   t0 = std::chrono::steady_clock::now();
   TriangleMesh mesh = poissonSurface(cloud, P, origin);
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
-  R.dropped_component_vertices = dropSmallComponents(
-      mesh, static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())));
-  {
-    std::vector<Eigen::Vector3d> points;
-    points.reserve(cloud->size());
-    for (const auto& q : *cloud) points.push_back(q.getVector3fMap().cast<double>() + origin);
-    R.unsupported_part_vertices =
-        dropUnsupportedParts(mesh, points, P.unsupported_part_ratio, threads);
-  }
+  dropSpuriousParts(mesh, *cloud, origin,
+                    static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())),
+                    P.unsupported_part_ratio, threads, R);
   MeshCleaningReport cleaning;
   cleanMesh(mesh, cleaning, what + " (reconstructed surface)");
   for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
@@ -465,28 +507,7 @@ long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>
     xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
   }
   const KdTree3f tree(xyz.data(), points.size());
-  std::vector<float> dist(mesh.vertices.size(), 0.f);
-#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (long v = 0; v < static_cast<long>(mesh.vertices.size()); ++v) {
-    const Eigen::Vector3f q = (mesh.vertices[v] - origin).cast<float>();
-    float d2 = 0;
-    tree.nearest(q.data(), &d2);
-    dist[v] = std::sqrt(d2);
-  }
-  std::vector<std::vector<float>> part(count);
-  for (std::size_t v = 0; v < label.size(); ++v) part[label[v]].push_back(dist[v]);
-  std::vector<float> median(count, 0.f);
-  int largest = 0;
-  for (int l = 0; l < count; ++l) {
-    auto& d = part[l];
-    if (d.size() > part[largest].size()) largest = l;
-    if (d.empty()) continue;
-    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    median[l] = d[d.size() / 2];
-  }
-  std::vector<char> drop(count, 0);
-  for (int l = 0; l < count; ++l) drop[l] = l != largest && median[l] > ratio * median[largest];
-  return dropParts(mesh, label, drop);
+  return dropParts(mesh, label, unsupportedParts(mesh, label, count, tree, origin, ratio, threads));
 }
 
 std::vector<int> nearestVertices(const TriangleMesh& mesh,

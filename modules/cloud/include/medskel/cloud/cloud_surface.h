@@ -102,6 +102,24 @@ long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
                              int threads, int* parts = nullptr);
 
+namespace detail {
+
+/** The repair step of estimateOrientedNormals (public for its tests). The spanning tree fixes
+ *  every sign through one chain of links, and one wrong link (two points on the two sides of a
+ *  sheet thinner than the spacing: their PCA normals agree, their outward normals do not) flips
+ *  everything behind it; every other k-nearest-neighbour link across the same cut of the tree
+ *  then disagrees. For each tree link, the sum of n_i . n_j over the graph links crossing its
+ *  cut (through their lowest common ancestor) says how well its subtree agrees with the rest;
+ *  while some sum is below -1 (more disagreement than one link's worth of agreement), the
+ *  subtree of the worst is flipped, at most 64 times. `offsets`/`adjacent`: the symmetric
+ *  neighbour graph (CSR, each link in both rows); `parent`: the tree (-1 at roots); `visit`:
+ *  an order with every parent before its children. Returns the normals flipped. */
+long repairTreeCuts(std::vector<Eigen::Vector3d>& normals, const std::vector<int>& offsets,
+                    const std::vector<int>& adjacent, const std::vector<int>& parent,
+                    const std::vector<int>& visit);
+
+}  // namespace detail
+
 /** The closed surface of a point cloud: downsampling, outlier removal, normals (estimated and
  *  oriented when absent), Poisson reconstruction, small parts dropped, then cleaned like a mesh
  *  file (consistent outward orientation, vertex normals). Works in a frame centred on the cloud,
