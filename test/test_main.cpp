@@ -19,6 +19,20 @@ std::string sharedMesh(const std::string& name) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0 ? path : "";
 }
+const std::vector<SharedMeshInfo>& sharedMeshes() {
+  static const std::vector<SharedMeshInfo> table = {
+      {"hand.off", 1197, 2390, 0},        {"elk.off", 1645, 3290, 1},
+      {"knot.off", 2080, 4160, 1},        {"elephant.off", 2775, 5558, 3},
+      {"cow.off", 2904, 5804, 0},         {"dino.off", 3916, 7828, 0},
+      {"bob_tri.obj", 5344, 10688, 1},    {"fertility.obj", 17827, 35666, 4},
+      {"armadillo.off", 26002, 52000, 0}, {"refined_elephant.off", 44460, 88928, 3}};
+  return table;
+}
+int sharedMeshGenus(const std::string& file) {
+  for (const auto& m : sharedMeshes())
+    if (file == m.file) return m.genus;
+  return -1000;
+}
 std::string tempDir() {
   static std::string dir;
   if (dir.empty()) {

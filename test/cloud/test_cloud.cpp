@@ -303,9 +303,7 @@ TEST(FarAway, TorusInDoublePrecision) {
 // mesh's diagonal (their sizes span 1 to 500 units).
 TEST(FarAway, SharedMeshesGiveTheTranslatedSkeleton) {
   for (const char* file : {"fertility.obj", "hand.off", "cow.off", "armadillo.off"}) {
-    const std::string path = test::sharedMesh(file);
-    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
-    SCOPED_TRACE(file);
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
     const TriangleMesh mesh = loadSurfaceMesh(path);
     const double diag = boundingBoxDiagonal(mesh.vertices);
     const double scale = std::exp2(std::round(std::log2(diag)));
@@ -527,17 +525,12 @@ TEST(CloudComponents, EveryObjectOfAScanGetsItsOwnSkeleton) {
 // printed: the Hausdorff distance to the mesh's own graph (0.01 to 0.12 of the diagonal; README
 // Known gaps lists every shared mesh and variant, with the ones whose topology the cloud path still
 // loses).
-struct SharedCloud {
-  const char* file;
-  int genus;
-};
-void PrintTo(const SharedCloud& c, std::ostream* os) { *os << c.file; }
-class SharedMeshClouds : public ::testing::TestWithParam<std::tuple<SharedCloud, double>> {};
+class SharedMeshClouds : public ::testing::TestWithParam<std::tuple<std::string, double>> {};
 
 TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
-  const auto [entry, noise] = GetParam();
-  const std::string path = test::sharedMesh(entry.file);
-  if (path.empty()) GTEST_SKIP() << "shared meshes not found";
+  const auto& [file, noise] = GetParam();
+  MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
+  const int genus = test::sharedMeshGenus(file);
   const TriangleMesh mesh = loadSurfaceMesh(path);
   shapes::CloudSampling s = sampling(false, noise);
   s.points = 30000;
@@ -554,24 +547,20 @@ TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
   std::printf(
       "shared cloud %-14s noise %.3f  surface V %ld genus %d  cycles %d/%d  comps %d  inside "
       "%.1f%%  hausdorff %.4f diag\n",
-      entry.file, noise, run.cloud.surface_vertices, run.cloud.surface_genus, g.cycles(),
-      entry.genus, g.components(), 100 * inside_share,
-      std::max(directed(a, b), directed(b, a)) / diag);
-  EXPECT_EQ(g.cycles(), entry.genus);
+      file.c_str(), noise, run.cloud.surface_vertices, run.cloud.surface_genus, g.cycles(), genus,
+      g.components(), 100 * inside_share, std::max(directed(a, b), directed(b, a)) / diag);
+  EXPECT_EQ(g.cycles(), genus);
   EXPECT_EQ(g.components(), 1);
   EXPECT_GE(inside_share, 0.95);
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshClouds,
-                         ::testing::Combine(::testing::Values(SharedCloud{"knot.off", 1},
-                                                              SharedCloud{"bob_tri.obj", 1},
-                                                              SharedCloud{"elephant.off", 3},
-                                                              SharedCloud{"fertility.obj", 4},
-                                                              SharedCloud{"armadillo.off", 0},
-                                                              SharedCloud{"cow.off", 0}),
-                                            ::testing::Values(0.0, 0.005)),
-                         [](const ::testing::TestParamInfo<std::tuple<SharedCloud, double>>& info) {
-                           std::string name = std::get<0>(info.param).file;
-                           name = name.substr(0, name.find('.'));
-                           return name + (std::get<1>(info.param) > 0 ? "_noise" : "_exact");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Meshes, SharedMeshClouds,
+    ::testing::Combine(::testing::Values<std::string>("knot.off", "bob_tri.obj", "elephant.off",
+                                                      "fertility.obj", "armadillo.off", "cow.off"),
+                       ::testing::Values(0.0, 0.005)),
+    [](const ::testing::TestParamInfo<std::tuple<std::string, double>>& info) {
+      std::string name = std::get<0>(info.param);
+      name = name.substr(0, name.find('.'));
+      return name + (std::get<1>(info.param) > 0 ? "_noise" : "_exact");
+    });

@@ -109,20 +109,13 @@ TEST(CurveSkeleton, AdvectionStaysOnTheSurfaceSkeleton) {
 // knot 300, elephant 318; before them elk had 4 of 325 outside, on resampled chords of long
 // graph edges).
 TEST(CurveSkeleton, RealMeshesHaveTheirGenusInCycles) {
-  struct Case {
-    const char* file;
-    int genus;
-  };
-  for (const Case& c :
-       {Case{"hand.off", 0}, Case{"elk.off", 1}, Case{"knot.off", 1}, Case{"elephant.off", 3}}) {
-    const std::string path = test::sharedMesh(c.file);
-    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
-    SCOPED_TRACE(c.file);
+  for (const char* file : {"hand.off", "elk.off", "knot.off", "elephant.off"}) {
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
     const TriangleMesh mesh = loadSurfaceMesh(path);
     const auto res = run(mesh);
     const CurveSkeleton& cs = res.curve_skeleton;
     EXPECT_EQ(cs.components(), 1);
-    EXPECT_EQ(cs.cycles(), c.genus);
+    EXPECT_EQ(cs.cycles(), test::sharedMeshGenus(file));
     std::size_t inside = 0;
     for (const auto& p : cs.nodes) inside += insideClosedMesh(p, mesh) ? 1 : 0;
     EXPECT_GE(inside, 0.98 * cs.nodes.size());

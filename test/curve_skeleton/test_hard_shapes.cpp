@@ -203,9 +203,7 @@ TEST(HardShapes, ThinLatticeAndBallJoint) {
 // outside; those are left out here and listed in the note.
 TEST(HardShapes, DecimatedSharedMeshes) {
   for (const char* file : {"armadillo.off", "fertility.obj", "refined_elephant.off"}) {
-    const std::string path = test::sharedMesh(file);
-    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
-    SCOPED_TRACE(file);
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
     const TriangleMesh mesh = loadSurfaceMesh(path);
     const int genus = computeStatistics(mesh).genus;
     const TriangleMesh coarse = shapes::decimate(mesh, static_cast<long>(mesh.faces.size() / 10));
@@ -219,9 +217,7 @@ TEST(HardShapes, DecimatedSharedMeshes) {
 // at least 98% (elephant 98.5%, elk 98.8% measured: chords of long edges through thin parts).
 TEST(HardShapes, SharedMeshesHaveNoBurstsAndEmptyBalls) {
   for (const char* file : {"armadillo.off", "fertility.obj", "cow.off", "hand.off"}) {
-    const std::string path = test::sharedMesh(file);
-    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
-    SCOPED_TRACE(file);
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
     const TriangleMesh mesh = loadSurfaceMesh(path);
     expectSound(measure(file, mesh), computeStatistics(mesh).genus, 0.98);
   }

@@ -221,27 +221,16 @@ TEST(AtomicWrite, FailureLeavesNoFileBehind) {
 
 // The shared real meshes load closed, manifold, with the sizes and genus of SOURCES.md.
 TEST(RealMeshes, LoadWithDocumentedTopology) {
-  struct Expect {
-    const char* file;
-    long v, f;
-    int genus;
-  };
-  const Expect table[] = {
-      {"hand.off", 1197, 2390, 0},        {"elk.off", 1645, 3290, 1},
-      {"knot.off", 2080, 4160, 1},        {"elephant.off", 2775, 5558, 3},
-      {"cow.off", 2904, 5804, 0},         {"dino.off", 3916, 7828, 0},
-      {"bob_tri.obj", 5344, 10688, 1},    {"fertility.obj", 17827, 35666, 4},
-      {"armadillo.off", 26002, 52000, 0}, {"refined_elephant.off", 44460, 88928, 3}};
   int loaded = 0;
-  for (const auto& e : table) {
+  for (const auto& e : test::sharedMeshes()) {
     const std::string path = test::sharedMesh(e.file);
     if (path.empty()) continue;
     SCOPED_TRACE(e.file);
     MeshCleaningReport r;
     const TriangleMesh m = loadSurfaceMesh(path, &r);
     const auto s = computeStatistics(m);
-    EXPECT_EQ(s.vertices, e.v);
-    EXPECT_EQ(s.faces, e.f);
+    EXPECT_EQ(s.vertices, e.vertices);
+    EXPECT_EQ(s.faces, e.faces);
     EXPECT_EQ(s.genus, e.genus);
     EXPECT_EQ(s.components, 1);
     EXPECT_GT(signedVolume(m), 0.0);

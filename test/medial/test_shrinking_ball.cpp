@@ -286,9 +286,7 @@ TEST(ShrinkingBallMedialAxis, RefusesToRunWithoutInputOrWithBadParameters) {
 // bounding box with a radius below half the diagonal.
 TEST(ShrinkingBallMedialAxis, RealMeshesGiveBallsForNearlyEveryVertex) {
   for (const char* name : {"hand.off", "elk.off", "bob_tri.obj"}) {
-    const std::string path = test::sharedMesh(name);
-    if (path.empty()) GTEST_SKIP() << "shared meshes not found";
-    SCOPED_TRACE(name);
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, name);
     const TriangleMesh mesh = loadSurfaceMesh(path);
     const double diag = boundingBoxDiagonal(mesh.vertices);
     const auto cloud = medialAxis(mesh);
