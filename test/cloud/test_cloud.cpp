@@ -28,7 +28,8 @@ namespace {
 // <= 0.017, <= 0.012; before the advection left noise balls out and tips were trimmed, the noisy
 // ellipsoid gave 0.14 and the capsule with uneven density 0.034). Not met: the double torus
 // (0.009 to 0.030: its two junctions sit on a saddle of the surface skeleton, where the mesh's
-// own graph is off the symmetry plane by 1.2% of the diagonal) and the box (0.04 to 0.16: Poisson
+// own graph and its mirror image in the symmetry plane are 3.7% of the diagonal apart, the
+// clouds' 0.7% to 2.2%) and the box (0.04 to 0.16: Poisson
 // rounds the corners its corner branches run to, and the flat box's graph is the leftover of a
 // sheet, whose junction of 12 spokes keeps 6 (max_junction_degree), not the same 6 on the mesh
 // and on a cloud). The capsule is meshed finely enough for its own graph to be a
@@ -460,6 +461,50 @@ TEST(CloudNormals, TreeCutRepairUndoesAWrongLink) {
     EXPECT_EQ(detail::repairTreeCuts(N, offsets, adjacent, parent, visit), wrong) << r;
     EXPECT_EQ(outward(), n) << r;
   }
+}
+
+// The Poisson depth follows the cloud's noise: cells at least poisson_cell_noise (2.5) x the
+// noise estimate wide. A torus sampled exactly (15,000 points) measures a noise of 0.0004 x
+// its diagonal (its curvature over a neighbourhood) and keeps depth 7; with Gaussian noise of
+// 0.5% of the diagonal per coordinate, 0.0037 (the best plane takes some of it), and gets
+// depth 6. The cow's noisy cloud at depth 7 had genus 12 (measured), at the depth chosen 0.
+TEST(CloudSurface, NoiseSetsThePoissonDepth) {
+  const TriangleMesh torus = shapes::torus(1.0, 0.3, 96, 32);
+  for (const double noise : {0.0, 0.005}) {
+    SCOPED_TRACE(noise);
+    shapes::CloudSampling s;
+    s.points = 15000;
+    s.normals = false;
+    s.noise = noise;
+    CloudParameters P;
+    ASSERT_EQ(P.poisson_depth, 7);
+    CloudSurfaceReport R;
+    const TriangleMesh surface = reconstructCloudSurface(shapes::sampleCloud(torus, s), P, &R);
+    std::printf("torus cloud, noise %.3f: estimate %.5f x diagonal, depth %d, genus %d\n", noise,
+                R.noise, R.poisson_depth, R.surface_genus);
+    EXPECT_EQ(R.surface_genus, 1);
+    if (noise == 0) {
+      EXPECT_LT(R.noise, 0.0005);
+      EXPECT_EQ(R.poisson_depth, 7);
+    } else {
+      EXPECT_GT(R.noise, 0.5 * noise);
+      EXPECT_LT(R.noise, noise);
+      EXPECT_EQ(R.poisson_depth, 6);
+      P.poisson_cell_noise = 0;  // off: the depth asked for
+      reconstructCloudSurface(shapes::sampleCloud(torus, s), P, &R);
+      EXPECT_EQ(R.poisson_depth, 7);
+    }
+  }
+  MEDSKEL_SHARED_MESH_OR_SKIP(path, "cow.off");
+  shapes::CloudSampling s;
+  s.points = 30000;
+  s.normals = false;
+  s.noise = 0.005;
+  CloudSurfaceReport R;
+  reconstructCloudSurface(shapes::sampleCloud(loadSurfaceMesh(path), s), CloudParameters(), &R);
+  EXPECT_EQ(R.poisson_depth, 6);
+  EXPECT_EQ(R.surface_genus, 0);
+  EXPECT_EQ(R.surface_components, 1);
 }
 
 // A scan of several objects: one graph component per object, each object's cycles. A torus

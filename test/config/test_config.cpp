@@ -51,8 +51,8 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
                      EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
                      ++count;
                    });
-  EXPECT_EQ(count, 46);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
-                         // curve.noise_*, curve.tip_containment, and the twelve cloud.* keys
+  EXPECT_EQ(count, 47);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
+                         // curve.noise_*, curve.tip_containment, and the thirteen cloud.* keys
 }
 
 // Each stage class's defaults are the pipeline's and config/default.yaml's: the class

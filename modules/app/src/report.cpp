@@ -132,7 +132,7 @@ std::string RunReport::toJson() const {
       << ", \"normals\": " << jsonString(k.normals_given ? "given" : "estimated")
       << ", \"without_normal\": " << k.without_normal
       << ", \"normals_flipped\": " << k.normals_flipped
-      << ", \"orientation_parts\": " << k.orientation_parts
+      << ", \"orientation_parts\": " << k.orientation_parts << ", \"noise\": " << num(k.noise)
       << ", \"surface\": " << jsonString(k.surface)
       << ", \"surface_vertices\": " << k.surface_vertices
       << ", \"surface_faces\": " << k.surface_faces
@@ -310,6 +310,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.without_normal = k["without_normal"].as<long>(0);
       c.normals_flipped = k["normals_flipped"].as<long>(0);
       c.orientation_parts = k["orientation_parts"].as<int>(0);
+      c.noise = k["noise"].as<double>(0);
       c.surface = k["surface"].as<std::string>("");
       c.surface_vertices = k["surface_vertices"].as<long>(0);
       c.surface_faces = k["surface_faces"].as<long>(0);

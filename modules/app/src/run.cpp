@@ -504,7 +504,8 @@ class ItemRun {
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;
     k.orientation_parts = c.orientation_parts;
-    k.surface = "poisson depth " + std::to_string(config_.params.cloud.poisson_depth);
+    k.surface = "poisson depth " + std::to_string(c.poisson_depth);
+    k.noise = c.noise;
     k.surface_vertices = c.surface_vertices;
     k.surface_faces = c.surface_faces;
     k.surface_components = c.surface_components;

@@ -9,6 +9,7 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/poisson.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -376,10 +377,58 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudS
 }
 
 // Screened Poisson on the cloud (local frame), back in the cloud's frame (origin added).
-TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P,
+// The cloud's noise: the median over (at most about 20,000 of) the points of the RMS distance
+// of their k nearest points to the plane through those points' centroid that fits them best
+// (the square root of their covariance's smallest eigenvalue). A smooth surface sampled without
+// noise gives a small fraction of the spacing (its curvature over the neighbourhood).
+double cloudNoise(const Cloud& cloud, int k, int threads) {
+  const std::size_t n = cloud.size();
+  if (n < 4) return 0;
+  k = std::max(3, std::min<int>(k, static_cast<int>(n)));
+  constexpr std::size_t kStride = sizeof(pcl::PointNormal) / sizeof(float);
+  const KdTree3f tree(cloud[0].data, n, kStride);
+  const std::size_t step = std::max<std::size_t>(1, n / 20000);
+  const long queries = static_cast<long>((n + step - 1) / step);
+  std::vector<double> rms(queries, 0.0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long q = 0; q < queries; ++q) {
+    std::vector<int> idx(k);
+    std::vector<float> d2(k);
+    const int found = tree.knn(cloud[q * step].data, k, idx.data(), d2.data());
+    if (found < 3) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int j = 0; j < found; ++j) mean += cloud[idx[j]].getVector3fMap().cast<double>();
+    mean /= found;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < found; ++j) {
+      const Eigen::Vector3d d = cloud[idx[j]].getVector3fMap().cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov / found, Eigen::EigenvaluesOnly);
+    rms[q] = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  }
+  std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+  return rms[rms.size() / 2];
+}
+
+// The depth whose cells (pcl::Poisson's cube: 1.1 x the largest extent) are at least
+// `cell_noise` x `noise` wide, at most `depth`, at least 4.
+int poissonDepth(const Cloud& cloud, int depth, double noise, double cell_noise) {
+  if (!(cell_noise > 0) || !(noise > 0) || cloud.empty()) return depth;
+  Eigen::Vector3f lo = cloud[0].getVector3fMap(), hi = lo;
+  for (const auto& q : cloud) {
+    lo = lo.cwiseMin(q.getVector3fMap());
+    hi = hi.cwiseMax(q.getVector3fMap());
+  }
+  const double cube = 1.1 * static_cast<double>((hi - lo).maxCoeff());
+  while (depth > 4 && cube / std::ldexp(1.0, depth) < cell_noise * noise) --depth;
+  return depth;
+}
+
+TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P, int depth,
                             const Eigen::Vector3d& origin) {
   pcl::Poisson<pcl::PointNormal> poisson;
-  poisson.setDepth(P.poisson_depth);
+  poisson.setDepth(depth);
   poisson.setSamplesPerNode(static_cast<float>(P.poisson_samples_per_node));
   // One thread: PCL's Poisson solver sums in a thread-dependent order, and two threads gave two
   // different surfaces for the same cloud; the result must not depend on the machine.
@@ -463,7 +512,10 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();
-  TriangleMesh mesh = poissonSurface(cloud, P, origin);
+  const double noise = cloudNoise(*cloud, P.normal_neighbours, threads);
+  R.noise = noise / diag;
+  R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, noise, P.poisson_cell_noise);
+  TriangleMesh mesh = poissonSurface(cloud, P, R.poisson_depth, origin);
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
   dropSpuriousParts(mesh, *cloud, origin,
                     static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())),

@@ -44,6 +44,7 @@ struct RunReport {
     long unsupported_part_vertices = 0;  ///< in surface parts far from the points
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
+    double noise = 0;  ///< the noise estimate, x diagonal (sets the Poisson depth)
   } cloud;
   /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list
   /// "[a, b]" of words).

@@ -29,6 +29,13 @@ struct CloudParameters {
   /// cloud's largest extent) and the minimum number of points per octree node.
   int poisson_depth = 7;
   double poisson_samples_per_node = 1.5;
+  /// The octree's cells are kept at least this many times the cloud's noise wide: the depth is
+  /// lowered from poisson_depth (not below 4) until they are. The noise: the median over the
+  /// points of the RMS distance of their normal_neighbours nearest points to their best plane.
+  /// Finer cells follow the noise with tunnels and bubbles (clouds with 0.5% noise at depth 7:
+  /// cells 1.5 to 2.3 x the noise, six of ten shared meshes lost their genus; at depth 6, 3 to
+  /// 4.5 x, two). 0 = off (always poisson_depth).
+  double poisson_cell_noise = 2.5;
   /// Parts of the reconstructed surface with fewer than this fraction of its vertices are
   /// dropped (Poisson's spurious bubbles).
   double min_component_fraction = 0.01;
@@ -57,6 +64,7 @@ struct CloudParameters {
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
+    v("poisson_cell_noise", &P::poisson_cell_noise, 0, 100, false);
     v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
     v("unsupported_part_ratio", &P::unsupported_part_ratio, 0, kUnbounded, true);
     v("coverage_distance", &P::coverage_distance, 0, 1, true);
@@ -78,6 +86,8 @@ struct CloudSurfaceReport {
   int surface_components = 0, surface_genus = -1;
   long dropped_component_vertices = 0;  ///< in parts below min_component_fraction
   long unsupported_part_vertices = 0;   ///< in parts far from the points (unsupported_part_ratio)
+  double noise = 0;                     ///< the cloud's noise estimate, x diagonal
+  int poisson_depth = 0;                ///< the depth used (poisson_cell_noise may lower it)
   double uncovered_fraction = 0;        ///< surface vertices far from every point
   bool encloses_volume = true;
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
