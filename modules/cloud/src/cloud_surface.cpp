@@ -94,11 +94,10 @@ std::vector<char> unsupportedParts(const TriangleMesh& mesh, const std::vector<i
 }
 
 // Drops, in one pass over one labelling, the parts of the Poisson surface with fewer than
-// `min_vertices` vertices and the others the points do not support (unsupportedParts; the
-// cleaned cloud, in the frame centred on `origin`). Counts each kind in the report.
-void dropSpuriousParts(TriangleMesh& mesh, const pcl::PointCloud<pcl::PointNormal>& cloud,
-                       const Eigen::Vector3d& origin, long min_vertices, double ratio, int threads,
-                       CloudSurfaceReport& R) {
+// `min_vertices` vertices and the others the points do not support (unsupportedParts; `tree`:
+// the cleaned cloud, in the frame centred on `origin`). Counts each kind in the report.
+void dropSpuriousParts(TriangleMesh& mesh, const KdTree3f& tree, const Eigen::Vector3d& origin,
+                       long min_vertices, double ratio, int threads, CloudSurfaceReport& R) {
   R.dropped_component_vertices = R.unsupported_part_vertices = 0;
   int count = 0;
   const std::vector<int> label = vertexComponents(mesh, &count);
@@ -108,7 +107,6 @@ void dropSpuriousParts(TriangleMesh& mesh, const pcl::PointCloud<pcl::PointNorma
   // A part too small to keep has no say in which parts the points support.
   std::vector<char> drop(count, 0);
   for (int l = 0; l < count; ++l) drop[l] = size[l] < min_vertices;
-  const KdTree3f tree(cloud[0].data, cloud.size(), sizeof(pcl::PointNormal) / sizeof(float));
   const std::vector<char> unsupported =
       unsupportedParts(mesh, label, count, tree, origin, ratio, threads);
   long small = 0, unsupported_vertices = 0;
@@ -377,16 +375,15 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudS
 }
 
 // Screened Poisson on the cloud (local frame), back in the cloud's frame (origin added).
-// The cloud's noise: the median over (at most about 20,000 of) the points of the RMS distance
+// The cloud's noise (`tree`: the cloud's points): the median over (at most about 20,000 of)
+// the points of the RMS distance
 // of their k nearest points to the plane through those points' centroid that fits them best
 // (the square root of their covariance's smallest eigenvalue). A smooth surface sampled without
 // noise gives a small fraction of the spacing (its curvature over the neighbourhood).
-double cloudNoise(const Cloud& cloud, int k, int threads) {
+double cloudNoise(const Cloud& cloud, const KdTree3f& tree, int k, int threads) {
   const std::size_t n = cloud.size();
   if (n < 4) return 0;
   k = std::max(3, std::min<int>(k, static_cast<int>(n)));
-  constexpr std::size_t kStride = sizeof(pcl::PointNormal) / sizeof(float);
-  const KdTree3f tree(cloud[0].data, n, kStride);
   const std::size_t step = std::max<std::size_t>(1, n / 20000);
   const long queries = static_cast<long>((n + step - 1) / step);
   std::vector<double> rms(queries, 0.0);
@@ -455,12 +452,8 @@ TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P, i
 }
 
 // The share of the surface's vertices farther than coverage_distance from every point.
-double uncoveredFraction(const TriangleMesh& mesh, const Cloud& cloud, double distance,
+double uncoveredFraction(const TriangleMesh& mesh, const KdTree3f& tree, double distance,
                          const Eigen::Vector3d& origin, int threads) {
-  std::vector<float> xyz;
-  xyz.reserve(3 * cloud.size());
-  for (const auto& q : cloud) xyz.insert(xyz.end(), {q.x, q.y, q.z});
-  const KdTree3f tree(xyz.data(), cloud.size());
   const float limit2 = static_cast<float>(distance * distance);
   long far = 0;
 #pragma omp parallel for num_threads(threadCount(threads)) reduction(+ : far)
@@ -512,12 +505,14 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();
-  const double noise = cloudNoise(*cloud, P.normal_neighbours, threads);
+  // One kd-tree of the cleaned points (local frame) for the noise, the parts and the coverage.
+  const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
+  const double noise = cloudNoise(*cloud, tree, P.normal_neighbours, threads);
   R.noise = noise / diag;
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, noise, P.poisson_cell_noise);
   TriangleMesh mesh = poissonSurface(cloud, P, R.poisson_depth, origin);
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
-  dropSpuriousParts(mesh, *cloud, origin,
+  dropSpuriousParts(mesh, tree, origin,
                     static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())),
                     P.unsupported_part_ratio, threads, R);
   MeshCleaningReport cleaning;
@@ -530,8 +525,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   R.surface_components = stats.components;
   R.surface_genus = stats.genus;
 
-  R.uncovered_fraction =
-      uncoveredFraction(mesh, *cloud, P.coverage_distance * diag, origin, threads);
+  R.uncovered_fraction = uncoveredFraction(mesh, tree, P.coverage_distance * diag, origin, threads);
   if (R.uncovered_fraction > P.max_uncovered) {
     R.encloses_volume = false;
     char text[320];
