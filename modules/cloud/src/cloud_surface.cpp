@@ -104,7 +104,7 @@ void dropSpuriousParts(TriangleMesh& mesh, const KdTree3f& tree, const Eigen::Ve
   if (count <= 1) return;
   std::vector<long> size(count, 0);
   for (int l : label) ++size[l];
-  // A part too small to keep has no say in which parts the points support.
+  // A part too small to keep counts as small, whether the points support it or not.
   std::vector<char> drop(count, 0);
   for (int l = 0; l < count; ++l) drop[l] = size[l] < min_vertices;
   const std::vector<char> unsupported =
@@ -376,10 +376,10 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudS
 
 // Screened Poisson on the cloud (local frame), back in the cloud's frame (origin added).
 // The cloud's noise (`tree`: the cloud's points): the median over (at most about 20,000 of)
-// the points of the RMS distance
-// of their k nearest points to the plane through those points' centroid that fits them best
-// (the square root of their covariance's smallest eigenvalue). A smooth surface sampled without
-// noise gives a small fraction of the spacing (its curvature over the neighbourhood).
+// the points of the RMS distance of their k nearest points to the plane through those points'
+// centroid that fits them best (the square root of their covariance's smallest eigenvalue). A
+// smooth surface sampled without noise gives a small fraction of the spacing (its curvature
+// over the neighbourhood).
 double cloudNoise(const Cloud& cloud, const KdTree3f& tree, int k, int threads) {
   const std::size_t n = cloud.size();
   if (n < 4) return 0;
