@@ -35,6 +35,7 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
   node_spacing: 0.01          # spacing of the graph's nodes along branches, x diagonal
   max_junction_degree: 6      # a junction keeps at most this many branches (its least reaching leaf branches go); < 3 = off
   tip_containment: 0.02       # trim a leaf's end nodes whose ball lies inside another of its branch (to this x its radius): not maximal, not medial; 0 = off
+  branch_overlap: 0.5         # merge a leaf branch all of whose nodes lie within this x their radius of the rest of the graph (fans of parallel branches); 0 = off
 cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how they become a closed surface
   voxel_size: 0.002           # voxel-grid downsampling, cell x diagonal; 0 = off
   outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off

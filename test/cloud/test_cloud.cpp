@@ -29,13 +29,13 @@ namespace {
 // ellipsoid gave 0.14 and the capsule with uneven density 0.034). Not met: the double torus
 // (0.009 to 0.030: its two junctions sit on a saddle of the surface skeleton, where the mesh's
 // own graph and its mirror image in the symmetry plane are 3.7% of the diagonal apart, the
-// clouds' 0.7% to 2.2%) and the box (0.04 to 0.16: Poisson
-// rounds the corners its corner branches run to, and the flat box's graph is the leftover of a
-// sheet, whose junction of 12 spokes keeps 6 (max_junction_degree), not the same 6 on the mesh
-// and on a cloud). The capsule is meshed finely enough for its own graph to be a
-// reference (4,034 vertices): the capsule of 994 vertices (8 rings per cap) gave a graph
-// ending at |z| = 0.93 instead of 1 (at 4,034 vertices 0.997), which the clouds, closer to 1,
-// were then measured against (0.027 x diagonal on every variant).
+// clouds' 0.7% to 2.2%) and the box (0.04 to 0.17: the mesh's own
+// graph is a segment with one branch to each of the four corners, since fans of parallel
+// branches are merged (curve.branch_overlap); the clouds' graphs have three of the four). The
+// capsule is meshed finely enough for its own graph to be a reference (4,034 vertices): the capsule
+// of 994 vertices (8 rings per cap) gave a graph ending at |z| = 0.93 instead of 1 (at 4,034
+// vertices 0.997), which the clouds, closer to 1, were then measured against (0.027 x diagonal on
+// every variant).
 struct Shape {
   const char* name;
   TriangleMesh (*make)();

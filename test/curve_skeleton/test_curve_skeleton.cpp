@@ -82,6 +82,42 @@ TEST(CurveSkeleton, EllipsoidIsTheSegment) {
   }
 }
 
+// A flat box a x b x c (half-axes, a > b > 2c) is a sheet whose curve skeleton is its mid
+// rectangle's medial axis: a segment along x with junctions near x = +-(a - b) and one branch
+// from each to each of its two corners. Before leaf branches running along another were merged
+// (curve.branch_overlap) the corners had fans of near-parallel branches: 17, 7, 10 and 6 leaves
+// on these four boxes; now 4, one per quadrant, and two junctions of degree 3, one each side,
+// on the axis, |x| within 0.11 of a - b (measured 0.005 to 0.107).
+TEST(CurveSkeleton, FlatBoxIsASegmentWithACornerBranchEach) {
+  struct Box {
+    double a, b, c, cells;
+  };
+  for (const Box& box :
+       {Box{1, 0.6, 0.3, 12}, Box{1, 0.6, 0.3, 20}, Box{1, 0.5, 0.25, 16}, Box{1, 0.8, 0.2, 16}}) {
+    SCOPED_TRACE(testing::Message() << box.a << " x " << box.b << " x " << box.c << ", "
+                                    << box.cells << " cells per unit");
+    const CurveSkeleton cs = run(shapes::box(box.a, box.b, box.c, 1.0 / box.cells)).curve_skeleton;
+    EXPECT_EQ(cs.components(), 1);
+    EXPECT_EQ(cs.cycles(), 0);
+    std::vector<int> degree(cs.nodes.size(), 0);
+    for (const auto& [u, v] : cs.edges) ++degree[u], ++degree[v];
+    int quadrant_leaves[4] = {0, 0, 0, 0}, junctions[2] = {0, 0};
+    for (std::size_t i = 0; i < cs.nodes.size(); ++i) {
+      const Eigen::Vector3d& p = cs.nodes[i];
+      if (degree[i] == 1) ++quadrant_leaves[(p.x() > 0 ? 1 : 0) + (p.y() > 0 ? 2 : 0)];
+      if (degree[i] >= 3) {
+        EXPECT_EQ(degree[i], 3);
+        ++junctions[p.x() > 0 ? 1 : 0];
+        EXPECT_NEAR(std::abs(p.x()), box.a - box.b, 0.11);
+        EXPECT_LT(std::hypot(p.y(), p.z()), 0.05);
+      }
+    }
+    for (int q = 0; q < 4; ++q) EXPECT_EQ(quadrant_leaves[q], 1) << "quadrant " << q;
+    EXPECT_EQ(junctions[0], 1);
+    EXPECT_EQ(junctions[1], 1);
+  }
+}
+
 // Advection keeps every vertex on the surface-skeleton mesh it started from: the distance of
 // each advected vertex to the initial M_S (as a set of triangles) stays below 1% of the
 // diagonal; the Laplacian passes are the only moves off the fans.
@@ -544,6 +580,57 @@ TEST(GraphSteps, TrimNonMaximalTipsRemovesHooksInsideACapsBall) {
                                {{0, 1}, {1, 2}, {2, 3}, {3, 4}});
   EXPECT_EQ(trimNonMaximalTips(
                 cone, [](const Eigen::Vector3d& x) { return 0.5 * (1 - x.z()); }, 0.02),
+            0);
+}
+
+// Step 6 on a fan: a junction at the origin with three leaf branches to (1, 0.05, 0), (1, 0, 0)
+// and (1, -0.04, 0) (nodes 0.1 apart; at most 0.05 from each other), one to (0, 1, 0) and one to
+// (-2, 0, 0); radius 0.3 everywhere, so a node within 0.15 of the rest is covered. Two fan
+// branches go, the least reaching first: the one to (1, 0.05, 0) reaches furthest and stays; the
+// junction does not move and takes their vertices. Two parallel paths 0.05 apart, each its own
+// component, are never cut; 0 = off.
+TEST(GraphSteps, MergeRedundantBranchesKeepsOneOfAFan) {
+  const auto fan = [] {
+    std::vector<Eigen::Vector3d> pos{{0, 0, 0}};
+    std::vector<std::pair<int, int>> edges;
+    const auto arm = [&](const Eigen::Vector3d& tip, int steps) {
+      int prev = 0;
+      for (int k = 1; k <= steps; ++k) {
+        pos.push_back(tip * (double(k) / steps));
+        edges.emplace_back(prev, static_cast<int>(pos.size()) - 1);
+        prev = static_cast<int>(pos.size()) - 1;
+      }
+      return prev;
+    };
+    arm({1, 0.05, 0}, 10);         // nodes 1..10
+    arm({1, 0, 0}, 10);            // 11..20
+    arm({1, -0.04, 0}, 10);        // 21..30
+    arm({0, 1, 0}, 10);            // 31..40
+    arm({-2, 0, 0}, 20);           // 41..60
+    for (int p = 0; p < 2; ++p) {  // 61..65 and 66..70
+      for (int k = 0; k < 5; ++k) pos.emplace_back(0.2 * k, 5 + 0.05 * p, 0);
+      for (int k = 0; k < 4; ++k) edges.emplace_back(61 + 5 * p + k, 62 + 5 * p + k);
+    }
+    return graphOf(pos, edges);
+  };
+  const auto radius = [](const Eigen::Vector3d&) { return 0.3; };
+  SkeletonGraph g = fan();
+  EXPECT_EQ(mergeRedundantBranches(g, radius, 0.5), 2);
+  EXPECT_EQ(g.pos.size(), 71u - 20u);
+  EXPECT_EQ(g.cycles(), 0);
+  EXPECT_EQ(g.components(), 3);
+  const int junction = g.vertex_node[0];
+  EXPECT_EQ(g.pos[junction], Eigen::Vector3d(0, 0, 0));
+  for (int v = 11; v <= 30; ++v) EXPECT_EQ(g.vertex_node[v], junction) << v;
+  EXPECT_NEAR((g.pos[g.vertex_node[10]] - Eigen::Vector3d(1, 0.05, 0)).norm(), 0, 1e-12);
+  for (int v : {40, 60, 65, 70}) EXPECT_NE(g.vertex_node[v], junction);
+  SkeletonGraph off = fan();
+  EXPECT_EQ(mergeRedundantBranches(off, radius, 0), 0);
+  EXPECT_EQ(off.pos.size(), 71u);
+  // Radius 0.05: the fan's tips are 0.04 and 0.05 apart, beyond 0.025; nothing is redundant.
+  SkeletonGraph thin = fan();
+  EXPECT_EQ(mergeRedundantBranches(
+                thin, [](const Eigen::Vector3d&) { return 0.05; }, 0.5),
             0);
 }
 

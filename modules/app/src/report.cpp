@@ -194,7 +194,8 @@ std::string RunReport::toJson() const {
       << ", \"spurious_cycles_removed\": " << f.spurious_cycles_removed
       << ", \"branches_pruned\": " << f.branches_pruned
       << ", \"bursts_pruned\": " << f.bursts_pruned
-      << ", \"tip_nodes_trimmed\": " << f.tip_nodes_trimmed << "}";
+      << ", \"tip_nodes_trimmed\": " << f.tip_nodes_trimmed
+      << ", \"redundant_branches\": " << f.redundant_branches << "}";
   o << "},\n";
   o << "  \"stages\": [";
   for (std::size_t i = 0; i < stages.size(); ++i) {
@@ -383,6 +384,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
         f.branches_pruned = k["branches_pruned"].as<long>(0);
         f.bursts_pruned = k["bursts_pruned"].as<long>(0);
         f.tip_nodes_trimmed = k["tip_nodes_trimmed"].as<long>(0);
+        f.redundant_branches = k["redundant_branches"].as<long>(0);
       }
     }
     for (const auto& s : j["stages"])

@@ -274,6 +274,7 @@ void recordResult(RunReport& rep, const PipelineResult& r, PipelineStage last, l
     f.branches_pruned = k.branches_pruned;
     f.bursts_pruned = k.bursts_pruned;
     f.tip_nodes_trimmed = k.tip_nodes_trimmed;
+    f.redundant_branches = k.redundant_branches;
   }
   for (const auto& t : r.timings)
     rep.stages.push_back({t.stage, t.detail, t.seconds, t.peak_rss_mib});

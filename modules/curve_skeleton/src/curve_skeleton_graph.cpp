@@ -541,6 +541,85 @@ int trimNonMaximalTips(SkeletonGraph& g,
   return count;
 }
 
+int mergeRedundantBranches(SkeletonGraph& g,
+                           const std::function<double(const Eigen::Vector3d&)>& radius,
+                           double ratio) {
+  if (!(ratio > 0)) return 0;
+  const int n = static_cast<int>(g.pos.size());
+  auto adj = g.adjacency();
+  std::vector<int> into(n);
+  std::iota(into.begin(), into.end(), 0);
+  NodeRadii radiusAt(g, radius);
+  std::vector<char> gone(n, 0), in_branch(n, 0);
+  struct Branch {
+    double reach;
+    int junction;
+    std::vector<int> nodes;  // leaf first, the junction's neighbour last
+  };
+  auto segmentDistance = [&](const Eigen::Vector3d& p, int a, int b) {
+    const Eigen::Vector3d ab = g.pos[b] - g.pos[a];
+    const double l2 = ab.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((p - g.pos[a]).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return (g.pos[a] + t * ab - p).norm();
+  };
+  int merged = 0;
+  std::vector<std::pair<int, int>> live;
+  for (;;) {
+    live.clear();
+    for (int a = 0; a < n; ++a)
+      for (int b : adj[a])
+        if (a < b) live.emplace_back(a, b);
+    // The redundant leaf branch reaching least, checked from its tip (where a branch that is not
+    // redundant fails at once) towards its junction.
+    Branch best{std::numeric_limits<double>::infinity(), -1, {}};
+    for (int leaf = 0; leaf < n; ++leaf) {
+      if (gone[leaf] || adj[leaf].size() != 1) continue;
+      Branch b{0.0, -1, {leaf}};
+      int prev = leaf, cur = adj[leaf][0];
+      while (adj[cur].size() == 2) {
+        b.nodes.push_back(cur);
+        const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+        prev = cur;
+        cur = next;
+      }
+      if (adj[cur].size() < 3) continue;  // a path (or a leaf's twin end): never cut
+      b.junction = cur;
+      for (int x : b.nodes) in_branch[x] = 1;
+      bool redundant = true;
+      for (int x : b.nodes) {
+        const double limit = ratio * radiusAt(x);
+        bool covered = false;
+        for (const auto& [u, v] : live)
+          if (!in_branch[u] && !in_branch[v] && segmentDistance(g.pos[x], u, v) <= limit) {
+            covered = true;
+            break;
+          }
+        if (!covered) {
+          redundant = false;
+          break;
+        }
+      }
+      for (int x : b.nodes) in_branch[x] = 0;
+      if (!redundant) continue;
+      for (int x : b.nodes)
+        b.reach = std::max(b.reach, (g.pos[x] - g.pos[b.junction]).norm() + radiusAt(x));
+      if (b.reach < best.reach) best = std::move(b);
+    }
+    if (best.junction < 0) break;
+    for (int x : best.nodes) {
+      into[x] = best.junction;
+      g.weight[x] = 0;  // the junction does not move
+      gone[x] = 1;
+      adj[x].clear();
+    }
+    auto& list = adj[best.junction];
+    list.erase(std::find(list.begin(), list.end(), best.nodes.back()));
+    ++merged;
+  }
+  if (merged > 0) contractMerged(g, into);
+  return merged;
+}
+
 SurfaceDistance::SurfaceDistance(const Surface& surface) : surface_(surface) {
   // The surface's PointNormal cloud: x y z lead each point, 8 floats apart.
   const auto& cloud = *surface.cloud();
@@ -603,6 +682,7 @@ void CurveSkeletonGraph::extract(const TriangleMesh& collapsed, CurveSkeleton& o
   stats_.nodes_before_resampling = g.pos.size();
   SkeletonGraph r = resampleBranches(g, params_.node_spacing * diag);
   stats_.tip_nodes_trimmed = trimNonMaximalTips(r, distance, params_.tip_containment);
+  stats_.redundant_branches = mergeRedundantBranches(r, distance, params_.branch_overlap);
   out.nodes = r.pos;
   out.edges = r.edges;
   out.vertex_to_node = r.vertex_node;

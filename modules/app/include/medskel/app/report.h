@@ -77,7 +77,7 @@ struct RunReport {
     long noise_points = 0;
     std::string stop;
     long collapsed_edges = 0, spurious_cycles_removed = 0, branches_pruned = 0, bursts_pruned = 0,
-         tip_nodes_trimmed = 0;
+         tip_nodes_trimmed = 0, redundant_branches = 0;
   } figures;
 
   struct Stage {

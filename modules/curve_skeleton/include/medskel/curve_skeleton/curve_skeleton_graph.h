@@ -19,8 +19,9 @@ struct CurveSkeletonGraphStats {
   std::size_t collapsed_edges = 0;
   int spurious_cycles_removed = 0;
   int branches_pruned = 0;
-  int bursts_pruned = 0;      ///< leaf branches removed to bring junctions to max_junction_degree
-  int tip_nodes_trimmed = 0;  ///< leaf end nodes whose balls were not maximal (tip_containment)
+  int bursts_pruned = 0;       ///< leaf branches removed to bring junctions to max_junction_degree
+  int tip_nodes_trimmed = 0;   ///< leaf end nodes whose balls were not maximal (tip_containment)
+  int redundant_branches = 0;  ///< leaf branches that ran along another branch (branch_overlap)
   std::size_t nodes_before_resampling = 0;
 };
 
@@ -85,6 +86,17 @@ int trimNonMaximalTips(SkeletonGraph& g,
                        const std::function<double(const Eigen::Vector3d&)>& radius,
                        double tolerance);
 
+/** Step 6: a leaf branch (leaf to its junction) every node x of which lies within
+ *  `ratio` * r(x) of the rest of the graph (its edges as segments) describes nothing the rest
+ *  does not: it is merged into its junction (positions kept). Repeatedly, the redundant branch
+ *  whose balls reach least beyond its junction (max over its nodes of |x - J| + r(x)) first,
+ *  so of a fan of near-parallel branches (the leftover of a sheet that contracted to several
+ *  curves) the one reaching furthest stays. Branches between junctions, and so cycles, and a
+ *  component that is one path are never cut. ratio <= 0: off. Returns the branches merged. */
+int mergeRedundantBranches(SkeletonGraph& g,
+                           const std::function<double(const Eigen::Vector3d&)>& radius,
+                           double ratio);
+
 /** Parameters of the graph, with their defaults (lengths x the surface's diagonal). */
 struct CurveSkeletonGraphParameters {
   double min_branch_length = 0.03;  ///< prune leaf branches shorter than this, [0, 1] ...
@@ -95,6 +107,9 @@ struct CurveSkeletonGraphParameters {
   /// A leaf's end node whose ball lies inside another ball of its branch, to within this x its
   /// radius, is trimmed (a ball that is not maximal is not medial), [0, 1]; 0 = off.
   double tip_containment = 0.02;
+  /// A leaf branch every node of which lies within this x its radius of the rest of the graph
+  /// is merged into its junction (fans of near-parallel branches), [0, 1]; 0 = off.
+  double branch_overlap = 0.5;
 
   template <class V>
   static void describe(V&& v) {
@@ -104,6 +119,7 @@ struct CurveSkeletonGraphParameters {
     v("node_spacing", &P::node_spacing, 0, 1, true);
     v("max_junction_degree", &P::max_junction_degree, 0, 64, false);
     v("tip_containment", &P::tip_containment, 0, 1, false);
+    v("branch_overlap", &P::branch_overlap, 0, 1, false);
   }
 };
 
@@ -119,7 +135,9 @@ struct CurveSkeletonGraphParameters {
  *     than max_junction_degree branches (a flat part's leftover disc, collapsed into spokes)
  *     loses the leaf branches that reach least beyond its ball (capJunctionDegree);
  *  4. every branch is resampled with nodes `node_spacing * diagonal` apart;
- *  5. leaf end nodes whose balls are not maximal are trimmed (trimNonMaximalTips).
+ *  5. leaf end nodes whose balls are not maximal are trimmed (trimNonMaximalTips);
+ *  6. leaf branches running within branch_overlap radii of the rest of the graph are merged
+ *     into their junctions (mergeRedundantBranches).
  *  Parameters [defaults]: min branch length [0.03], branch radius factor [1.0], node spacing
  *  [0.01], all relative to the surface's bounding-box diagonal; max junction degree [6]. */
 class CurveSkeletonGraph {
