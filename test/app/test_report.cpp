@@ -8,6 +8,7 @@
 #include "medskel/app/run.h"
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
+#include "medskel/io/cloud_io.h"
 #include "medskel/io/mesh_io.h"
 #include "test_support.h"
 
@@ -51,6 +52,29 @@ TEST(RunReport, ReportJsonRoundTripsThroughTheType) {
   EXPECT_EQ(s.graph_cycles, 1);
   EXPECT_EQ(s.config_sha256, app::configSha256(config, settings.exports));
   EXPECT_EQ(s.vertices, summary.vertices);
+}
+
+// A cloud's report (the cloud section, with the genus check's surface) reads back the same.
+TEST(RunReport, CloudReportRoundTrips) {
+  const std::string dir = test::tempDir();
+  shapes::CloudSampling s;
+  s.points = 4000;
+  s.normals = false;
+  savePointCloud(dir + "/torus.xyz", shapes::sampleCloud(shapes::torus(1, 0.3, 96, 32), s));
+  PipelineConfig config = defaultConfig();
+  config.render = false;
+  config.params.cloud.poisson_depth = 5;
+  app::RunSettings settings;
+  settings.quiet = true;
+  app::runItem(dir + "/torus.xyz", dir + "/out", config, settings);
+  const std::string text = readText(dir + "/out/report.json");
+  const app::RunReport r = app::RunReport::fromJson(text, "report.json");
+  EXPECT_EQ(r.toJson(), text);
+  EXPECT_TRUE(r.cloud.present);
+  EXPECT_EQ(r.cloud.surface_genus, 1);
+  EXPECT_EQ(r.cloud.check_depth, 4);
+  EXPECT_EQ(r.cloud.check_genus, 1);
+  EXPECT_EQ(r.cloud.check_components, 1);
 }
 
 // A stage-1 report has no geodesic, graph or branch sections, and says so after a round trip;

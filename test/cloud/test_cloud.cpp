@@ -507,6 +507,48 @@ TEST(CloudSurface, NoiseSetsThePoissonDepth) {
   EXPECT_EQ(R.surface_components, 1);
 }
 
+// The genus check (cloud.genus_check) reconstructs one depth lower and warns when the topology
+// differs. A clean torus cloud has genus 1 at depths 7 and 6: no warning. The cow's cloud with
+// exact normals (30,000 points) has genus 1 at depth 7 (a loop at its rear, where the tail
+// hangs close to the body) and genus 0 at depth 6, as the mesh: warned, and the surface stays
+// depth 7's. Off: no second surface, no warning.
+TEST(CloudSurface, GenusCheckWarnsWhenTheDepthDecidesTheTopology) {
+  const auto warned = [](const CloudSurfaceReport& R) {
+    for (const auto& w : R.warnings)
+      if (w.find("depends on the Poisson depth") != std::string::npos) return true;
+    return false;
+  };
+  shapes::CloudSampling s;
+  s.points = 15000;
+  s.normals = false;
+  CloudSurfaceReport R;
+  reconstructCloudSurface(shapes::sampleCloud(shapes::torus(1.0, 0.3, 96, 32), s),
+                          CloudParameters(), &R);
+  EXPECT_EQ(R.poisson_depth, 7);
+  EXPECT_EQ(R.check_depth, 6);
+  EXPECT_EQ(R.surface_genus, 1);
+  EXPECT_EQ(R.check_genus, 1);
+  EXPECT_EQ(R.check_components, 1);
+  EXPECT_FALSE(warned(R));
+  MEDSKEL_SHARED_MESH_OR_SKIP(path, "cow.off");
+  s.points = 30000;
+  s.normals = true;
+  const PointSet cow = shapes::sampleCloud(loadSurfaceMesh(path), s);
+  reconstructCloudSurface(cow, CloudParameters(), &R);
+  std::printf("cow cloud: genus %d at depth %d, %d at depth %d\n", R.surface_genus, R.poisson_depth,
+              R.check_genus, R.check_depth);
+  EXPECT_EQ(R.surface_genus, 1);
+  EXPECT_EQ(R.check_depth, 6);
+  EXPECT_EQ(R.check_genus, 0);
+  EXPECT_TRUE(warned(R));
+  CloudParameters off;
+  off.genus_check = false;
+  reconstructCloudSurface(cow, off, &R);
+  EXPECT_EQ(R.surface_genus, 1);
+  EXPECT_EQ(R.check_depth, 0);
+  EXPECT_FALSE(warned(R));
+}
+
 // A scan of several objects: one graph component per object, each object's cycles. A torus
 // (genus 1), a capsule and a double torus (genus 2), apart by about a torus' width, sampled
 // without normals into one cloud: 3 components, 3 cycles, every node inside one of the meshes,

@@ -137,8 +137,11 @@ std::string RunReport::toJson() const {
       << ", \"surface_vertices\": " << k.surface_vertices
       << ", \"surface_faces\": " << k.surface_faces
       << ", \"surface_components\": " << k.surface_components
-      << ", \"surface_genus\": " << k.surface_genus
-      << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
+      << ", \"surface_genus\": " << k.surface_genus;
+    if (k.check_depth > 0)
+      o << ", \"genus_check\": {\"depth\": " << k.check_depth << ", \"genus\": " << k.check_genus
+        << ", \"components\": " << k.check_components << "}";
+    o << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
       << ", \"unsupported_part_vertices\": " << k.unsupported_part_vertices
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false") << "},\n";
@@ -317,6 +320,11 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.surface_faces = k["surface_faces"].as<long>(0);
       c.surface_components = k["surface_components"].as<long>(0);
       c.surface_genus = k["surface_genus"].as<long>(-1);
+      if (const auto g = k["genus_check"]) {
+        c.check_depth = g["depth"].as<long>(0);
+        c.check_genus = g["genus"].as<long>(-1);
+        c.check_components = g["components"].as<long>(0);
+      }
       c.dropped_component_vertices = k["dropped_component_vertices"].as<long>(0);
       c.unsupported_part_vertices = k["unsupported_part_vertices"].as<long>(0);
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);

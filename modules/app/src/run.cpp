@@ -511,6 +511,9 @@ class ItemRun {
     k.surface_faces = c.surface_faces;
     k.surface_components = c.surface_components;
     k.surface_genus = c.surface_genus;
+    k.check_depth = c.check_depth;
+    k.check_genus = c.check_genus;
+    k.check_components = c.check_components;
     k.dropped_component_vertices = c.dropped_component_vertices;
     k.unsupported_part_vertices = c.unsupported_part_vertices;
     k.uncovered_fraction = c.uncovered_fraction;

@@ -510,20 +510,47 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   const double noise = cloudNoise(*cloud, tree, P.normal_neighbours, threads);
   R.noise = noise / diag;
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, noise, P.poisson_cell_noise);
-  TriangleMesh mesh = poissonSurface(cloud, P, R.poisson_depth, origin);
-  if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
-  dropSpuriousParts(mesh, tree, origin,
-                    static_cast<long>(std::ceil(P.min_component_fraction * mesh.vertices.size())),
-                    P.unsupported_part_ratio, threads, R);
+  // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
+  const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
+    TriangleMesh m = poissonSurface(cloud, P, depth, origin);
+    if (!m.faces.empty()) {
+      dropSpuriousParts(m, tree, origin,
+                        static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
+                        P.unsupported_part_ratio, threads, into);
+      cleanMesh(m, cleaning, what + " (reconstructed surface)");
+    }
+    return m;
+  };
   MeshCleaningReport cleaning;
-  cleanMesh(mesh, cleaning, what + " (reconstructed surface)");
+  TriangleMesh mesh = surfaceAt(R.poisson_depth, R, cleaning);
+  if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
   for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
-  R.seconds_surface = secondsSince(t0);
   const MeshStatistics stats = computeStatistics(mesh);
   R.surface_vertices = stats.vertices;
   R.surface_faces = stats.faces;
   R.surface_components = stats.components;
   R.surface_genus = stats.genus;
+  if (P.genus_check && R.poisson_depth > 4) {
+    CloudSurfaceReport coarse_report;
+    MeshCleaningReport coarse_cleaning;
+    const TriangleMesh coarse = surfaceAt(R.poisson_depth - 1, coarse_report, coarse_cleaning);
+    const MeshStatistics coarse_stats = computeStatistics(coarse);
+    R.check_depth = R.poisson_depth - 1;
+    R.check_genus = coarse_stats.genus;
+    R.check_components = coarse_stats.components;
+    if (R.check_genus != R.surface_genus || R.check_components != R.surface_components) {
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "the reconstructed surface's topology depends on the Poisson depth (depth %d: "
+                    "genus %d, %d part(s); depth %d: genus %d, %d part(s)): parts closer than a "
+                    "cell, thinner than one, or sampled too sparsely; the graph's cycles and "
+                    "components follow depth %d's surface",
+                    R.poisson_depth, R.surface_genus, R.surface_components, R.check_depth,
+                    R.check_genus, R.check_components, R.poisson_depth);
+      R.warnings.push_back(text);
+    }
+  }
+  R.seconds_surface = secondsSince(t0);
 
   R.uncovered_fraction = uncoveredFraction(mesh, tree, P.coverage_distance * diag, origin, threads);
   if (R.uncovered_fraction > P.max_uncovered) {

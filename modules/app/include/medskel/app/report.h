@@ -45,6 +45,7 @@ struct RunReport {
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
     double noise = 0;  ///< the noise estimate, x diagonal (sets the Poisson depth)
+    long check_depth = 0, check_genus = -1, check_components = 0;  ///< cloud.genus_check's surface
   } cloud;
   /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list
   /// "[a, b]" of words).

@@ -36,6 +36,11 @@ struct CloudParameters {
   /// cells 1.5 to 2.3 x the noise, six of ten shared meshes lost their genus; at depth 6, 3 to
   /// 4.5 x, two). 0 = off (always poisson_depth).
   double poisson_cell_noise = 2.5;
+  /// The surface is also reconstructed one depth lower (when above 4), and a warning says so
+  /// when the two differ in genus or in parts: a handle or a part that the octree's resolution
+  /// decides (two limbs closer than a cell fused, a sheet thinner than one pierced, a sparse
+  /// side leaking) is not one the points settle. The result is the finer surface's either way.
+  bool genus_check = true;
   /// Parts of the reconstructed surface with fewer than this fraction of its vertices are
   /// dropped (Poisson's spurious bubbles).
   double min_component_fraction = 0.01;
@@ -65,6 +70,7 @@ struct CloudParameters {
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
     v("poisson_cell_noise", &P::poisson_cell_noise, 0, 100, false);
+    v("genus_check", &P::genus_check, 0, 1, false);
     v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
     v("unsupported_part_ratio", &P::unsupported_part_ratio, 0, kUnbounded, true);
     v("coverage_distance", &P::coverage_distance, 0, 1, true);
@@ -88,7 +94,9 @@ struct CloudSurfaceReport {
   long unsupported_part_vertices = 0;   ///< in parts far from the points (unsupported_part_ratio)
   double noise = 0;                     ///< the cloud's noise estimate, x diagonal
   int poisson_depth = 0;                ///< the depth used (poisson_cell_noise may lower it)
-  double uncovered_fraction = 0;        ///< surface vertices far from every point
+  /// genus_check: the surface one depth lower (check_depth 0: not made), its genus and parts.
+  int check_depth = 0, check_genus = -1, check_components = 0;
+  double uncovered_fraction = 0;  ///< surface vertices far from every point
   bool encloses_volume = true;
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
   std::vector<std::string> warnings;
