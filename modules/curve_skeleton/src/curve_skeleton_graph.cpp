@@ -556,12 +556,6 @@ int mergeRedundantBranches(SkeletonGraph& g,
     int junction;
     std::vector<int> nodes;  // leaf first, the junction's neighbour last
   };
-  auto segmentDistance = [&](const Eigen::Vector3d& p, int a, int b) {
-    const Eigen::Vector3d ab = g.pos[b] - g.pos[a];
-    const double l2 = ab.squaredNorm();
-    const double t = l2 > 0 ? std::clamp((p - g.pos[a]).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    return (g.pos[a] + t * ab - p).norm();
-  };
   int merged = 0;
   std::vector<std::pair<int, int>> live;
   for (;;) {
@@ -590,7 +584,8 @@ int mergeRedundantBranches(SkeletonGraph& g,
         const double limit = ratio * radiusAt(x);
         bool covered = false;
         for (const auto& [u, v] : live)
-          if (!in_branch[u] && !in_branch[v] && segmentDistance(g.pos[x], u, v) <= limit) {
+          if (!in_branch[u] && !in_branch[v] &&
+              (closestPointOnSegment(g.pos[x], g.pos[u], g.pos[v]) - g.pos[x]).norm() <= limit) {
             covered = true;
             break;
           }
