@@ -465,6 +465,19 @@ double uncoveredFraction(const TriangleMesh& mesh, const KdTree3f& tree, double 
   return static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
 }
 
+// A kd-tree of `points` (not empty) in the frame centred at `origin`: float keeps the digits
+// there that a map frame's offset would take.
+std::unique_ptr<KdTree3f> localFrameTree(const std::vector<Eigen::Vector3d>& points,
+                                         const Eigen::Vector3d& origin) {
+  std::vector<float> xyz;
+  xyz.reserve(3 * points.size());
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = p - origin;
+    xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
+  }
+  return std::make_unique<KdTree3f>(xyz.data(), points.size());
+}
+
 }  // namespace
 
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
@@ -573,14 +586,9 @@ long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>
   const std::vector<int> label = vertexComponents(mesh, &count);
   if (count <= 1) return 0;
   const Eigen::Vector3d origin = boxCentre(points);
-  std::vector<float> xyz;
-  xyz.reserve(3 * points.size());
-  for (const auto& p : points) {
-    const Eigen::Vector3d l = p - origin;
-    xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
-  }
-  const KdTree3f tree(xyz.data(), points.size());
-  return dropParts(mesh, label, unsupportedParts(mesh, label, count, tree, origin, ratio, threads));
+  const auto tree = localFrameTree(points, origin);
+  return dropParts(mesh, label,
+                   unsupportedParts(mesh, label, count, *tree, origin, ratio, threads));
 }
 
 std::vector<int> nearestVertices(const TriangleMesh& mesh,
@@ -588,17 +596,11 @@ std::vector<int> nearestVertices(const TriangleMesh& mesh,
   std::vector<int> out(points.size(), -1);
   if (mesh.vertices.empty()) return out;
   const Eigen::Vector3d origin = boxCentre(mesh.vertices);
-  std::vector<float> xyz;
-  xyz.reserve(3 * mesh.vertices.size());
-  for (const auto& v : mesh.vertices) {
-    const Eigen::Vector3d l = v - origin;
-    xyz.insert(xyz.end(), {float(l.x()), float(l.y()), float(l.z())});
-  }
-  const KdTree3f tree(xyz.data(), mesh.vertices.size());
+  const auto tree = localFrameTree(mesh.vertices, origin);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < static_cast<long>(points.size()); ++i) {
     const Eigen::Vector3f q = (points[i] - origin).cast<float>();
-    out[i] = tree.nearest(q.data());
+    out[i] = tree->nearest(q.data());
   }
   return out;
 }
