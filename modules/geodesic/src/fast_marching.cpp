@@ -58,6 +58,9 @@ std::pair<double, int> heapPop(std::vector<std::pair<double, int>>& h) {
   return quaternaryHeapPop(h);
 }
 
+// Angles whose cosine is within this of 0 count as right angles (not obtuse).
+constexpr double kRightAngleTie = 1e-6;
+
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
@@ -145,7 +148,11 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
         const int A = F[k], B = F[(k + 1) % 3], C = F[(k + 2) % 3];
         const Eigen::Vector3d e1 = V[B] - V[A], e2 = V[C] - V[A];
         const double g12 = e1.dot(e2);
-        if (g12 >= 0) {
+        // A right angle is not obtuse, nor one within a millionth (cosine) of it: a grid's right
+        // triangles, rounded in a map frame, were otherwise split at random, and the marched
+        // distances of the two treatments differ by a percent (measured on a box's grid mesh
+        // translated by (3e5, 5e6, 10): 1.4177 against 1.4330 between two vertices).
+        if (g12 >= -kRightAngleTie * std::sqrt(e1.squaredNorm() * e2.squaredNorm())) {
           emit(count, A, {B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
           continue;
         }
@@ -175,7 +182,9 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
           Eigen::Vector2d X2 = P2 + along * u + h * perp;
           if ((cross2(pq, O2 - P2) > 0) == (cross2(pq, X2 - P2) > 0))
             X2 = P2 + along * u - h * perp;
-          const bool ok_b = B2.dot(X2) >= 0, ok_c = C2.dot(X2) >= 0;
+          const double x2 = X2.norm();
+          const bool ok_b = B2.dot(X2) >= -kRightAngleTie * B2.norm() * x2,
+                     ok_c = C2.dot(X2) >= -kRightAngleTie * C2.norm() * x2;
           if (ok_b && ok_c) {
             emit(count, A, {B, X, B2.squaredNorm(), B2.dot(X2), X2.squaredNorm()});
             emit(count, A, {X, C, X2.squaredNorm(), X2.dot(C2), C2.squaredNorm()});
