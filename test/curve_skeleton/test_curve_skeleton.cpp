@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <random>
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
@@ -687,4 +688,35 @@ TEST(GraphSteps, AdvectionStepByStepIsExtract) {
   EXPECT_EQ(blocked, a.getStats().blocked);
   EXPECT_EQ(a.getStats().iterations, r.advection_stats.iterations);
   EXPECT_GT(steps, 1);
+}
+
+// The graph of a collapsed mesh does not depend on rounding. A collapsed mesh has many edges of
+// (nearly) zero length, and the order in which they collapse was decided by their lengths'
+// last bits: elk.off's and armadillo.off's collapsed meshes with every coordinate moved by up to
+// 1e-10 (a map frame's rounding) gave graphs 0.014 and 1.0e-3 of the diagonal from their own.
+// Lengths now count in steps of 1e-6 of the diagonal, ties by the edges' ends.
+TEST(CurveSkeleton, GraphOfACollapsedMeshIgnoresRounding) {
+  for (const char* file : {"elk.off", "armadillo.off"}) {
+    SCOPED_TRACE(file);
+    MEDSKEL_SHARED_MESH_OR_SKIP(path, file);
+    const TriangleMesh mesh = loadSurfaceMesh(path);
+    const PipelineResult home = run(mesh);
+    TriangleMesh moved = home.collapsed.mesh;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1e-10, 1e-10);
+    for (auto& v : moved.vertices)
+      for (int k = 0; k < 3; ++k) v[k] += u(rng);
+    CurveSkeletonGraph graph;
+    graph.setParameters(PipelineParameters().curve);
+    graph.setSurface(Surface::create(mesh));
+    CurveSkeleton g;
+    graph.extract(moved, g);
+    const double diagonal = boundingBoxDiagonal(mesh.vertices);
+    const double gap = std::max(directedGraphDistance(g, home.curve_skeleton),
+                                directedGraphDistance(home.curve_skeleton, g));
+    std::printf("%s: graph of the rounded collapsed mesh %.2e diag from the graph\n", file,
+                gap / diagonal);
+    EXPECT_EQ(g.nodes.size(), home.curve_skeleton.nodes.size());
+    EXPECT_LT(gap, 1e-6 * diagonal);
+  }
 }

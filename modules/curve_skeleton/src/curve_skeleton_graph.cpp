@@ -80,12 +80,17 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
       nbrs[m.faces[f][(k + 1) % 3]].push_back(m.faces[f][k]);
     }
   auto pos = [&](int r) { return Eigen::Vector3d(sum[r] / count[r]); };
-  // Shortest edge first: (length, u, v) in a 4-ary min-heap, built in one pass.
+  // Shortest edge first: (length, u, v) in a 4-ary min-heap, built in one pass. Lengths count in
+  // steps of a millionth of the diagonal, and edges of one step go by their ends' numbers: the
+  // collapsed mesh has many edges of (nearly) zero length, and their order must not be left to
+  // rounding (a map frame's offset changed the graph otherwise).
+  const double step = 1e-6 * boundingBoxDiagonal(m.vertices);
+  const auto key = [step](double length) { return step > 0 ? std::floor(length / step) : length; };
   using Item = std::tuple<double, int, int>;
   std::vector<Item> pq;
   for (int v = 0; v < nv; ++v)
     for (int w : nbrs[v])
-      if (v < w) pq.emplace_back((m.vertices[v] - m.vertices[w]).norm(), v, w);
+      if (v < w) pq.emplace_back(key((m.vertices[v] - m.vertices[w]).norm()), v, w);
   std::sort(pq.begin(), pq.end());  // a sorted array is a valid heap; every edge was listed twice
   pq.erase(std::unique(pq.begin(), pq.end()), pq.end());
   auto hasFace = [&](int a, int b) {
@@ -113,8 +118,8 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     const auto [len, u, v] = quaternaryHeapPop(pq);
     const int ru = findRoot(parent, u), rv = findRoot(parent, v);
     if (ru == rv) continue;
-    const double now = (pos(ru) - pos(rv)).norm();
-    if (now > len * (1 + 1e-9) + 1e-15) {
+    const double now = key((pos(ru) - pos(rv)).norm());
+    if (now > len) {
       quaternaryHeapPush(pq, Item(now, ru, rv));
       continue;
     }
@@ -140,7 +145,7 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
     fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
     for (int rw : fresh) {
       nk.push_back(rw);
-      quaternaryHeapPush(pq, Item((pk - pos(rw)).norm(), keep, rw));
+      quaternaryHeapPush(pq, Item(key((pk - pos(rw)).norm()), keep, rw));
     }
     std::vector<int>().swap(nbrs[drop]);
     if (nk.size() > 2 * compacted[keep] + 16) {
@@ -164,12 +169,13 @@ SkeletonGraph collapseFaces(const TriangleMesh& m, std::size_t* collapsed) {
   }
   // A node sits on its member vertex nearest to the members' centroid: a cluster around a bend
   // has its centroid off the collapsed mesh, possibly outside the shape; its members are on it.
+  // Members within a step of the nearest tie: the lowest-numbered of them.
   std::vector<double> best(g.pos.size(), std::numeric_limits<double>::infinity());
   std::vector<Eigen::Vector3d> medoid(g.pos.size());
   for (int v = 0; v < nv; ++v) {
     const int k = index[findRoot(parent, v)];
-    const double d = (m.vertices[v] - g.pos[k]).squaredNorm();
-    if (d < best[k]) {
+    const double d = (m.vertices[v] - g.pos[k]).norm();
+    if (d < best[k] - step) {
       best[k] = d;
       medoid[k] = m.vertices[v];
     }
