@@ -29,7 +29,7 @@ namespace {
 // ellipsoid gave 0.14 and the capsule with uneven density 0.034). Not met: the double torus
 // (0.009 to 0.030: its two junctions sit on a saddle of the surface skeleton, where the mesh's
 // own graph and its mirror image in the symmetry plane are 3.7% of the diagonal apart, the
-// clouds' 0.7% to 2.2%) and the box (0.04 to 0.17: the mesh's own
+// clouds' 0.7% to 2.2%) and the box (0.03 to 0.18: the mesh's own
 // graph is a segment with one branch to each of the four corners, since fans of parallel
 // branches are merged (curve.branch_overlap); the clouds' graphs have three of the four). The
 // capsule is meshed finely enough for its own graph to be a reference (4,034 vertices): the capsule
