@@ -150,8 +150,9 @@ void FastMarchingMesh::buildCorners(int max_unfold_steps) {
         const double g12 = e1.dot(e2);
         // A right angle is not obtuse, nor one within a millionth (cosine) of it: a grid's right
         // triangles, rounded in a map frame, were otherwise split at random, and the marched
-        // distances of the two treatments differ by a percent (measured on a box's grid mesh
-        // translated by (3e5, 5e6, 10): 1.4177 against 1.4330 between two vertices).
+        // distances of the two treatments differ by a percent (measured on the box's grid mesh
+        // with its coordinates moved by up to 1e-10: 1.4177 against 1.4330 between two
+        // vertices).
         if (g12 >= -kRightAngleTie * std::sqrt(e1.squaredNorm() * e2.squaredNorm())) {
           emit(count, A, {B, C, e1.squaredNorm(), g12, e2.squaredNorm()});
           continue;
