@@ -79,26 +79,32 @@ TEST(FastMarching, ObtuseTrianglesAreSplitByUnfolding) {
 // such, the rounding split some corners by unfolding and not others, and the distances
 // between two vertices differed by 0.015 (1.4177 against 1.4330).
 TEST(FastMarching, RoundedRightAnglesMarchAsRightAngles) {
-  const TriangleMesh box = shapes::box(1.0, 0.6, 0.3, 1.0 / 12);
-  TriangleMesh rounded = box;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1e-10, 1e-10);
-  for (auto& v : rounded.vertices)
-    for (int k = 0; k < 3; ++k) v[k] += u(rng);
-  auto exact = std::make_shared<FastMarchingMesh>(box),
-       moved = std::make_shared<FastMarchingMesh>(rounded);
-  EXPECT_EQ(exact->splitObtuseCorners(), 0u);
-  EXPECT_EQ(moved->splitObtuseCorners(), 0u);
-  FastMarchingQuery a(exact), b(moved);
-  double worst = 0;
-  for (int source : {0, 300, 668}) {
-    a.march(source, -1);
-    b.march(source, -1);
-    for (int v = 0; v < static_cast<int>(box.vertices.size()); ++v)
-      worst = std::max(worst, std::abs(a.distance(v) - b.distance(v)));
+  for (const double cells : {12.0, 20.0}) {  // grids of right triangles at two resolutions
+    SCOPED_TRACE(cells);
+    const TriangleMesh box = shapes::box(1.0, 0.6, 0.3, 1.0 / cells);
+    TriangleMesh rounded = box;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1e-10, 1e-10);
+    for (auto& v : rounded.vertices)
+      for (int k = 0; k < 3; ++k) v[k] += u(rng);
+    auto exact = std::make_shared<FastMarchingMesh>(box),
+         moved = std::make_shared<FastMarchingMesh>(rounded);
+    EXPECT_EQ(exact->splitObtuseCorners(), 0u);
+    EXPECT_EQ(moved->splitObtuseCorners(), 0u);
+    FastMarchingQuery a(exact), b(moved);
+    double worst = 0;
+    for (int source : {0, 300, 668}) {
+      a.march(source, -1);
+      b.march(source, -1);
+      for (int v = 0; v < static_cast<int>(box.vertices.size()); ++v)
+        worst = std::max(worst, std::abs(a.distance(v) - b.distance(v)));
+    }
+    std::printf(
+        "box at %g cells per unit, coordinates moved by 1e-10: distances differ by at "
+        "most %.2e\n",
+        cells, worst);
+    EXPECT_LT(worst, 1e-8);
   }
-  std::printf("box, coordinates moved by 1e-10: distances differ by at most %.2e\n", worst);
-  EXPECT_LT(worst, 1e-8);
 }
 
 // Sphere of radius 1: geodesic between vertices u, w is acos(u.w). FMM is first order: the
