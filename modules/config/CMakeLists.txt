@@ -1,5 +1,9 @@
 find_package(yaml-cpp REQUIRED)
-# config/default.yaml is compiled in, so the tools run with no file at all.
+# config/default.yaml is compiled in, so the tools run with no file at all. An edit of a preset
+# re-runs CMake (file(READ) alone reads it once, and the compiled-in text went stale).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/config/default.yaml ${PROJECT_SOURCE_DIR}/config/fast.yaml
+  ${PROJECT_SOURCE_DIR}/config/precise.yaml)
 file(READ ${PROJECT_SOURCE_DIR}/config/default.yaml MEDSKEL_DEFAULT_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/config/fast.yaml MEDSKEL_FAST_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/config/precise.yaml MEDSKEL_PRECISE_YAML)
