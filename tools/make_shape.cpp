@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
           "0"},
          {"dense", "F", "cloud: the half x < centre F times denser", "1"},
          {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
+         {"outliers", "F",
+          "cloud: add this share of stray points (box grown by 10%, >= 2% of the diagonal off "
+          "the surface)",
+          "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
          {"seed", "N", "random seed (a cloud's samples, a mesh's --noise)", "1"},
          {"raw", "", "double_torus: the marching-tetrahedra triangles as they come (no relaxation)",
@@ -90,6 +94,9 @@ int main(int argc, char** argv) {
       cs.noise = args.getDouble("noise");
       cs.dense_factor = args.getDouble("dense");
       cs.hole_fraction = args.getDouble("holes");
+      cs.outlier_fraction = args.getDouble("outliers");
+      if (!(cs.outlier_fraction >= 0 && cs.outlier_fraction <= 1))
+        throw tools::UsageError("--outliers must be in [0, 1]");
       cs.seed = static_cast<unsigned>(args.getInt("seed"));
       const std::string offset = args.get("offset");
       if (std::sscanf(offset.c_str(), "%lf,%lf,%lf", &cs.offset.x(), &cs.offset.y(),

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "medskel/common/geometry.h"
+#include "medskel/common/kd_tree.h"
 
 namespace medskel {
 namespace shapes {
@@ -473,6 +474,31 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
   if (s.noise > 0) {
     std::normal_distribution<double> G(0, s.noise * diag);
     for (auto& p : out.points) p += Eigen::Vector3d(G(rng), G(rng), G(rng));
+  }
+  if (s.outlier_fraction > 0 && !out.points.empty()) {
+    std::vector<float> xyz;
+    xyz.reserve(3 * out.points.size());
+    for (const auto& p : out.points)
+      for (int k = 0; k < 3; ++k) xyz.push_back(static_cast<float>(p[k]));
+    const KdTree3f tree(xyz.data(), out.points.size());
+    const long wanted = std::lround(s.outlier_fraction * static_cast<double>(s.points));
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(0.1 * diag), a = lo - margin,
+                          extent = hi - lo + 2 * margin;
+    const double apart2 = std::pow(s.outlier_distance * diag, 2);
+    std::normal_distribution<double> N(0, 1);
+    const std::size_t samples = out.points.size();
+    for (long tries = 0; static_cast<long>(out.points.size() - samples) < wanted &&
+                         tries < 1000 * std::max<long>(wanted, 1);
+         ++tries) {
+      const Eigen::Vector3d p = a + Eigen::Vector3d(U(rng), U(rng), U(rng)).cwiseProduct(extent);
+      const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
+      float d2 = 0;
+      if (tree.nearest(q, &d2) >= 0 && d2 < apart2) continue;
+      out.points.push_back(p);
+      Eigen::Vector3d n(N(rng), N(rng), N(rng));
+      out.normals.push_back(n.norm() > 0 ? Eigen::Vector3d(n.normalized())
+                                         : Eigen::Vector3d::UnitZ());
+    }
   }
   if (s.grid > 0)
     for (auto& p : out.points)

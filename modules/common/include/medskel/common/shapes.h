@@ -75,6 +75,11 @@ struct CloudSampling {
   double dense_factor = 1;   ///< the half x < centre is sampled this many times denser
   double hole_fraction = 0;  ///< this share of the points removed in `holes` round holes
   int holes = 3;
+  /// Stray points, this share of `points` more: uniform in the bounding box grown by 10% of
+  /// the diagonal on every side, each at least `outlier_distance` x diagonal from every
+  /// sample (so none is a sample with noise); exact-normal clouds give them random normals.
+  double outlier_fraction = 0;
+  double outlier_distance = 0.02;
   /// Positions rounded to multiples of this before the offset (0: not rounded); on a fine
   /// enough grid the offset adds exactly (fixed-point coordinates).
   double grid = 0;
@@ -82,8 +87,9 @@ struct CloudSampling {
   unsigned seed = 1;
 };
 
-/** Points drawn uniformly by area from `mesh`'s triangles (then thinned, perforated, noised and
- *  offset as `s` says), in double precision (on `s.grid` if set). */
+/** Points drawn uniformly by area from `mesh`'s triangles (then thinned, perforated, noised,
+ *  joined by stray points and offset as `s` says), in double precision (on `s.grid` if set);
+ *  the stray points come last. */
 PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s);
 
 }  // namespace shapes
