@@ -39,7 +39,8 @@ curve:                        # stage 4: advection of the surface-skeleton mesh,
 cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how they become a closed surface
   voxel_size: 0.002           # voxel-grid downsampling, cell x diagonal; 0 = off
   outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off
-  outlier_stddev: 3.0         # ... drop a point whose mean neighbour distance is this many deviations above the mean
+  outlier_stddev: 1.0         # ... propose a point whose mean neighbour distance is this many deviations above the mean ...
+  outlier_local_ratio: 2.0    # ... and drop it if that is also over this x the median of its neighbours' own; 0 = drop every proposed point
   normal_neighbours: 16       # normals (when the cloud has none): principal axes of this many nearest points
   orientation_neighbours: 10  # ... oriented along a minimum spanning tree of this k-nearest graph, then outward
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)

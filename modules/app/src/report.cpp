@@ -128,6 +128,7 @@ std::string RunReport::toJson() const {
       << ", \"points_read\": " << k.points_read
       << ", \"non_finite_dropped\": " << k.non_finite_dropped << ", \"points\": " << k.points
       << ", \"after_voxel_grid\": " << k.after_voxel_grid
+      << ", \"outliers_proposed\": " << k.outliers_proposed
       << ", \"outliers_removed\": " << k.outliers_removed
       << ", \"normals\": " << jsonString(k.normals_given ? "given" : "estimated")
       << ", \"without_normal\": " << k.without_normal
@@ -309,6 +310,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.non_finite_dropped = k["non_finite_dropped"].as<long>(0);
       c.points = k["points"].as<long>(0);
       c.after_voxel_grid = k["after_voxel_grid"].as<long>(0);
+      c.outliers_proposed = k["outliers_proposed"].as<long>(0);
       c.outliers_removed = k["outliers_removed"].as<long>(0);
       c.normals_given = k["normals"].as<std::string>("") == "given";
       c.without_normal = k["without_normal"].as<long>(0);

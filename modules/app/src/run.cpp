@@ -501,6 +501,7 @@ class ItemRun {
     k.normals_given = cloud_read_.normals_given;
     k.points = c.points;
     k.after_voxel_grid = c.after_voxel_grid;
+    k.outliers_proposed = c.outliers_proposed;
     k.outliers_removed = c.outliers_removed;
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;

@@ -323,8 +323,98 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointNormal>;
 
-// Voxel grid, then statistical outlier removal; `cloud` is replaced.
-void cleanUp(Cloud::Ptr& cloud, const CloudParameters& P, double diag, bool given,
+// Of the points pcl::StatisticalOutlierRemoval proposes, those that are outliers by their own
+// neighbours' standard too: the mean distance to their k nearest points exceeds `ratio` x the
+// median of their k nearest points' own mean distances. The statistical filter compares every
+// point with the whole cloud's mean, so on a cloud sampled unevenly it proposes the sparse
+// parts' points (clouds of the shared meshes with one half 8x sparser: 184 to 1,017 of some
+// 27,000 points, 3%, all clean samples of the surface; on knot.off those from its thinnest
+// stretch of tube, which Poisson then pinched off: genus 0 instead of 1). A point in a sparse
+// part has neighbours as sparse as itself (ratio near 1; at an abrupt 8x change of density
+// about sqrt(8) = 2.8); a stray point off the surface has neighbours on the surface, packed
+// as tightly as the sampling (ratio: its distance over the spacing).
+std::vector<char> localOutliers(const Cloud& cloud, const pcl::Indices& proposed, int k,
+                                double ratio, int threads) {
+  const KdTree3f tree(&cloud[0].x, cloud.size(), sizeof(pcl::PointNormal) / sizeof(float));
+  // A point's k nearest others (into `out`, k slots, -1 past the found) and its mean distance.
+  auto neighbours = [&](int i, int* out) {
+    std::vector<int> idx(k + 1);
+    std::vector<float> d2(k + 1);
+    const int found = tree.knn(&cloud[i].x, k + 1, idx.data(), d2.data());
+    double sum = 0;
+    int n = 0;
+    for (int j = 0; j < found && n < k; ++j) {
+      if (idx[j] == i) continue;
+      sum += std::sqrt(static_cast<double>(d2[j]));
+      out[n++] = idx[j];
+    }
+    for (int j = n; j < k; ++j) out[j] = -1;
+    return n > 0 ? sum / n : 0.0;
+  };
+  // Three passes, each parallel and independent of the thread count: the proposed points'
+  // neighbours, the mean distance of every point among them, the decisions.
+  const long np = static_cast<long>(proposed.size());
+  std::vector<int> around(static_cast<std::size_t>(np) * k);
+  std::vector<double> own(np);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long j = 0; j < np; ++j)
+    own[j] = neighbours(static_cast<int>(proposed[j]), &around[static_cast<std::size_t>(j) * k]);
+  std::vector<double> mean_distance(cloud.size(), -1.0);
+  std::vector<int> needed;
+  {
+    std::vector<char> mark(cloud.size(), 0);
+    for (int q : around)
+      if (q >= 0 && !mark[q]) mark[q] = 1, needed.push_back(q);
+  }
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long t = 0; t < static_cast<long>(needed.size()); ++t) {
+    std::vector<int> unused(k);
+    mean_distance[needed[t]] = neighbours(needed[t], unused.data());
+  }
+  std::vector<char> confirmed(proposed.size(), 0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long j = 0; j < np; ++j) {
+    std::vector<double> theirs;
+    for (int m = 0; m < k; ++m) {
+      const int q = around[static_cast<std::size_t>(j) * k + m];
+      if (q >= 0) theirs.push_back(mean_distance[q]);
+    }
+    if (theirs.empty()) continue;
+    std::nth_element(theirs.begin(), theirs.begin() + theirs.size() / 2, theirs.end());
+    confirmed[j] = own[j] > ratio * theirs[theirs.size() / 2];
+  }
+  return confirmed;
+}
+
+// The outliers of `cloud` (ascending indices): proposed by the statistical filter, confirmed
+// by localOutliers (outlier_local_ratio > 0).
+std::vector<int> outlierIndices(const Cloud::ConstPtr& cloud, const CloudParameters& P,
+                                long* proposed_count, int threads) {
+  *proposed_count = 0;
+  if (P.outlier_neighbours <= 0 || static_cast<int>(cloud->size()) <= P.outlier_neighbours + 1)
+    return {};
+  pcl::StatisticalOutlierRemoval<pcl::PointNormal> sor(true);  // true: removed indices kept
+  sor.setMeanK(P.outlier_neighbours);
+  sor.setStddevMulThresh(P.outlier_stddev);
+  sor.setInputCloud(cloud);
+  pcl::Indices kept;
+  sor.filter(kept);
+  const auto& proposed = *sor.getRemovedIndices();
+  *proposed_count = static_cast<long>(proposed.size());
+  std::vector<int> out;
+  if (proposed.empty()) return out;
+  std::vector<char> confirmed(proposed.size(), 1);
+  if (P.outlier_local_ratio > 0)
+    confirmed =
+        localOutliers(*cloud, proposed, P.outlier_neighbours, P.outlier_local_ratio, threads);
+  for (std::size_t j = 0; j < proposed.size(); ++j)
+    if (confirmed[j]) out.push_back(static_cast<int>(proposed[j]));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Voxel grid, then outlier removal (statistical, confirmed locally); `cloud` is replaced.
+void cleanUp(Cloud::Ptr& cloud, const CloudParameters& P, double diag, bool given, int threads,
              CloudSurfaceReport& R) {
   if (P.voxel_size > 0) {
     pcl::VoxelGrid<pcl::PointNormal> grid;
@@ -341,16 +431,18 @@ void cleanUp(Cloud::Ptr& cloud, const CloudParameters& P, double diag, bool give
     cloud = down;
   }
   R.after_voxel_grid = static_cast<long>(cloud->size());
-  if (P.outlier_neighbours > 0 && static_cast<int>(cloud->size()) > P.outlier_neighbours + 1) {
-    pcl::StatisticalOutlierRemoval<pcl::PointNormal> sor;
-    sor.setMeanK(P.outlier_neighbours);
-    sor.setStddevMulThresh(P.outlier_stddev);
-    sor.setInputCloud(cloud);
-    auto kept = pcl::make_shared<Cloud>();
-    sor.filter(*kept);
-    R.outliers_removed = static_cast<long>(cloud->size() - kept->size());
-    cloud = kept;
-  }
+  long proposed = 0;
+  const std::vector<int> out = outlierIndices(cloud, P, &proposed, threads);
+  R.outliers_proposed = proposed;
+  R.outliers_removed = static_cast<long>(out.size());
+  if (out.empty()) return;
+  std::vector<char> drop(cloud->size(), 0);
+  for (int i : out) drop[i] = 1;
+  auto kept = pcl::make_shared<Cloud>();
+  kept->reserve(cloud->size() - out.size());
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if (!drop[i]) kept->push_back((*cloud)[i]);
+  cloud = kept;
 }
 
 // Estimated, oriented normals; points without one are dropped.
@@ -480,6 +572,22 @@ std::unique_ptr<KdTree3f> localFrameTree(const std::vector<Eigen::Vector3d>& poi
 
 }  // namespace
 
+std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points, const CloudParameters& P,
+                               long* proposed, int threads) {
+  long here = 0;
+  if (!proposed) proposed = &here;
+  *proposed = 0;
+  if (points.empty()) return {};
+  const Eigen::Vector3d origin = boxCentre(points);
+  auto cloud = pcl::make_shared<Cloud>();
+  cloud->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    (*cloud)[i].getVector3fMap() = (points[i] - origin).cast<float>();
+    (*cloud)[i].getNormalVector3fMap().setZero();
+  }
+  return outlierIndices(cloud, P, proposed, threads);
+}
+
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
                                      CloudSurfaceReport* report_out, int threads,
                                      const std::string& what) {
@@ -506,7 +614,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
         given ? input.normals[i].cast<float>() : Eigen::Vector3f::Zero().eval();
     q.curvature = 0;
   }
-  cleanUp(cloud, P, diag, given, R);
+  cleanUp(cloud, P, diag, given, threads, R);
   if (static_cast<long>(cloud->size()) < kMinCloudPoints)
     throw Error(what + ": only " + std::to_string(cloud->size()) +
                 " points left after downsampling and outlier removal");

@@ -185,7 +185,8 @@ CloudPipelineResult runCloudPipeline(
   std::vector<PipelineResult::Timing> cloud_steps = {
       {"cloud clean-up", c.seconds_cleanup,
        std::to_string(c.points) + " points, " + std::to_string(c.after_voxel_grid) +
-           " after the voxel grid, " + std::to_string(c.outliers_removed) + " outliers removed",
+           " after the voxel grid, " + std::to_string(c.outliers_removed) +
+           " outliers removed (of " + std::to_string(c.outliers_proposed) + " proposed)",
        rss},
       {"cloud normals", c.seconds_normals,
        c.normals_estimated ? "estimated, " + std::to_string(c.normals_flipped) + " flipped, " +

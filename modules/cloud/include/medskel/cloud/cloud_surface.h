@@ -16,9 +16,13 @@ struct CloudParameters {
   double voxel_size = 0.002;
   /// Statistical outlier removal (pcl::StatisticalOutlierRemoval): a point whose mean distance
   /// to its `outlier_neighbours` nearest exceeds the cloud's mean by `outlier_stddev` standard
-  /// deviations is dropped. 0 neighbours = off.
+  /// deviations is proposed, and dropped when that mean distance also exceeds
+  /// `outlier_local_ratio` x the median of its neighbours' own (a point where the sampling is
+  /// sparse has neighbours as sparse as itself; a stray point's are on the surface). 0
+  /// neighbours = off; ratio 0 = every proposed point dropped (the statistical filter alone).
   int outlier_neighbours = 16;
-  double outlier_stddev = 3.0;
+  double outlier_stddev = 1.0;
+  double outlier_local_ratio = 2.0;
   /// Normals, when the cloud has none: principal axes of the k nearest points
   /// (pcl::NormalEstimationOMP; k adapts the neighbourhood to the local spacing)...
   int normal_neighbours = 16;
@@ -65,6 +69,7 @@ struct CloudParameters {
     v("voxel_size", &P::voxel_size, 0, 0.1, false);
     v("outlier_neighbours", &P::outlier_neighbours, 0, 1000, false);
     v("outlier_stddev", &P::outlier_stddev, 0, kUnbounded, true);
+    v("outlier_local_ratio", &P::outlier_local_ratio, 0, kUnbounded, false);
     v("normal_neighbours", &P::normal_neighbours, 3, 1000, false);
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
@@ -81,10 +86,11 @@ struct CloudParameters {
 
 /** What reconstructCloudSurface did (report.json's "cloud" section). */
 struct CloudSurfaceReport {
-  long points = 0;            ///< points given
-  long after_voxel_grid = 0;  ///< after downsampling
-  long outliers_removed = 0;  ///< by the statistical filter
-  long without_normal = 0;    ///< dropped: no normal could be estimated (degenerate neighbourhood)
+  long points = 0;             ///< points given
+  long after_voxel_grid = 0;   ///< after downsampling
+  long outliers_proposed = 0;  ///< by the statistical filter
+  long outliers_removed = 0;   ///< of those, confirmed by their neighbours' spacing
+  long without_normal = 0;     ///< dropped: no normal could be estimated (degenerate neighbourhood)
   bool normals_estimated = false;
   long normals_flipped = 0;   ///< estimated normals flipped by the orientation
   int orientation_parts = 0;  ///< connected parts of the k-nearest-neighbour graph
@@ -101,6 +107,14 @@ struct CloudSurfaceReport {
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
   std::vector<std::string> warnings;
 };
+
+/** The points the clean-up's outlier removal drops, as indices into `points` (ascending):
+ *  those pcl::StatisticalOutlierRemoval proposes (`proposed`, optional, gets their number)
+ *  that the local test of outlier_local_ratio confirms. The clean-up runs it after the voxel
+ *  grid; here it runs on `points` as given. */
+std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points,
+                               const CloudParameters& params, long* proposed = nullptr,
+                               int threads = 0);
 
 /** Drops the parts of `mesh` (face-connected, other than the largest) whose median distance from
  *  a vertex to the nearest of `points` exceeds `ratio` x the largest part's: surfaces that
