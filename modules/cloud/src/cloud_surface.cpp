@@ -327,7 +327,7 @@ using Cloud = pcl::PointCloud<pcl::PointNormal>;
 // neighbours' standard too: the mean distance to their k nearest points exceeds `ratio` x the
 // median of their k nearest points' own mean distances. The statistical filter compares every
 // point with the whole cloud's mean, so on a cloud sampled unevenly it proposes the sparse
-// parts' points (clouds of the shared meshes with one half 8x sparser: 184 to 1,017 of some
+// parts' points (clouds of the shared meshes with one half 8x sparser: 184 to 1,257 of some
 // 27,000 points, 3%, all clean samples of the surface; on knot.off those from its thinnest
 // stretch of tube, which Poisson then pinched off: genus 0 instead of 1). A point in a sparse
 // part has neighbours as sparse as itself (ratio near 1; at an abrupt 8x change of density
