@@ -572,6 +572,24 @@ std::unique_ptr<KdTree3f> localFrameTree(const std::vector<Eigen::Vector3d>& poi
 
 }  // namespace
 
+namespace {
+// `points` (and `normals`, if given; else zero) as a float cloud in the frame centred at `origin`.
+Cloud::Ptr centredCloud(const std::vector<Eigen::Vector3d>& points,
+                        const std::vector<Eigen::Vector3d>* normals,
+                        const Eigen::Vector3d& origin) {
+  auto cloud = pcl::make_shared<Cloud>();
+  cloud->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    pcl::PointNormal& q = (*cloud)[i];
+    q.getVector3fMap() = (points[i] - origin).cast<float>();
+    q.getNormalVector3fMap() =
+        normals ? (*normals)[i].cast<float>() : Eigen::Vector3f::Zero().eval();
+    q.curvature = 0;
+  }
+  return cloud;
+}
+}  // namespace
+
 std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points, const CloudParameters& P,
                                long* proposed, int threads) {
   long here = 0;
@@ -579,13 +597,7 @@ std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points, const
   *proposed = 0;
   if (points.empty()) return {};
   const Eigen::Vector3d origin = boxCentre(points);
-  auto cloud = pcl::make_shared<Cloud>();
-  cloud->resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    (*cloud)[i].getVector3fMap() = (points[i] - origin).cast<float>();
-    (*cloud)[i].getNormalVector3fMap().setZero();
-  }
-  return outlierIndices(cloud, P, proposed, threads);
+  return outlierIndices(centredCloud(points, nullptr, origin), P, proposed, threads);
 }
 
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
@@ -605,15 +617,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
   // Everything runs in a frame centred on the cloud: float keeps the digits there.
   auto t0 = std::chrono::steady_clock::now();
-  auto cloud = pcl::make_shared<Cloud>();
-  cloud->resize(input.points.size());
-  for (std::size_t i = 0; i < input.points.size(); ++i) {
-    pcl::PointNormal& q = (*cloud)[i];
-    q.getVector3fMap() = (input.points[i] - origin).cast<float>();
-    q.getNormalVector3fMap() =
-        given ? input.normals[i].cast<float>() : Eigen::Vector3f::Zero().eval();
-    q.curvature = 0;
-  }
+  Cloud::Ptr cloud = centredCloud(input.points, given ? &input.normals : nullptr, origin);
   cleanUp(cloud, P, diag, given, threads, R);
   if (static_cast<long>(cloud->size()) < kMinCloudPoints)
     throw Error(what + ": only " + std::to_string(cloud->size()) +
