@@ -156,6 +156,51 @@ for n in clouds:
                      sum(st.values()), wall, peak, peak * 1024 / n, rep["cloud"]["surface_vertices"],
                      rep["cloud"]["surface_genus"], rep["outputs"]["graph_cycles"]))
     print("cloud %8d points  medskel %8.2f s" % (n, sum(st.values())), flush=True)
+# Stability: the graph of each shared mesh against the graph of the same mesh decimated to a
+# share of its faces (quadric edge collapse, medskel_make_shape --decimate), for medskel and for
+# CGAL. A skeleton is a property of the shape, not of its triangles: how far the graph moves
+# when only the tessellation changes bounds how close any other input of the shape (a cloud, a
+# rescan) can be expected to come. MEDSKEL_BENCH_STABILITY sets the share ("" = off).
+share = os.environ.get("MEDSKEL_BENCH_STABILITY", "0.5")
+stable = [r for r in rows if r["generated"] is False] if share else []
+if stable:
+    lines += ["", "Stability under re-tessellation: symmetric Hausdorff distance (edges densified at 0.2%% of the "
+              "diagonal, / diagonal) between the graph of each shared mesh and the graph of the mesh decimated "
+              "to %s of its faces:" % share, "",
+              "| mesh | V | V decimated | medskel | CGAL | cycles medskel / CGAL (decimated) |", "|---|---:|---:|---:|---:|---|"]
+for r in stable:
+    name = r["mesh"]
+    path = dict((m[0], m[1]) for m in meshes)[name]
+    half = os.path.join(work, "%s_decimated.ply" % name)
+    if not os.path.exists(half):
+        run([os.path.join(tools, "medskel_make_shape"), path, half, "--decimate", share])
+    out, out_half = os.path.join(work, name), os.path.join(work, name + "_decimated")
+    done = medskel(half, out_half, name + " decimated")
+    if done is None:
+        continue
+    def quality(skeleton, other):
+        p = run([os.path.join(bench_bin, "medskel_bench_quality"), path, skeleton,
+                 os.path.join(out, "medial_points.ply"), other])[0]
+        return json.loads(p.stdout) if p.returncode == 0 else None
+    mq = quality(os.path.join(out, "curve_skeleton.ply"), os.path.join(out_half, "curve_skeleton.ply"))
+    cq, cgal_half = None, os.path.join(out_half, "cgal_skeleton.ply")
+    if "cgal" in r:
+        try:
+            pc, _ = run([os.path.join(bench_bin, "medskel_bench_cgal"), half, cgal_half], timeout=cgal_timeout)
+            if pc.returncode == 0:
+                cq = quality(os.path.join(out, "cgal_skeleton.ply"), cgal_half)
+        except subprocess.TimeoutExpired:
+            pass
+    hq = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), half,
+                         os.path.join(out_half, "curve_skeleton.ply"), os.path.join(out_half, "medial_points.ply")])[0].stdout)
+    hc = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), half, cgal_half,
+                         os.path.join(out_half, "medial_points.ply")])[0].stdout) if cq else None
+    lines.append("| %s | %d | %d | %s | %s | %d / %s |" % (
+        name, r["vertices"], done[0]["input"]["vertices"],
+        "%.4f" % mq["hausdorff_to_other_rel"] if mq else "-", "%.4f" % cq["hausdorff_to_other_rel"] if cq else "-",
+        hq["cycles"], str(hc["cycles"]) if hc else "-"))
+    print("stability %-16s medskel %s  cgal %s" % (name, "%.4f" % mq["hausdorff_to_other_rel"] if mq else "-",
+          "%.4f" % cq["hausdorff_to_other_rel"] if cq else "-"), flush=True)
 lines += ["", "centredness: mean distance from the graph's nodes to the nearest medial point, / diagonal;",
           "inside: share of nodes inside the surface (winding number)."]
 text = "\n".join(lines) + "\n"

@@ -2,7 +2,8 @@
 # The benchmark: medskel's pipeline and CGAL's mean-curvature-flow skeletonisation on the shared
 # meshes and on tori of growing size; prints and writes out/bench/results.md.
 # MEDSKEL_BENCH_SIZES="10000 50000" sets the torus sizes (default 10000 50000 200000 1000000);
-# MEDSKEL_BENCH_SET="geodesic.anchor_spacing=0.01" passes --set options to medskel.
+# MEDSKEL_BENCH_SET="geodesic.anchor_spacing=0.01" passes --set options to medskel;
+# MEDSKEL_BENCH_STABILITY=0.5 (default) also rates each shared mesh against itself decimated to that share ("" = off).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 PACKAGES+=(libcgal-dev python3)
 install_deps
