@@ -728,3 +728,39 @@ INSTANTIATE_TEST_SUITE_P(
       name = name.substr(0, name.find('.'));
       return name + (std::get<1>(info.param) > 0 ? "_noise" : "_exact");
     });
+
+// PCL's Poisson prints "Vertex pair not in list ..." on standard output where its marching
+// cubes cannot pair an iso-surface edge (cow.off's uneven cloud at depth 7: one such line).
+// With capture on (as the tools run) the line is counted and warned about, not printed; the
+// surface is the same either way.
+TEST(SharedMeshClouds, PoissonMessagesAreCapturedNotPrinted) {
+  MEDSKEL_SHARED_MESH_OR_SKIP(path, "cow.off");
+  const TriangleMesh mesh = loadSurfaceMesh(path);
+  shapes::CloudSampling s = sampling(false, 0, 8);
+  s.points = 30000;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  CloudParameters params;
+  params.genus_check = false;
+  const bool before = capturePoissonOutput();
+  CloudSurfaceReport shown, captured;
+  setCapturePoissonOutput(false);
+  ::testing::internal::CaptureStdout();
+  const TriangleMesh a = reconstructCloudSurface(cloud, params, &shown);
+  const std::string printed = ::testing::internal::GetCapturedStdout();
+  setCapturePoissonOutput(true);
+  ::testing::internal::CaptureStdout();
+  const TriangleMesh b = reconstructCloudSurface(cloud, params, &captured);
+  const std::string left = ::testing::internal::GetCapturedStdout();
+  setCapturePoissonOutput(before);
+  std::printf("cow uneven: %ld line(s) captured; printed without capture: %s",
+              captured.poisson_messages, printed.c_str());
+  EXPECT_NE(printed.find("Vertex pair not in list"), std::string::npos);
+  EXPECT_EQ(shown.poisson_messages, 0);
+  EXPECT_GE(captured.poisson_messages, 1);
+  EXPECT_EQ(left, "");
+  bool warned = false;
+  for (const auto& w : captured.warnings) warned |= w.find("PCL's Poisson reported") == 0;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(a.vertices.size(), b.vertices.size());
+  EXPECT_EQ(a.faces, b.faces);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <queue>
 #include <random>
@@ -14,6 +15,7 @@
 #include "medskel/common/quaternary_heap.h"
 #include "medskel/common/sha256.h"
 #include "medskel/common/shapes.h"
+#include "medskel/common/stdout_capture.h"
 #include "medskel/common/surface.h"
 #include "medskel/common/triangle_mesh.h"
 
@@ -466,4 +468,31 @@ TEST(Surface, RejectsFacesOutsideTheVertices) {
   TriangleMesh m = shapes::sphere(1.0, 1);
   m.faces.push_back({0, 1, static_cast<int>(m.vertices.size())});
   EXPECT_THROW(Surface::create(m), Error);
+}
+
+// What is printed while a capture lives is counted and does not reach standard output; after
+// finish() standard output is back.
+TEST(StdoutCapture, CountsAndHidesWhatIsPrinted) {
+  ::testing::internal::CaptureStdout();
+  long lines = 0;
+  {
+    StdoutCapture capture;
+    EXPECT_TRUE(capture.active());
+    std::printf("one\ntwo\n");
+    std::fflush(stdout);
+    std::printf("three\n");
+    lines = capture.finish();
+    EXPECT_FALSE(capture.active());
+    EXPECT_EQ(capture.finish(), 0);  // once
+  }
+  std::printf("after\n");
+  {
+    StdoutCapture off(false);
+    EXPECT_FALSE(off.active());
+    std::printf("shown\n");
+    EXPECT_EQ(off.finish(), 0);
+  }
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(lines, 3);
+  EXPECT_EQ(out, "after\nshown\n");
 }

@@ -144,6 +144,7 @@ std::string RunReport::toJson() const {
         << ", \"components\": " << k.check_components << "}";
     o << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
       << ", \"unsupported_part_vertices\": " << k.unsupported_part_vertices
+      << ", \"poisson_messages\": " << k.poisson_messages
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false") << "},\n";
   }
@@ -329,6 +330,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       }
       c.dropped_component_vertices = k["dropped_component_vertices"].as<long>(0);
       c.unsupported_part_vertices = k["unsupported_part_vertices"].as<long>(0);
+      c.poisson_messages = k["poisson_messages"].as<long>(0);
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
     }

@@ -377,6 +377,9 @@ class ItemRun {
         progress_.update(stage, f);
       };
       if (is_cloud_) {
+        // PCL's Poisson prints diagnostics on standard output, where the tools print their
+        // stage lines: they are counted in report.json and said in one warning instead.
+        setCapturePoissonOutput(true);
         cloud_run_ = runCloudPipeline(cloud_, config_.params, last_, on_stage, on_progress);
         r_ = std::move(cloud_run_.result);
         surface_ = Surface::create(std::move(cloud_run_.surface));
@@ -517,6 +520,7 @@ class ItemRun {
     k.check_components = c.check_components;
     k.dropped_component_vertices = c.dropped_component_vertices;
     k.unsupported_part_vertices = c.unsupported_part_vertices;
+    k.poisson_messages = c.poisson_messages;
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
     rep.input.file_vertices = cloud_read_.points_read;

@@ -11,6 +11,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/kd_tree.h"
+#include "medskel/common/stdout_capture.h"
 #include "medskel/common/union_find.h"
 #include "medskel/io/mesh_io.h"
 
@@ -514,8 +516,10 @@ int poissonDepth(const Cloud& cloud, int depth, double noise, double cell_noise)
   return depth;
 }
 
+std::atomic<bool> g_capture_poisson{false};
+
 TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P, int depth,
-                            const Eigen::Vector3d& origin) {
+                            const Eigen::Vector3d& origin, long& messages) {
   pcl::Poisson<pcl::PointNormal> poisson;
   poisson.setDepth(depth);
   poisson.setSamplesPerNode(static_cast<float>(P.poisson_samples_per_node));
@@ -526,7 +530,11 @@ TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P, i
   poisson.setOutputPolygons(false);
   poisson.setInputCloud(cloud);
   pcl::PolygonMesh poly;
-  poisson.reconstruct(poly);
+  {
+    StdoutCapture capture(g_capture_poisson.load());
+    poisson.reconstruct(poly);
+    messages += capture.finish();
+  }
   pcl::PointCloud<pcl::PointXYZ> verts;
   pcl::fromPCLPointCloud2(poly.cloud, verts);
   TriangleMesh mesh;
@@ -600,6 +608,9 @@ std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points, const
   return outlierIndices(centredCloud(points, nullptr, origin), P, proposed, threads);
 }
 
+void setCapturePoissonOutput(bool capture) { g_capture_poisson.store(capture); }
+bool capturePoissonOutput() { return g_capture_poisson.load(); }
+
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
                                      CloudSurfaceReport* report_out, int threads,
                                      const std::string& what) {
@@ -637,7 +648,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, noise, P.poisson_cell_noise);
   // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
   const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
-    TriangleMesh m = poissonSurface(cloud, P, depth, origin);
+    TriangleMesh m = poissonSurface(cloud, P, depth, origin, R.poisson_messages);
     if (!m.faces.empty()) {
       dropSpuriousParts(m, tree, origin,
                         static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
@@ -676,6 +687,11 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     }
   }
   R.seconds_surface = secondsSince(t0);
+  if (R.poisson_messages > 0)
+    R.warnings.push_back("PCL's Poisson reported " + std::to_string(R.poisson_messages) +
+                         " marching-cubes edge(s) it could not pair (its messages were "
+                         "captured); a hole this leaves is filled like a mesh file's, up to "
+                         "mesh.max_hole_perimeter");
 
   R.uncovered_fraction = uncoveredFraction(mesh, tree, P.coverage_distance * diag, origin, threads);
   if (R.uncovered_fraction > P.max_uncovered) {

@@ -42,6 +42,7 @@ struct RunReport {
     std::string surface;  ///< how the surface was made, e.g. "poisson depth 7"
     long surface_vertices = 0, surface_faces = 0, dropped_component_vertices = 0;
     long unsupported_part_vertices = 0;  ///< in surface parts far from the points
+    long poisson_messages = 0;           ///< lines PCL's Poisson printed (captured)
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
     double noise = 0;  ///< the noise estimate, x diagonal (sets the Poisson depth)

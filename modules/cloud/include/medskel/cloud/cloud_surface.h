@@ -105,8 +105,20 @@ struct CloudSurfaceReport {
   double uncovered_fraction = 0;  ///< surface vertices far from every point
   bool encloses_volume = true;
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
+  /// Lines PCL's Poisson printed to standard output while captured (setCapturePoissonOutput;
+  /// marching-cubes edges it could not pair), both depths of the genus check included.
+  long poisson_messages = 0;
   std::vector<std::string> warnings;
 };
+
+/** PCL's Poisson reconstruction (its poisson4 code) prints diagnostics with printf to standard
+ *  output ("Vertex pair not in list ...", where its marching cubes cannot pair an iso-surface
+ *  edge). With capture on, standard output is redirected while Poisson runs: the lines are
+ *  counted in CloudSurfaceReport::poisson_messages and reported as one warning instead of
+ *  being printed. Off by default, since what other threads print meanwhile would be captured
+ *  too; the medskel tools turn it on. Process-wide. */
+void setCapturePoissonOutput(bool capture);
+bool capturePoissonOutput();
 
 /** The points the clean-up's outlier removal drops, as indices into `points` (ascending):
  *  those pcl::StatisticalOutlierRemoval proposes (`proposed`, optional, gets their number)
