@@ -201,6 +201,45 @@ for r in stable:
         hq["cycles"], str(hc["cycles"]) if hc else "-"))
     print("stability %-16s medskel %s  cgal %s" % (name, "%.4f" % mq["hausdorff_to_other_rel"] if mq else "-",
           "%.4f" % cq["hausdorff_to_other_rel"] if cq else "-"), flush=True)
+# The shared meshes as clouds (30,000 points sampled from each, the variants): graph
+# cycles against the mesh's genus, share of nodes inside the mesh, and the distance to the mesh's
+# own graph. MEDSKEL_BENCH_CLOUD_VARIANTS picks the variants ("" = off).
+variant_flags = {"exact": [], "no normals": ["--no-normals"], "noise 0.5%": ["--no-normals", "--noise", "0.005"],
+                 "uneven 8x": ["--no-normals", "--dense", "8"], "holes 10%": ["--no-normals", "--holes", "0.1"]}
+keys = {"exact": "exact", "nonorm": "no normals", "noise": "noise 0.5%", "uneven": "uneven 8x", "holes": "holes 10%"}
+variants = [keys[v] for v in os.environ.get("MEDSKEL_BENCH_CLOUD_VARIANTS", "exact nonorm noise uneven holes").split()
+            if v in keys]
+shared = [r for r in rows if r["generated"] is False] if variants else []
+if shared:
+    lines += ["", "Shared meshes as clouds (30,000 points, `medskel_make_shape MESH OUT.ply --cloud 30000 ...`, "
+              "defaults; per variant: graph cycles / genus, nodes inside the mesh, Hausdorff distance to the "
+              "mesh's own graph / diagonal, seconds):", "",
+              "| mesh | " + " | ".join(variants) + " |", "|---|" + "---|" * len(variants)]
+for r in shared:
+    name = r["mesh"]
+    path = dict((m[0], m[1]) for m in meshes)[name]
+    cells = []
+    for v in variants:
+        tag = v.split()[0]
+        cloud = os.path.join(work, "cloud_%s_%s.ply" % (name, tag))
+        if not os.path.exists(cloud):
+            run([os.path.join(tools, "medskel_make_shape"), path, cloud, "--cloud", "30000"] + variant_flags[v])
+        out = os.path.join(work, "cloud_%s_%s" % (name, tag))
+        done = medskel(cloud, out, "%s as a cloud (%s)" % (name, v))
+        if done is None:
+            cells.append("failed")
+            continue
+        p = run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
+                 os.path.join(work, name, "medial_points.ply"), os.path.join(work, name, "curve_skeleton.ply")])[0]
+        if p.returncode != 0:
+            cells.append("-")
+            continue
+        q = json.loads(p.stdout)
+        parts = ", %d parts" % q["components"] if q["components"] != 1 else ""
+        cells.append("%d/%d, %.1f%%, %.4f%s, %.1f s" % (q["cycles"], r["genus"], 100 * q["inside_share"],
+                                                       q["hausdorff_to_other_rel"], parts, sum(done[1].values())))
+    lines.append("| %s | " % name + " | ".join(cells) + " |")
+    print("clouds of %-16s %s" % (name, "  ".join(cells)), flush=True)
 lines += ["", "centredness: mean distance from the graph's nodes to the nearest medial point, / diagonal;",
           "inside: share of nodes inside the surface (winding number)."]
 text = "\n".join(lines) + "\n"
