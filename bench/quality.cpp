@@ -8,41 +8,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "medskel/common/curve_skeleton.h"
 #include "medskel/common/error.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
 #include "medskel/io/medial_io.h"
 #include "medskel/io/mesh_io.h"
 #include "medskel/io/skeleton_io.h"
-
-namespace {
-// The graph's nodes and points every `step` along its edges.
-pcl::PointCloud<pcl::PointXYZ>::Ptr densify(const medskel::CurveSkeleton& g, double step) {
-  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  auto add = [&](const Eigen::Vector3d& p) {
-    out->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                 static_cast<float>(p.z())));
-  };
-  for (const auto& n : g.nodes) add(n);
-  for (const auto& [a, b] : g.edges) {
-    const Eigen::Vector3d p = g.nodes[a], q = g.nodes[b];
-    const int k = static_cast<int>(std::ceil((q - p).norm() / step));
-    for (int i = 1; i < k; ++i) add(p + (q - p) * (double(i) / k));
-  }
-  return out;
-}
-// The largest distance from a point of `from` to its nearest point of `to`.
-double directed(const pcl::PointCloud<pcl::PointXYZ>::Ptr& from,
-                const pcl::PointCloud<pcl::PointXYZ>::Ptr& to) {
-  pcl::search::KdTree<pcl::PointXYZ> tree;
-  tree.setInputCloud(to);
-  pcl::Indices nn;
-  std::vector<float> d2;
-  double worst = 0;
-  for (const auto& p : *from)
-    if (tree.nearestKSearch(p, 1, nn, d2) > 0) worst = std::max(worst, double(d2[0]));
-  return std::sqrt(worst);
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 4 && argc != 5) {
@@ -76,8 +47,9 @@ int main(int argc, char** argv) {
       const medskel::CurveSkeleton other = medskel::loadCurveSkeleton(argv[4]);
       if (cs.nodes.empty() || other.nodes.empty())
         throw medskel::Error(std::string(argv[4]) + ": a graph without nodes");
-      const auto a = densify(cs, 0.002 * diag), b = densify(other, 0.002 * diag);
-      hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+      const auto a = medskel::densifySkeleton(cs, 0.002 * diag),
+                 b = medskel::densifySkeleton(other, 0.002 * diag);
+      hausdorff = std::max(medskel::directedDistance(a, b), medskel::directedDistance(b, a)) / diag;
     }
     const auto stats = medskel::computeStatistics(surface);
     std::printf(

@@ -31,6 +31,11 @@ def medskel(path, out, what):
     return (rep, {s["name"]: s["seconds"] for s in rep["stages"]},
             max(s["peak_rss_mib"] for s in rep["stages"]), wall)
 
+def quality(surface, skeleton, medial, other=None):
+    """medskel_bench_quality's figures of a graph (with the distance to `other`), or None."""
+    p = run([os.path.join(bench_bin, "medskel_bench_quality"), surface, skeleton, medial] + ([other] if other else []))[0]
+    return json.loads(p.stdout) if p.returncode == 0 else None
+
 meshes = []
 if os.path.isdir(mesh_dir):
     for name in sorted(os.listdir(mesh_dir)):
@@ -67,20 +72,18 @@ for name, path, generated in meshes:
     if done is None:
         continue
     rep, stages, peak, wall = done
-    q = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
-                        os.path.join(out, "medial_points.ply")])[0].stdout)
+    q = quality(path, os.path.join(out, "curve_skeleton.ply"), os.path.join(out, "medial_points.ply"))
     anchors = [w for w in rep.get("warnings", []) if "anchors" in w]
     spacing = rep.get("parameters", {}).get("geodesic", {}).get("anchor_spacing", 0)
     mode = "anchors 0.02" if anchors else ("anchors %g" % spacing if spacing else "exact")
-    row = {"mesh": name, "vertices": rep["input"]["vertices"], "genus": rep["input"]["genus"], "stages": stages, "mode": mode,
+    row = {"mesh": name, "path": path, "vertices": rep["input"]["vertices"], "genus": rep["input"]["genus"], "stages": stages, "mode": mode,
            "total": sum(stages.values()), "peak_mib": peak, "quality": q, "generated": generated}
     cgal_file = os.path.join(out, "cgal_skeleton.ply")
     try:
         pc, _ = run([os.path.join(bench_bin, "medskel_bench_cgal"), path, cgal_file], timeout=cgal_timeout)
         if pc.returncode == 0:
             row["cgal"] = json.loads(pc.stdout)
-            row["cgal_quality"] = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), path, cgal_file,
-                                                  os.path.join(out, "medial_points.ply")])[0].stdout)
+            row["cgal_quality"] = quality(path, cgal_file, os.path.join(out, "medial_points.ply"))
         else:
             row["cgal_error"] = pc.stderr.strip()[:200]
     except subprocess.TimeoutExpired:
@@ -169,8 +172,7 @@ if stable:
               "to %s of its faces:" % share, "",
               "| mesh | V | V decimated | medskel | CGAL | cycles medskel / CGAL (decimated) |", "|---|---:|---:|---:|---:|---|"]
 for r in stable:
-    name = r["mesh"]
-    path = dict((m[0], m[1]) for m in meshes)[name]
+    name, path = r["mesh"], r["path"]
     half = os.path.join(work, "%s_decimated.ply" % name)
     if not os.path.exists(half):
         run([os.path.join(tools, "medskel_make_shape"), path, half, "--decimate", share])
@@ -178,63 +180,53 @@ for r in stable:
     done = medskel(half, out_half, name + " decimated")
     if done is None:
         continue
-    def quality(skeleton, other):
-        p = run([os.path.join(bench_bin, "medskel_bench_quality"), path, skeleton,
-                 os.path.join(out, "medial_points.ply"), other])[0]
-        return json.loads(p.stdout) if p.returncode == 0 else None
-    mq = quality(os.path.join(out, "curve_skeleton.ply"), os.path.join(out_half, "curve_skeleton.ply"))
-    cq, cgal_half = None, os.path.join(out_half, "cgal_skeleton.ply")
+    medial = os.path.join(out, "medial_points.ply")
+    mq = quality(path, os.path.join(out, "curve_skeleton.ply"), medial, os.path.join(out_half, "curve_skeleton.ply"))
+    cq = hc = None
+    cgal_half = os.path.join(out_half, "cgal_skeleton.ply")
     if "cgal" in r:
         try:
             pc, _ = run([os.path.join(bench_bin, "medskel_bench_cgal"), half, cgal_half], timeout=cgal_timeout)
             if pc.returncode == 0:
-                cq = quality(os.path.join(out, "cgal_skeleton.ply"), cgal_half)
+                cq = quality(path, os.path.join(out, "cgal_skeleton.ply"), medial, cgal_half)
+                hc = quality(half, cgal_half, os.path.join(out_half, "medial_points.ply"))
         except subprocess.TimeoutExpired:
             pass
-    hq = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), half,
-                         os.path.join(out_half, "curve_skeleton.ply"), os.path.join(out_half, "medial_points.ply")])[0].stdout)
-    hc = json.loads(run([os.path.join(bench_bin, "medskel_bench_quality"), half, cgal_half,
-                         os.path.join(out_half, "medial_points.ply")])[0].stdout) if cq else None
+    moved = lambda q: "%.4f" % q["hausdorff_to_other_rel"] if q else "-"
     lines.append("| %s | %d | %d | %s | %s | %d / %s |" % (
-        name, r["vertices"], done[0]["input"]["vertices"],
-        "%.4f" % mq["hausdorff_to_other_rel"] if mq else "-", "%.4f" % cq["hausdorff_to_other_rel"] if cq else "-",
-        hq["cycles"], str(hc["cycles"]) if hc else "-"))
-    print("stability %-16s medskel %s  cgal %s" % (name, "%.4f" % mq["hausdorff_to_other_rel"] if mq else "-",
-          "%.4f" % cq["hausdorff_to_other_rel"] if cq else "-"), flush=True)
+        name, r["vertices"], done[0]["input"]["vertices"], moved(mq), moved(cq),
+        done[0]["outputs"]["graph_cycles"], str(hc["cycles"]) if hc else "-"))
+    print("stability %-16s medskel %s  cgal %s" % (name, moved(mq), moved(cq)), flush=True)
 # The shared meshes as clouds (30,000 points sampled from each, the issue's variants): graph
 # cycles against the mesh's genus, share of nodes inside the mesh, and the distance to the mesh's
 # own graph. MEDSKEL_BENCH_CLOUD_VARIANTS picks the variants ("" = off).
-variant_flags = {"exact": [], "no normals": ["--no-normals"], "noise 0.5%": ["--no-normals", "--noise", "0.005"],
-                 "uneven 8x": ["--no-normals", "--dense", "8"], "holes 10%": ["--no-normals", "--holes", "0.1"]}
-keys = {"exact": "exact", "nonorm": "no normals", "noise": "noise 0.5%", "uneven": "uneven 8x", "holes": "holes 10%"}
-variants = [keys[v] for v in os.environ.get("MEDSKEL_BENCH_CLOUD_VARIANTS", "exact nonorm noise uneven holes").split()
-            if v in keys]
+cloud_variants = {"exact": ("exact", []), "nonorm": ("no normals", ["--no-normals"]),
+                  "noise": ("noise 0.5%", ["--no-normals", "--noise", "0.005"]),
+                  "uneven": ("uneven 8x", ["--no-normals", "--dense", "8"]),
+                  "holes": ("holes 10%", ["--no-normals", "--holes", "0.1"])}
+variants = [v for v in os.environ.get("MEDSKEL_BENCH_CLOUD_VARIANTS", "exact nonorm noise uneven holes").split()
+            if v in cloud_variants]
 shared = [r for r in rows if r["generated"] is False] if variants else []
 if shared:
     lines += ["", "Shared meshes as clouds (30,000 points, `medskel_make_shape MESH OUT.ply --cloud 30000 ...`, "
               "defaults; per variant: graph cycles / genus, nodes inside the mesh, Hausdorff distance to the "
               "mesh's own graph / diagonal, seconds):", "",
-              "| mesh | " + " | ".join(variants) + " |", "|---|" + "---|" * len(variants)]
+              "| mesh | " + " | ".join(cloud_variants[v][0] for v in variants) + " |", "|---|" + "---|" * len(variants)]
 for r in shared:
-    name = r["mesh"]
-    path = dict((m[0], m[1]) for m in meshes)[name]
+    name, path = r["mesh"], r["path"]
     cells = []
     for v in variants:
-        tag = v.split()[0]
-        cloud = os.path.join(work, "cloud_%s_%s.ply" % (name, tag))
+        label, flags = cloud_variants[v]
+        cloud = os.path.join(work, "cloud_%s_%s.ply" % (name, v))
         if not os.path.exists(cloud):
-            run([os.path.join(tools, "medskel_make_shape"), path, cloud, "--cloud", "30000"] + variant_flags[v])
-        out = os.path.join(work, "cloud_%s_%s" % (name, tag))
-        done = medskel(cloud, out, "%s as a cloud (%s)" % (name, v))
-        if done is None:
-            cells.append("failed")
+            run([os.path.join(tools, "medskel_make_shape"), path, cloud, "--cloud", "30000"] + flags)
+        out = os.path.join(work, "cloud_%s_%s" % (name, v))
+        done = medskel(cloud, out, "%s as a cloud (%s)" % (name, label))
+        q = done and quality(path, os.path.join(out, "curve_skeleton.ply"), os.path.join(work, name, "medial_points.ply"),
+                             os.path.join(work, name, "curve_skeleton.ply"))
+        if not q:
+            cells.append("failed" if done is None else "-")
             continue
-        p = run([os.path.join(bench_bin, "medskel_bench_quality"), path, os.path.join(out, "curve_skeleton.ply"),
-                 os.path.join(work, name, "medial_points.ply"), os.path.join(work, name, "curve_skeleton.ply")])[0]
-        if p.returncode != 0:
-            cells.append("-")
-            continue
-        q = json.loads(p.stdout)
         parts = ", %d parts" % q["components"] if q["components"] != 1 else ""
         cells.append("%d/%d, %.1f%%, %.4f%s, %.1f s" % (q["cycles"], r["genus"], 100 * q["inside_share"],
                                                        q["hausdorff_to_other_rel"], parts, sum(done[1].values())))

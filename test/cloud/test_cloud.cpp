@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "medskel/cloud/cloud_surface.h"
+#include "medskel/common/curve_skeleton.h"
 #include "medskel/common/error.h"
 #include "medskel/common/shapes.h"
 #include "medskel/curve_skeleton/curve_skeleton_graph.h"
@@ -80,28 +81,6 @@ const Variant kVariants[] = {
     {"stray_points", sampling(false, 0, 1, 0, {0, 0, 0}, 0.01)},
 };
 
-// Points every `step` along every edge of the graph.
-std::vector<Eigen::Vector3d> densify(const CurveSkeleton& g, double step,
-                                     const Eigen::Vector3d& shift = Eigen::Vector3d::Zero()) {
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& n : g.nodes) out.push_back(n - shift);
-  for (const auto& [a, b] : g.edges) {
-    const Eigen::Vector3d p = g.nodes[a] - shift, q = g.nodes[b] - shift;
-    const int k = static_cast<int>(std::ceil((q - p).norm() / step));
-    for (int i = 1; i < k; ++i) out.push_back(p + (q - p) * (double(i) / k));
-  }
-  return out;
-}
-double directed(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  double worst = 0;
-  for (const auto& p : a) {
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& q : b) best = std::min(best, (p - q).squaredNorm());
-    worst = std::max(worst, best);
-  }
-  return std::sqrt(worst);
-}
-
 // The mesh's own graph, once per shape.
 const CurveSkeleton& meshGraph(int shape) {
   static std::mutex mutex;
@@ -145,8 +124,9 @@ TEST_P(CloudVariants, SkeletonMatchesTheMeshs) {
   long inside = 0;
   for (const auto& n : g.nodes) inside += insideClosedMesh(n - shift, mesh) ? 1 : 0;
   const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
-  const auto a = densify(g, 0.002 * diag, shift), b = densify(meshGraph(si), 0.002 * diag);
-  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  const auto a = densifySkeleton(g, 0.002 * diag, shift),
+             b = densifySkeleton(meshGraph(si), 0.002 * diag);
+  const double hausdorff = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
   std::printf(
       "cloud %-13s %-15s points %6zu surface V %6ld genus %d  cycles %d/%d  comps %d  "
       "inside %.1f%%  hausdorff %.4f diag  %.2f s\n",
@@ -159,7 +139,7 @@ TEST_P(CloudVariants, SkeletonMatchesTheMeshs) {
   EXPECT_LE(hausdorff, variant.sampling.noise > 0 ? shape.hausdorff_noise : shape.hausdorff);
   // The mesh's own graph is covered within the bound in every variant (a noisy cloud may add a
   // branch, not lose one).
-  EXPECT_LE(directed(b, a) / diag, shape.hausdorff);
+  EXPECT_LE(directedDistance(b, a) / diag, shape.hausdorff);
   EXPECT_TRUE(run.cloud.encloses_volume);
   // A cloud's surface has the noise-ball rule on (cloud.noise_ratio); a noisy scan has some.
   if (variant.sampling.noise > 0) {
@@ -239,8 +219,8 @@ TEST_P(NoisyMeshes, SkeletonMatchesTheCleanMeshs) {
   long inside = 0;
   for (const auto& n : g.nodes) inside += insideClosedMesh(n, clean) ? 1 : 0;
   const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
-  const auto a = densify(g, 0.002 * diag), b = densify(meshGraph(si), 0.002 * diag);
-  const double hausdorff = std::max(directed(a, b), directed(b, a)) / diag;
+  const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(meshGraph(si), 0.002 * diag);
+  const double hausdorff = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
   std::printf(
       "noisy mesh %-13s sigma %.3f  cycles %d/%d  comps %d  inside %.1f%%  hausdorff %.4f "
       "diag  noise balls %zu\n",
@@ -290,9 +270,9 @@ std::pair<CurveSkeleton, CurveSkeleton> nearAndFar(const TriangleMesh& mesh,
 }
 double frameGap(const CurveSkeleton& near, const CurveSkeleton& far, const Eigen::Vector3d& offset,
                 double diag) {
-  const auto a = densify(near, 0.002 * diag);
-  const auto b = densify(far, 0.002 * diag, offset);
-  return std::max(directed(a, b), directed(b, a)) / diag;
+  const auto a = densifySkeleton(near, 0.002 * diag);
+  const auto b = densifySkeleton(far, 0.002 * diag, offset);
+  return std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
 }
 
 class FarAway : public ::testing::TestWithParam<int> {};
@@ -681,12 +661,13 @@ TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
   const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
   const double diag = boundingBoxDiagonal(mesh.vertices);
   const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
-  const auto a = densify(g, 0.002 * diag), b = densify(own, 0.002 * diag);
+  const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(own, 0.002 * diag);
   std::printf(
       "shared cloud %-14s noise %.3f  surface V %ld genus %d  cycles %d/%d  comps %d  inside "
       "%.1f%%  hausdorff %.4f diag\n",
       file.c_str(), noise, run.cloud.surface_vertices, run.cloud.surface_genus, g.cycles(), genus,
-      g.components(), 100 * inside_share, std::max(directed(a, b), directed(b, a)) / diag);
+      g.components(), 100 * inside_share,
+      std::max(directedDistance(a, b), directedDistance(b, a)) / diag);
   EXPECT_EQ(g.cycles(), genus);
   EXPECT_EQ(g.components(), 1);
   EXPECT_GE(inside_share, 0.95);

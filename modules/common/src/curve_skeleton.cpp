@@ -1,6 +1,8 @@
 #include "medskel/common/curve_skeleton.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "medskel/common/union_find.h"
@@ -108,6 +110,29 @@ SkeletonForest skeletonForest(const CurveSkeleton& s) {
   for (std::size_t e = 0; e < s.edges.size(); ++e)
     if (!tree_edge[e]) f.cut_edges.push_back(s.edges[e]);
   return f;
+}
+
+std::vector<Eigen::Vector3d> densifySkeleton(const CurveSkeleton& skeleton, double step,
+                                             const Eigen::Vector3d& shift) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& n : skeleton.nodes) out.push_back(n - shift);
+  for (const auto& [a, b] : skeleton.edges) {
+    const Eigen::Vector3d p = skeleton.nodes[a] - shift, q = skeleton.nodes[b] - shift;
+    const int k = static_cast<int>(std::ceil((q - p).norm() / step));
+    for (int i = 1; i < k; ++i) out.push_back(p + (q - p) * (double(i) / k));
+  }
+  return out;
+}
+
+double directedDistance(const std::vector<Eigen::Vector3d>& from,
+                        const std::vector<Eigen::Vector3d>& to) {
+  double worst = 0;
+  for (const auto& p : from) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& q : to) best = std::min(best, (p - q).squaredNorm());
+    worst = std::max(worst, best);
+  }
+  return std::sqrt(worst);
 }
 
 }  // namespace medskel

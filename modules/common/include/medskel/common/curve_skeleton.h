@@ -51,4 +51,16 @@ struct SkeletonForest {
 };
 SkeletonForest skeletonForest(const CurveSkeleton& skeleton);
 
+/** The graph as points, for comparing two graphs: its nodes and points every `step` (or less)
+ *  along each edge, all minus `shift`. */
+std::vector<Eigen::Vector3d> densifySkeleton(
+    const CurveSkeleton& skeleton, double step,
+    const Eigen::Vector3d& shift = Eigen::Vector3d::Zero());
+
+/** The largest distance from a point of `from` to its nearest point of `to` (exact, in double
+ *  precision, by comparing every pair: for graphs of some thousand points). 0 when `from` is
+ *  empty, infinity when only `to` is. */
+double directedDistance(const std::vector<Eigen::Vector3d>& from,
+                        const std::vector<Eigen::Vector3d>& to);
+
 }  // namespace medskel
