@@ -41,11 +41,14 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   outlier_neighbours: 16      # statistical outlier removal: neighbours per point; 0 = off
   outlier_stddev: 1.0         # ... propose a point whose mean neighbour distance is this many deviations above the mean ...
   outlier_local_ratio: 2.0    # ... and drop it if that is also over this x the median of its neighbours' own; 0 = drop every proposed point
-  normal_neighbours: 16       # normals (when the cloud has none): principal axes of this many nearest points
+  normal_neighbours: 16       # normals (when the cloud has none) and the noise: principal axes of at least this many nearest points ...
+  normal_max_neighbours: 256  # ... doubled, up to this many, while the neighbourhoods are less than noise_span x wider than thick
+  noise_span: 5.0             # ... (or until they thicken again); their thickness is the noise; 0 = off
+  normal_span: 2.0            # ... the normals: the smallest of those neighbourhoods this x wider than the noise
   orientation_neighbours: 10  # ... oriented along a minimum spanning tree of this k-nearest graph, then outward
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
   poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)
-  poisson_cell_noise: 2.5     # ... octree cells at least this many times the noise (depth lowered until they are; 0 = off)
+  poisson_cell_noise: 1.5     # ... octree cells at least this many times the noise (depth lowered until they are; 0 = off)
   genus_check: true           # also reconstruct one depth lower; warn when genus or parts differ (topology the resolution decides)
   min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
   unsupported_part_ratio: 3    # drop parts whose median distance to the points is over this x the largest part's; 0 = off

@@ -75,6 +75,7 @@ TEST(RunReport, CloudReportRoundTrips) {
   EXPECT_EQ(r.cloud.check_depth, 4);
   EXPECT_EQ(r.cloud.check_genus, 1);
   EXPECT_EQ(r.cloud.check_components, 1);
+  EXPECT_EQ(r.cloud.normal_neighbours, 16);  // a clean cloud: normal_neighbours
 }
 
 // A stage-1 report has no geodesic, graph or branch sections, and says so after a round trip;

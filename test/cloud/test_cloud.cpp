@@ -493,11 +493,11 @@ TEST(CloudNormals, TreeCutRepairUndoesAWrongLink) {
   }
 }
 
-// The Poisson depth follows the cloud's noise: cells at least poisson_cell_noise (2.5) x the
+// The Poisson depth follows the cloud's noise: cells at least poisson_cell_noise (1.5) x the
 // noise estimate wide. A torus sampled exactly (15,000 points) measures a noise of 0.0004 x
 // its diagonal (its curvature over a neighbourhood) and keeps depth 7; with Gaussian noise of
-// 0.5% of the diagonal per coordinate, 0.0037 (the best plane takes some of it), and gets
-// depth 6. The cow's noisy cloud at depth 7 had genus 12 (measured), at the depth chosen 0.
+// 0.5% of the diagonal per coordinate, 0.0044 (estimateCloudScale), and gets depth 6. The cow's
+// noisy cloud at depth 7 had genus 12 (measured), at the depth chosen 0.
 TEST(CloudSurface, NoiseSetsThePoissonDepth) {
   const TriangleMesh torus = shapes::torus(1.0, 0.3, 96, 32);
   for (const double noise : {0.0, 0.005}) {
@@ -535,6 +535,72 @@ TEST(CloudSurface, NoiseSetsThePoissonDepth) {
   EXPECT_EQ(R.poisson_depth, 6);
   EXPECT_EQ(R.surface_genus, 0);
   EXPECT_EQ(R.surface_components, 1);
+}
+
+// The noise estimate does not fall as the sampling gets denser (estimateCloudScale). Sampled
+// with Gaussian noise of 0.5% of the diagonal per coordinate, 15,000 and 100,000 points of each
+// generated shape measure 0.0042 to 0.0050 of the diagonal; with the normal_neighbours (16)
+// points alone, 0.0037 to 0.0042 at 15,000 and 0.0022 to 0.0029 at 100,000 (16 points span no
+// more than the noise, and their best plane runs through it), and the Poisson depth chosen from
+// that followed the noise with handles (below). A clean cloud stays at 16 neighbours and
+// measures its curvature only.
+TEST(CloudScale, NoiseEstimateHoldsAtEveryDensity) {
+  for (int si = 0; si < int(std::size(kShapes)); ++si) {
+    const TriangleMesh mesh = kShapes[si].make();
+    const double diag = boundingBoxDiagonal(mesh.vertices);
+    for (const long points : {15000L, 100000L}) {
+      for (const double noise : {0.0, 0.005}) {
+        SCOPED_TRACE(std::string(kShapes[si].name) + " " + std::to_string(points) + " " +
+                     std::to_string(noise));
+        shapes::CloudSampling s = sampling(false, noise);
+        s.points = points;
+        const PointSet cloud = shapes::sampleCloud(mesh, s);
+        const CloudScale scale = estimateCloudScale(cloud.points, CloudParameters());
+        CloudParameters fixed;
+        fixed.noise_span = 0;
+        const CloudScale at16 = estimateCloudScale(cloud.points, fixed);
+        std::printf("%-13s %6ld points, noise %.3f: estimate %.5f (k %d), at k 16 %.5f\n",
+                    kShapes[si].name, points, noise, scale.noise / diag, scale.normal_neighbours,
+                    at16.noise / diag);
+        EXPECT_EQ(at16.normal_neighbours, 16);
+        if (noise == 0) {
+          EXPECT_EQ(scale.normal_neighbours, 16);
+          EXPECT_EQ(scale.noise, at16.noise);
+          EXPECT_LT(scale.noise / diag, 0.1 * 0.005);
+        } else {
+          EXPECT_GT(scale.noise / diag, 0.8 * noise);
+          EXPECT_LT(scale.noise / diag, 1.2 * noise);
+        }
+      }
+    }
+  }
+}
+
+// Dense noisy clouds keep their topology at the default depth: 100,000 points with 0.5% noise.
+// With the noise measured by 16 points (0.0023 x diagonal), depth 7 was kept and its cells, 1.5
+// to 2.8 times that noise, followed it: the double torus's surface had genus 12 and its graph 4
+// cycles, the ellipsoid's surface was open and its graph had 15 cycles (measured).
+TEST(DenseNoisyClouds, KeepTheirTopology) {
+  for (const int si : {1, 2}) {  // double torus, ellipsoid
+    const Shape& shape = kShapes[si];
+    SCOPED_TRACE(shape.name);
+    const TriangleMesh mesh = shape.make();
+    shapes::CloudSampling s = sampling(false, 0.005);
+    s.points = 100000;
+    const CloudPipelineResult run =
+        runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
+    const CurveSkeleton& g = run.result.curve_skeleton;
+    long inside = 0;
+    for (const auto& n : g.nodes) inside += insideClosedMesh(n, mesh) ? 1 : 0;
+    const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+    std::printf("dense noisy %-13s depth %d surface genus %d cycles %d/%d comps %d inside %.1f%%\n",
+                shape.name, run.cloud.poisson_depth, run.cloud.surface_genus, g.cycles(),
+                shape.genus, g.components(), 100 * inside_share);
+    EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+    EXPECT_EQ(g.cycles(), shape.genus);
+    EXPECT_EQ(g.components(), 1);
+    EXPECT_GE(inside_share, 0.98);
+  }
 }
 
 // The genus check (cloud.genus_check) reconstructs one depth lower and warns when the topology

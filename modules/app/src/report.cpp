@@ -131,6 +131,7 @@ std::string RunReport::toJson() const {
       << ", \"outliers_proposed\": " << k.outliers_proposed
       << ", \"outliers_removed\": " << k.outliers_removed
       << ", \"normals\": " << jsonString(k.normals_given ? "given" : "estimated")
+      << ", \"normal_neighbours\": " << k.normal_neighbours
       << ", \"without_normal\": " << k.without_normal
       << ", \"normals_flipped\": " << k.normals_flipped
       << ", \"orientation_parts\": " << k.orientation_parts << ", \"noise\": " << num(k.noise)
@@ -314,6 +315,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.outliers_proposed = k["outliers_proposed"].as<long>(0);
       c.outliers_removed = k["outliers_removed"].as<long>(0);
       c.normals_given = k["normals"].as<std::string>("") == "given";
+      c.normal_neighbours = k["normal_neighbours"].as<int>(0);
       c.without_normal = k["without_normal"].as<long>(0);
       c.normals_flipped = k["normals_flipped"].as<long>(0);
       c.orientation_parts = k["orientation_parts"].as<int>(0);

@@ -509,6 +509,7 @@ class ItemRun {
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;
     k.orientation_parts = c.orientation_parts;
+    k.normal_neighbours = c.normal_neighbours;
     k.surface = "poisson depth " + std::to_string(c.poisson_depth);
     k.noise = c.noise;
     k.surface_vertices = c.surface_vertices;

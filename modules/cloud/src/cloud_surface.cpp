@@ -448,13 +448,14 @@ void cleanUp(Cloud::Ptr& cloud, const CloudParameters& P, double diag, bool give
 }
 
 // Estimated, oriented normals; points without one are dropped.
-void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudSurfaceReport& R) {
+void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int k, int threads,
+                CloudSurfaceReport& R) {
   PointSet work;
   work.points.reserve(cloud->size());
   for (const auto& q : *cloud) work.points.push_back(q.getVector3fMap().cast<double>());
   R.normals_estimated = true;
-  R.normals_flipped = estimateOrientedNormals(work, P.normal_neighbours, P.orientation_neighbours,
-                                              threads, &R.orientation_parts);
+  R.normals_flipped =
+      estimateOrientedNormals(work, k, P.orientation_neighbours, threads, &R.orientation_parts);
   auto with = pcl::make_shared<Cloud>();
   for (std::size_t i = 0; i < work.points.size(); ++i) {
     if (work.normals[i].squaredNorm() == 0) {
@@ -468,25 +469,34 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int threads, CloudS
   cloud = with;
 }
 
-// Screened Poisson on the cloud (local frame), back in the cloud's frame (origin added).
-// The cloud's noise (`tree`: the cloud's points): the median over (at most about 20,000 of)
-// the points of the RMS distance of their k nearest points to the plane through those points'
-// centroid that fits them best (the square root of their covariance's smallest eigenvalue). A
-// smooth surface sampled without noise gives a small fraction of the spacing (its curvature
-// over the neighbourhood).
-double cloudNoise(const Cloud& cloud, const KdTree3f& tree, int k, int threads) {
+// The shape of the cloud's k-nearest neighbourhoods (`tree`: the cloud's points), over (at
+// most about 20,000 of) the points: the median RMS distance of a point's k nearest points to
+// the plane through their centroid that fits them best (the square root of their covariance's
+// smallest eigenvalue), and the median of that over their RMS spread along the plane's shorter
+// axis (the middle eigenvalue's root). A smooth surface sampled without noise gives a small
+// fraction of the spacing and a small ratio (its curvature over the neighbourhood); where the
+// noise is as wide as the neighbourhood the ratio nears 1, and the plane, the normal, follows
+// the noise.
+struct Neighbourhoods {
+  double thickness = 0;  ///< median RMS distance to the best plane
+  double radius = 0;     ///< median distance to the k-th nearest
+};
+
+Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int k, int threads) {
+  Neighbourhoods out;
   const std::size_t n = cloud.size();
-  if (n < 4) return 0;
+  if (n < 4) return out;
   k = std::max(3, std::min<int>(k, static_cast<int>(n)));
   const std::size_t step = std::max<std::size_t>(1, n / 20000);
   const long queries = static_cast<long>((n + step - 1) / step);
-  std::vector<double> rms(queries, 0.0);
+  std::vector<double> rms(queries, 0.0), far(queries, 0.0);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
   for (long q = 0; q < queries; ++q) {
     std::vector<int> idx(k);
     std::vector<float> d2(k);
     const int found = tree.knn(cloud[q * step].data, k, idx.data(), d2.data());
     if (found < 3) continue;
+    far[q] = std::sqrt(static_cast<double>(d2[found - 1]));
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (int j = 0; j < found; ++j) mean += cloud[idx[j]].getVector3fMap().cast<double>();
     mean /= found;
@@ -498,8 +508,49 @@ double cloudNoise(const Cloud& cloud, const KdTree3f& tree, int k, int threads) 
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov / found, Eigen::EigenvaluesOnly);
     rms[q] = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
   }
-  std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
-  return rms[rms.size() / 2];
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  out.thickness = median(rms);
+  out.radius = median(far);
+  return out;
+}
+
+// estimateCloudScale on the cloud's kd-tree. A neighbourhood's span: its radius over its
+// thickness. It first rises with k as the neighbourhoods outgrow the noise (below, a plane
+// through k points runs through the noise and their thickness underestimates it), then falls
+// as they take in the surface's curvature; the noise is the thickness where it peaks or
+// reaches noise_span.
+CloudScale cloudScale(const Cloud& cloud, const KdTree3f& tree, const CloudParameters& P,
+                      int threads) {
+  std::vector<std::pair<int, Neighbourhoods>> seen;
+  bool rose = false;
+  for (int k = P.normal_neighbours;; k *= 2) {
+    seen.emplace_back(k, neighbourhoodShape(cloud, tree, k, threads));
+    const Neighbourhoods& h = seen.back().second;
+    const auto span = [](const Neighbourhoods& g) {
+      return g.radius / std::max(g.thickness, 1e-300);
+    };
+    if (seen.size() > 1) {
+      const bool falls = span(h) < span(seen[seen.size() - 2].second);
+      if (falls && rose) {
+        seen.pop_back();  // wider is thicker again: the surface's curvature, not the noise
+        break;
+      }
+      rose = rose || !falls;
+    }
+    if (!(P.noise_span > 0) || span(h) >= P.noise_span || 2 * k > P.normal_max_neighbours) break;
+  }
+  CloudScale out;
+  out.noise = seen.back().second.thickness;
+  out.normal_neighbours = seen.back().first;
+  for (const auto& [k, h] : seen)
+    if (h.radius >= P.normal_span * out.noise) {
+      out.normal_neighbours = k;
+      break;
+    }
+  return out;
 }
 
 // The depth whose cells (pcl::Poisson's cube: 1.1 x the largest extent) are at least
@@ -608,6 +659,14 @@ std::vector<int> cloudOutliers(const std::vector<Eigen::Vector3d>& points, const
   return outlierIndices(centredCloud(points, nullptr, origin), P, proposed, threads);
 }
 
+CloudScale estimateCloudScale(const std::vector<Eigen::Vector3d>& points, const CloudParameters& P,
+                              int threads) {
+  if (points.size() < 4) return {};
+  const Cloud::Ptr cloud = centredCloud(points, nullptr, boxCentre(points));
+  const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
+  return cloudScale(*cloud, tree, P, threads);
+}
+
 void setCapturePoissonOutput(bool capture) { g_capture_poisson.store(capture); }
 bool capturePoissonOutput() { return g_capture_poisson.load(); }
 
@@ -636,16 +695,23 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   R.seconds_cleanup = secondsSince(t0);
 
   t0 = std::chrono::steady_clock::now();
-  if (!given) addNormals(cloud, P, threads, R);
+  CloudScale scale;
+  {
+    const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
+    scale = cloudScale(*cloud, tree, P, threads);
+  }
+  R.noise = scale.noise / diag;
+  if (!given) {
+    R.normal_neighbours = scale.normal_neighbours;
+    addNormals(cloud, P, R.normal_neighbours, threads, R);
+  }
   R.seconds_normals = secondsSince(t0);
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();
   // One kd-tree of the cleaned points (local frame) for the noise, the parts and the coverage.
   const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
-  const double noise = cloudNoise(*cloud, tree, P.normal_neighbours, threads);
-  R.noise = noise / diag;
-  R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, noise, P.poisson_cell_noise);
+  R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
   // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
   const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
     TriangleMesh m = poissonSurface(cloud, P, depth, origin, R.poisson_messages);

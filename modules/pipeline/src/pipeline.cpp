@@ -189,8 +189,9 @@ CloudPipelineResult runCloudPipeline(
            " outliers removed (of " + std::to_string(c.outliers_proposed) + " proposed)",
        rss},
       {"cloud normals", c.seconds_normals,
-       c.normals_estimated ? "estimated, " + std::to_string(c.normals_flipped) + " flipped, " +
-                                 std::to_string(c.orientation_parts) + " part(s)"
+       c.normals_estimated ? "estimated from " + std::to_string(c.normal_neighbours) +
+                                 " neighbours, " + std::to_string(c.normals_flipped) +
+                                 " flipped, " + std::to_string(c.orientation_parts) + " part(s)"
                            : std::string("given"),
        rss},
       {"surface reconstruction", c.seconds_surface,

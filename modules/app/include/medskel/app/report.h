@@ -39,7 +39,8 @@ struct RunReport {
     long outliers_proposed = 0, outliers_removed = 0, without_normal = 0, normals_flipped = 0;
     bool normals_given = false, encloses_volume = true;
     int orientation_parts = 0;
-    std::string surface;  ///< how the surface was made, e.g. "poisson depth 7"
+    int normal_neighbours = 0;  ///< k of the estimated normals (0: given)
+    std::string surface;        ///< how the surface was made, e.g. "poisson depth 7"
     long surface_vertices = 0, surface_faces = 0, dropped_component_vertices = 0;
     long unsupported_part_vertices = 0;  ///< in surface parts far from the points
     long poisson_messages = 0;           ///< lines PCL's Poisson printed (captured)

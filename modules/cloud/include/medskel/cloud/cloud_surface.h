@@ -26,6 +26,14 @@ struct CloudParameters {
   /// Normals, when the cloud has none: principal axes of the k nearest points
   /// (pcl::NormalEstimationOMP; k adapts the neighbourhood to the local spacing)...
   int normal_neighbours = 16;
+  /// The noise, and the normals' k, come from neighbourhoods of k doubled from
+  /// normal_neighbours (up to normal_max_neighbours) until they are noise_span times wider than
+  /// thick, or thicken again; the normals then use the smallest of those k whose neighbourhoods
+  /// are normal_span times wider than the noise (estimateCloudScale). A clean cloud stays at
+  /// normal_neighbours. noise_span 0 = off (normal_neighbours for both).
+  int normal_max_neighbours = 256;
+  double noise_span = 5.0;
+  double normal_span = 2.0;
   /// ... oriented consistently along a minimum spanning tree of the k-nearest-neighbour graph
   /// (Hoppe et al. 1992), then outward per connected part.
   int orientation_neighbours = 10;
@@ -33,13 +41,10 @@ struct CloudParameters {
   /// cloud's largest extent) and the minimum number of points per octree node.
   int poisson_depth = 7;
   double poisson_samples_per_node = 1.5;
-  /// The octree's cells are kept at least this many times the cloud's noise wide: the depth is
-  /// lowered from poisson_depth (not below 4) until they are. The noise: the median over the
-  /// points of the RMS distance of their normal_neighbours nearest points to their best plane.
-  /// Finer cells follow the noise with tunnels and bubbles (clouds with 0.5% noise at depth 7:
-  /// cells 1.5 to 2.3 x the noise, six of ten shared meshes lost their genus; at depth 6, 3 to
-  /// 4.5 x, two). 0 = off (always poisson_depth).
-  double poisson_cell_noise = 2.5;
+  /// The octree's cells are kept at least this many times the cloud's noise wide
+  /// (estimateCloudScale): the depth is lowered from poisson_depth (not below 4) until they are.
+  /// Finer cells follow the noise with tunnels and bubbles. 0 = off (always poisson_depth).
+  double poisson_cell_noise = 1.5;
   /// The surface is also reconstructed one depth lower (when above 4), and a warning says so
   /// when the two differ in genus or in parts: a handle or a part that the octree's resolution
   /// decides (two limbs closer than a cell fused, a sheet thinner than one pierced, a sparse
@@ -71,6 +76,9 @@ struct CloudParameters {
     v("outlier_stddev", &P::outlier_stddev, 0, kUnbounded, true);
     v("outlier_local_ratio", &P::outlier_local_ratio, 0, kUnbounded, false);
     v("normal_neighbours", &P::normal_neighbours, 3, 1000, false);
+    v("normal_max_neighbours", &P::normal_max_neighbours, 3, 4096, false);
+    v("noise_span", &P::noise_span, 0, 100, false);
+    v("normal_span", &P::normal_span, 0, 100, false);
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
@@ -92,6 +100,7 @@ struct CloudSurfaceReport {
   long outliers_removed = 0;   ///< of those, confirmed by their neighbours' spacing
   long without_normal = 0;     ///< dropped: no normal could be estimated (degenerate neighbourhood)
   bool normals_estimated = false;
+  int normal_neighbours = 0;  ///< neighbourhood size of the estimated normals (0: given)
   long normals_flipped = 0;   ///< estimated normals flipped by the orientation
   int orientation_parts = 0;  ///< connected parts of the k-nearest-neighbour graph
   long surface_vertices = 0, surface_faces = 0;
@@ -110,6 +119,22 @@ struct CloudSurfaceReport {
   long poisson_messages = 0;
   std::vector<std::string> warnings;
 };
+
+/** A cloud's noise and the neighbourhood size for its normals (normal_neighbours,
+ *  normal_max_neighbours, noise_span, normal_span): the median RMS distance of the k nearest
+ *  points to their best plane, with k doubled from normal_neighbours while the neighbourhoods
+ *  are less than noise_span times wider (median distance to the k-th nearest) than that thickness,
+ *  and stopped where wider neighbourhoods grow relatively thicker again (the surface's
+ *  curvature). Fewer points span no more than the noise, and their plane follows it (clouds with
+ *  Gaussian noise of 0.5% of the diagonal: k = 16 measures 0.0031 at 30,000 points, 0.0023 at
+ *  100,000). The normals' k: the smallest of those whose neighbourhoods are normal_span times
+ *  wider than the noise. A clean cloud stays at normal_neighbours. */
+struct CloudScale {
+  double noise = 0;           ///< in the points' units
+  int normal_neighbours = 0;  ///< k for the normals
+};
+CloudScale estimateCloudScale(const std::vector<Eigen::Vector3d>& points,
+                              const CloudParameters& params, int threads = 0);
 
 /** PCL's Poisson reconstruction (its poisson4 code) prints diagnostics with printf to standard
  *  output ("Vertex pair not in list ...", where its marching cubes cannot pair an iso-surface
