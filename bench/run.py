@@ -139,26 +139,31 @@ lines += growth([r for r in rows if r["generated"] == "mc"], "marching-tetrahedr
 # Point clouds: a genus-2 shape sampled without normals, end to end (clean-up, normals and the
 # surface included). MEDSKEL_BENCH_CLOUDS sets the sizes.
 clouds = [int(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUDS", "100000 1000000").split()]
+# ... each clean and with Gaussian noise (x diagonal per coordinate; a depth sensor's scan is
+# dense and noisy). MEDSKEL_BENCH_CLOUD_NOISE sets the levels.
+cloud_noise = [float(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUD_NOISE", "0 0.005").split()]
 cloud_steps = ["cloud clean-up", "cloud normals", "surface reconstruction"] + names
 if clouds:
     lines += ["", "Point clouds (double torus R 1, r 0.35, no normals; seconds per step from report.json):", "",
-              "| points | " + " | ".join(cloud_steps) + " | total s | wall s | peak MiB | KiB/point | surface V | genus | cycles |",
-              "|---:|" + "---:|" * (len(cloud_steps) + 7)]
+              "| points | noise | " + " | ".join(cloud_steps) + " | total s | wall s | peak MiB | KiB/point | normals k | surface V | genus | cycles |",
+              "|---:|---:|" + "---:|" * (len(cloud_steps) + 8)]
 for n in clouds:
-    path = os.path.join(work, "cloud_double_torus_%d.pcd" % n)
-    if not os.path.exists(path):
-        run([os.path.join(tools, "medskel_make_shape"), "double_torus", path, "--resolution", "16",
-             "--cloud", str(n), "--no-normals"])
-    out = os.path.join(work, "cloud_%d" % n)
-    done = medskel(path, out, "the %d-point cloud" % n)
-    if done is None:
-        continue
-    rep, st, peak, wall = done
-    lines.append("| %d | " % n + " | ".join("%.2f" % st.get(k, 0) for k in cloud_steps) +
-                 " | %.2f | %.2f | %.0f | %.2f | %d | %d | %d |" % (
-                     sum(st.values()), wall, peak, peak * 1024 / n, rep["cloud"]["surface_vertices"],
-                     rep["cloud"]["surface_genus"], rep["outputs"]["graph_cycles"]))
-    print("cloud %8d points  medskel %8.2f s" % (n, sum(st.values())), flush=True)
+    for noise in cloud_noise:
+        tag = "" if noise == 0 else "_noise%g" % noise
+        path = os.path.join(work, "cloud_double_torus_%d%s.pcd" % (n, tag))
+        if not os.path.exists(path):
+            run([os.path.join(tools, "medskel_make_shape"), "double_torus", path, "--resolution", "16",
+                 "--cloud", str(n), "--no-normals"] + (["--noise", str(noise)] if noise else []))
+        out = os.path.join(work, "cloud_%d%s" % (n, tag))
+        done = medskel(path, out, "the %d-point cloud%s" % (n, " with noise %g" % noise if noise else ""))
+        if done is None:
+            continue
+        rep, st, peak, wall = done
+        lines.append("| %d | %g | " % (n, noise) + " | ".join("%.2f" % st.get(k, 0) for k in cloud_steps) +
+                     " | %.2f | %.2f | %.0f | %.2f | %d | %d | %d | %d |" % (
+                         sum(st.values()), wall, peak, peak * 1024 / n, rep["cloud"].get("normal_neighbours", 0),
+                         rep["cloud"]["surface_vertices"], rep["cloud"]["surface_genus"], rep["outputs"]["graph_cycles"]))
+        print("cloud %8d points noise %g  medskel %8.2f s" % (n, noise, sum(st.values())), flush=True)
 # Stability: the graph of each shared mesh against the graph of the same mesh decimated to a
 # share of its faces (quadric edge collapse, medskel_make_shape --decimate), for medskel and for
 # CGAL. A skeleton is a property of the shape, not of its triangles: how far the graph moves

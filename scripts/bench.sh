@@ -5,6 +5,7 @@
 # MEDSKEL_BENCH_SET="geodesic.anchor_spacing=0.01" passes --set options to medskel;
 # MEDSKEL_BENCH_STABILITY=0.5 (default) also rates each shared mesh against itself decimated to that share ("" = off).
 # MEDSKEL_BENCH_CLOUD_VARIANTS="exact nonorm noise uneven holes" (default) runs 30,000-point clouds of the shared meshes ("" = off).
+# MEDSKEL_BENCH_CLOUDS="100000 1000000" (default) and MEDSKEL_BENCH_CLOUD_NOISE="0 0.005" (default) set the genus-2 clouds' sizes and noise levels ("" = off).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 PACKAGES+=(libcgal-dev python3)
 install_deps
