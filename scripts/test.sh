@@ -25,7 +25,9 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # sanitizer run keeps that one (the Release run keeps all). Its noisy meshes (12 s in Release)
   # run the code of the other shapes' noisy meshes. The shared-mesh clouds of fertility and
   # armadillo (the largest meshes; each also runs the mesh's own pipeline) run the code of the
-  # knot's, bob's and elephant's.
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)")
+  # knot's, bob's and elephant's. The dense noisy clouds (three 100,000-point pipelines, 15 s in
+  # Release) run the code of the noisy cloud variants, and CloudScale runs their noise estimate
+  # on 100,000-point clouds.
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

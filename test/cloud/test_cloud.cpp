@@ -576,16 +576,17 @@ TEST(CloudScale, NoiseEstimateHoldsAtEveryDensity) {
   }
 }
 
-// Dense noisy clouds keep their topology at the default depth: 100,000 points with 0.5% noise.
-// With the noise measured by 16 points (0.0023 x diagonal), depth 7 was kept and its cells, 1.5
-// to 2.8 times that noise, followed it: the double torus's surface had genus 12 and its graph 4
-// cycles, the ellipsoid's surface was open and its graph had 15 cycles (measured).
+// Dense noisy clouds keep their topology at the default depth: 100,000 points with 0.5% noise,
+// evenly sampled and with one half 8x denser. With the noise measured by 16 points (0.0020 to
+// 0.0023 x diagonal), depth 7 was kept and its cells, 1.5 to 2.8 times that noise, followed it:
+// the double torus's surface had genus 12 and its graph 4 cycles, the ellipsoid's surface was
+// open and its graph had 15 cycles, the uneven torus's open with 37 (measured).
 TEST(DenseNoisyClouds, KeepTheirTopology) {
-  for (const int si : {1, 2}) {  // double torus, ellipsoid
+  for (const auto& [si, dense] : {std::pair{1, 1.0}, {2, 1.0}, {0, 8.0}}) {
     const Shape& shape = kShapes[si];
-    SCOPED_TRACE(shape.name);
+    SCOPED_TRACE(std::string(shape.name) + (dense > 1 ? " uneven" : ""));
     const TriangleMesh mesh = shape.make();
-    shapes::CloudSampling s = sampling(false, 0.005);
+    shapes::CloudSampling s = sampling(false, 0.005, dense);
     s.points = 100000;
     const CloudPipelineResult run =
         runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
@@ -593,9 +594,11 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
     long inside = 0;
     for (const auto& n : g.nodes) inside += insideClosedMesh(n, mesh) ? 1 : 0;
     const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
-    std::printf("dense noisy %-13s depth %d surface genus %d cycles %d/%d comps %d inside %.1f%%\n",
-                shape.name, run.cloud.poisson_depth, run.cloud.surface_genus, g.cycles(),
-                shape.genus, g.components(), 100 * inside_share);
+    std::printf(
+        "dense noisy %-13s dense %.0f: depth %d surface genus %d cycles %d/%d comps %d inside "
+        "%.1f%%\n",
+        shape.name, dense, run.cloud.poisson_depth, run.cloud.surface_genus, g.cycles(),
+        shape.genus, g.components(), 100 * inside_share);
     EXPECT_EQ(run.cloud.surface_genus, shape.genus);
     EXPECT_EQ(g.cycles(), shape.genus);
     EXPECT_EQ(g.components(), 1);
