@@ -472,11 +472,9 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int k, int threads,
 // The shape of the cloud's k-nearest neighbourhoods (`tree`: the cloud's points), over (at
 // most about 20,000 of) the points: the median RMS distance of a point's k nearest points to
 // the plane through their centroid that fits them best (the square root of their covariance's
-// smallest eigenvalue), and the median of that over their RMS spread along the plane's shorter
-// axis (the middle eigenvalue's root). A smooth surface sampled without noise gives a small
-// fraction of the spacing and a small ratio (its curvature over the neighbourhood); where the
-// noise is as wide as the neighbourhood the ratio nears 1, and the plane, the normal, follows
-// the noise.
+// smallest eigenvalue), and the median distance to the k-th of them. A smooth surface sampled
+// without noise gives a thickness of a small fraction of the radius (its curvature over the
+// neighbourhood); a noisy one, up to the noise once the radius is several times wider.
 struct Neighbourhoods {
   double thickness = 0;  ///< median RMS distance to the best plane
   double radius = 0;     ///< median distance to the k-th nearest
@@ -525,13 +523,13 @@ Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int 
 CloudScale cloudScale(const Cloud& cloud, const KdTree3f& tree, const CloudParameters& P,
                       int threads) {
   std::vector<std::pair<int, Neighbourhoods>> seen;
+  const auto span = [](const Neighbourhoods& g) {
+    return g.radius / std::max(g.thickness, 1e-300);
+  };
   bool rose = false;
   for (int k = P.normal_neighbours;; k *= 2) {
     seen.emplace_back(k, neighbourhoodShape(cloud, tree, k, threads));
     const Neighbourhoods& h = seen.back().second;
-    const auto span = [](const Neighbourhoods& g) {
-      return g.radius / std::max(g.thickness, 1e-300);
-    };
     if (seen.size() > 1) {
       const bool falls = span(h) < span(seen[seen.size() - 2].second);
       if (falls && rose) {
@@ -694,6 +692,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
                 " points left after downsampling and outlier removal");
   R.seconds_cleanup = secondsSince(t0);
 
+  // The noise and the normals' neighbourhood size (counted with the normals' seconds).
   t0 = std::chrono::steady_clock::now();
   CloudScale scale;
   {
@@ -709,7 +708,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();
-  // One kd-tree of the cleaned points (local frame) for the noise, the parts and the coverage.
+  // One kd-tree of the cleaned points (local frame) for the parts and the coverage.
   const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
   // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
