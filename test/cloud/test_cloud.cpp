@@ -577,10 +577,11 @@ TEST(CloudScale, NoiseEstimateHoldsAtEveryDensity) {
 }
 
 // Dense noisy clouds keep their topology at the default depth: 100,000 points with 0.5% noise,
-// evenly sampled and with one half 8x denser. With the noise measured by 16 points (0.0020 to
-// 0.0023 x diagonal), depth 7 was kept and its cells, 1.5 to 2.8 times that noise, followed it:
-// the double torus's surface had genus 12 and its graph 4 cycles, the ellipsoid's surface was
-// open and its graph had 15 cycles, the uneven torus's open with 37 (measured).
+// evenly sampled and with one half 8x denser. With the noise measured by 16 points (0.0021 to
+// 0.0024 x diagonal) and cells of at least 2.5 x that, as before, depth 7 was kept and followed
+// the noise: the double torus's surface had genus 11 and its graph 6 cycles, the ellipsoid's
+// surface was open and its graph had 17 cycles (56.9% of the nodes inside), the uneven torus's
+// open with 27 (63.9%) (measured).
 TEST(DenseNoisyClouds, KeepTheirTopology) {
   for (const auto& [si, dense] : {std::pair{1, 1.0}, {2, 1.0}, {0, 8.0}}) {
     const Shape& shape = kShapes[si];
