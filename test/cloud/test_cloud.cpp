@@ -95,6 +95,14 @@ const CurveSkeleton& meshGraph(int shape) {
   return it->second;
 }
 
+// The share of the graph's nodes, moved back by `shift`, inside the closed `mesh`.
+double insideShare(const CurveSkeleton& g, const TriangleMesh& mesh,
+                   const Eigen::Vector3d& shift = Eigen::Vector3d::Zero()) {
+  long inside = 0;
+  for (const auto& n : g.nodes) inside += insideClosedMesh(n - shift, mesh) ? 1 : 0;
+  return g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+}
+
 // Depth 6 (64 cells across; the default is 7) keeps the suite fast; the tube radii of these
 // shapes span 4 to 8 cells at it.
 constexpr int kTestDepth = 6;
@@ -121,9 +129,7 @@ TEST_P(CloudVariants, SkeletonMatchesTheMeshs) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const CurveSkeleton& g = run.result.curve_skeleton;
   const Eigen::Vector3d shift = variant.sampling.offset;
-  long inside = 0;
-  for (const auto& n : g.nodes) inside += insideClosedMesh(n - shift, mesh) ? 1 : 0;
-  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const double inside_share = insideShare(g, mesh, shift);
   const auto a = densifySkeleton(g, 0.002 * diag, shift),
              b = densifySkeleton(meshGraph(si), 0.002 * diag);
   const double hausdorff = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
@@ -216,9 +222,7 @@ TEST_P(NoisyMeshes, SkeletonMatchesTheCleanMeshs) {
   const double diag = boundingBoxDiagonal(clean.vertices);
   const PipelineResult r = runPipeline(shapes::withNormalNoise(clean, sigma), PipelineParameters());
   const CurveSkeleton& g = r.curve_skeleton;
-  long inside = 0;
-  for (const auto& n : g.nodes) inside += insideClosedMesh(n, clean) ? 1 : 0;
-  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const double inside_share = insideShare(g, clean);
   const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(meshGraph(si), 0.002 * diag);
   const double hausdorff = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
   std::printf(
@@ -592,9 +596,7 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
     const CloudPipelineResult run =
         runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
     const CurveSkeleton& g = run.result.curve_skeleton;
-    long inside = 0;
-    for (const auto& n : g.nodes) inside += insideClosedMesh(n, mesh) ? 1 : 0;
-    const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+    const double inside_share = insideShare(g, mesh);
     std::printf(
         "dense noisy %-13s dense %.0f: depth %d surface genus %d cycles %d/%d comps %d inside "
         "%.1f%%\n",
@@ -726,9 +728,7 @@ TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
   params.cloud.poisson_depth = kTestDepth;
   const CloudPipelineResult run = runCloudPipeline(shapes::sampleCloud(mesh, s), params);
   const CurveSkeleton& g = run.result.curve_skeleton;
-  long inside = 0;
-  for (const auto& n : g.nodes) inside += insideClosedMesh(n, mesh) ? 1 : 0;
-  const double inside_share = g.nodes.empty() ? 0 : double(inside) / g.nodes.size();
+  const double inside_share = insideShare(g, mesh);
   const double diag = boundingBoxDiagonal(mesh.vertices);
   const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
   const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(own, 0.002 * diag);
