@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numeric>
 #include <queue>
 
@@ -690,32 +691,35 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   if (static_cast<long>(cloud->size()) < kMinCloudPoints)
     throw Error(what + ": only " + std::to_string(cloud->size()) +
                 " points left after downsampling and outlier removal");
+  // The noise and the normals' neighbourhood size, on the cleaned points (counted with the
+  // clean-up's seconds: it is done whether or not the normals are given).
+  auto tree = std::make_unique<KdTree3f>((*cloud)[0].data, cloud->size(),
+                                         sizeof(pcl::PointNormal) / sizeof(float));
+  const CloudScale scale = cloudScale(*cloud, *tree, P, threads);
+  R.noise = scale.noise / diag;
   R.seconds_cleanup = secondsSince(t0);
 
-  // The noise and the normals' neighbourhood size (counted with the normals' seconds).
   t0 = std::chrono::steady_clock::now();
-  CloudScale scale;
-  {
-    const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
-    scale = cloudScale(*cloud, tree, P, threads);
-  }
-  R.noise = scale.noise / diag;
   if (!given) {
     R.normal_neighbours = scale.normal_neighbours;
+    tree.reset();  // the normals build their own; freed first, it would raise the peak memory
     addNormals(cloud, P, R.normal_neighbours, threads, R);
+    if (static_cast<long>(cloud->size()) < kMinCloudPoints)
+      throw Error(what + ": only " + std::to_string(cloud->size()) +
+                  " points have a normal (their neighbourhoods are degenerate)");
+    tree = std::make_unique<KdTree3f>((*cloud)[0].data, cloud->size(),
+                                      sizeof(pcl::PointNormal) / sizeof(float));
   }
   R.seconds_normals = secondsSince(t0);
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();
-  // One kd-tree of the cleaned points (local frame) for the parts and the coverage.
-  const KdTree3f tree((*cloud)[0].data, cloud->size(), sizeof(pcl::PointNormal) / sizeof(float));
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
   // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
   const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
     TriangleMesh m = poissonSurface(cloud, P, depth, origin, R.poisson_messages);
     if (!m.faces.empty()) {
-      dropSpuriousParts(m, tree, origin,
+      dropSpuriousParts(m, *tree, origin,
                         static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
                         P.unsupported_part_ratio, threads, into);
       cleanMesh(m, cleaning, what + " (reconstructed surface)");
@@ -758,7 +762,8 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
                          "captured); a hole this leaves is filled like a mesh file's, up to "
                          "mesh.max_hole_perimeter");
 
-  R.uncovered_fraction = uncoveredFraction(mesh, tree, P.coverage_distance * diag, origin, threads);
+  R.uncovered_fraction =
+      uncoveredFraction(mesh, *tree, P.coverage_distance * diag, origin, threads);
   if (R.uncovered_fraction > P.max_uncovered) {
     R.encloses_volume = false;
     char text[320];

@@ -24,6 +24,13 @@ class Clock {
  private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
+
+// A cloud's noise estimate (x diagonal) for its stage line, two significant digits.
+std::string noiseText(double noise) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2g", noise);
+  return text;
+}
 }  // namespace
 
 double effectiveAnchorSpacing(const PipelineParameters& P, double estimated_visits) {
@@ -186,7 +193,8 @@ CloudPipelineResult runCloudPipeline(
       {"cloud clean-up", c.seconds_cleanup,
        std::to_string(c.points) + " points, " + std::to_string(c.after_voxel_grid) +
            " after the voxel grid, " + std::to_string(c.outliers_removed) +
-           " outliers removed (of " + std::to_string(c.outliers_proposed) + " proposed)",
+           " outliers removed (of " + std::to_string(c.outliers_proposed) + " proposed), noise " +
+           noiseText(c.noise) + " x diagonal",
        rss},
       {"cloud normals", c.seconds_normals,
        c.normals_estimated ? "estimated from " + std::to_string(c.normal_neighbours) +
