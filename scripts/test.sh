@@ -27,7 +27,8 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # armadillo (the largest meshes; each also runs the mesh's own pipeline) run the code of the
   # knot's, bob's and elephant's. The dense noisy clouds (three 100,000-point pipelines, 15 s in
   # Release) run the code of the noisy cloud variants, and CloudScale runs their noise estimate
-  # on 100,000-point clouds.
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology")
+  # on 100,000-point clouds. The lattice clouds (seven 30,000-point pipelines, 41 s in Release)
+  # run the code of the other cloud variants.
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

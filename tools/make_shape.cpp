@@ -16,9 +16,10 @@ int main(int argc, char** argv) {
     tools::Arguments args(
         "medskel_make_shape", "SHAPE OUTPUT.{ply,obj,off} [options]",
         "Writes a closed, outward-oriented triangle mesh. SHAPE is one of: sphere, ellipsoid, "
-        "torus,\ncapsule, cylinder, box, double_torus (genus 2). --resolution sets the detail: "
-        "icosphere\nsubdivisions for sphere/ellipsoid, segments around for the others (box: cells "
-        "per unit length,\ndouble_torus: grid cells per unit length). SHAPE may also be a mesh "
+        "torus,\ncapsule, cylinder, box, double_torus (genus 2), lattice (--nodes a side, bars of "
+        "radius --r;\ngenus 28 for 3 nodes). --resolution sets the detail: icosphere subdivisions "
+        "for\nsphere/ellipsoid, segments around for the others (box: cells per unit length,\n"
+        "double_torus: grid cells per unit length, lattice: 4 x that). SHAPE may also be a mesh "
         "file (.ply, .obj, .off,\n.stl): with --cloud, a cloud sampled from its surface; else "
         "--noise or --decimate applied to it.",
         {"SHAPE", "OUTPUT"},
@@ -26,9 +27,10 @@ int main(int argc, char** argv) {
          {"b", "B", "ellipsoid/box half-axis y", "1.2"},
          {"c", "C", "ellipsoid/box half-axis z", "0.6"},
          {"R", "R", "sphere radius, torus major radius", "1"},
-         {"r", "R", "torus/capsule/cylinder tube radius", "0.3"},
+         {"r", "R", "torus/capsule/cylinder tube radius, lattice bar radius", "0.3"},
          {"h", "H", "capsule/cylinder half length", "1"},
          {"resolution", "N", "detail level (see above)", "4"},
+         {"nodes", "N", "lattice: nodes a side (one apart)", "3"},
          {"uv", "SEGMENTS", "ellipsoid as a revolution grid with this many segments (any size)",
           ""},
          {"cloud", "POINTS", "write a point cloud of this many points instead (.pcd, .ply, .xyz)",
@@ -76,12 +78,18 @@ int main(int argc, char** argv) {
       mesh = shapes::box(a, b, c, 1.0 / n);
     else if (shape == "double_torus")
       mesh = shapes::doubleTorus(R, r, 1.0 / n, args.has("raw") ? 0 : 5);
-    else if (isMeshFileName(shape))
+    else if (shape == "lattice") {
+      const int nodes = args.getInt("nodes");
+      if (nodes < 2 || nodes > 12) throw tools::UsageError("--nodes must be in [2, 12]");
+      if (!(r > 0 && r < 0.5)) throw tools::UsageError("--r must be in (0, 0.5) for a lattice");
+      mesh = shapes::lattice(nodes, r, 1.0 / (4 * n));
+    } else if (isMeshFileName(shape))
       mesh = loadSurfaceMesh(shape);
     else
       throw tools::UsageError(
           "unknown shape '" + shape +
-          "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus, or a mesh file)");
+          "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus, lattice, or a mesh "
+          "file)");
     const double keep = args.getDouble("decimate");
     if (!(keep > 0 && keep <= 1)) throw tools::UsageError("--decimate must be in (0, 1]");
     if (keep < 1)

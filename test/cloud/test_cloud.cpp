@@ -609,6 +609,57 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
   }
 }
 
+// Many thin handles: a cubic lattice of 3 x 3 x 3 nodes joined by 54 bars of radius 0.12
+// (2.6% of the diagonal; genus 28), 30,000 points, default depth (7). Every variant but the
+// holes keeps the 28 handles with the graph within 2% of the mesh's own graph both ways
+// (measured: 0.016 to 0.019), the noisy cloud (depth 6) within 2.5% (0.0204 from the cloud's
+// graph to the mesh's); at 15,000 points and depth 6 the uneven cloud's sparse half, about 7
+// points round a bar, came out open with 27 cycles. The holes (10% of the points, 3 balls of
+// nearest points) cut bars through: 22 cycles, and the cloud's graph runs along the mesh's (cloud
+// to mesh within 2%) but lacks the cut bars (mesh to cloud 0.14). Left out of the sanitizer run.
+class LatticeClouds : public ::testing::TestWithParam<int> {};
+
+TEST_P(LatticeClouds, KeepTheirHandles) {
+  const Variant& variant = kVariants[GetParam()];
+  int genus = 0;
+  const TriangleMesh mesh = shapes::lattice(3, 0.12, 1.0 / 12, &genus);
+  ASSERT_EQ(genus, 28);
+  static const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
+  ASSERT_EQ(own.cycles(), genus);
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  shapes::CloudSampling s = variant.sampling;
+  s.points = 30000;
+  const CloudPipelineResult run =
+      runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const Eigen::Vector3d shift = s.offset;
+  const double inside_share = insideShare(g, mesh, shift);
+  const auto a = densifySkeleton(g, 0.002 * diag, shift), b = densifySkeleton(own, 0.002 * diag);
+  const double to_mesh = directedDistance(a, b) / diag, from_mesh = directedDistance(b, a) / diag;
+  std::printf(
+      "lattice cloud %-15s depth %d surface genus %d cycles %d/%d comps %d inside %.1f%% "
+      "cloud->mesh %.4f mesh->cloud %.4f diag\n",
+      variant.name, run.cloud.poisson_depth, run.cloud.surface_genus, g.cycles(), genus,
+      g.components(), 100 * inside_share, to_mesh, from_mesh);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(inside_share, 0.98);
+  const double bound = variant.sampling.noise > 0 ? 0.025 : 0.02;
+  EXPECT_LE(to_mesh, bound);
+  if (variant.sampling.hole_fraction > 0) {
+    EXPECT_LE(g.cycles(), genus);  // a hole cuts bars; it adds no handle
+    EXPECT_GE(g.cycles(), genus - 9);
+    return;
+  }
+  EXPECT_EQ(run.cloud.surface_genus, genus);
+  EXPECT_EQ(g.cycles(), genus);
+  EXPECT_LE(from_mesh, bound);
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, LatticeClouds, ::testing::Range(0, int(std::size(kVariants))),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(kVariants[info.param].name);
+                         });
+
 // The genus check (cloud.genus_check) reconstructs one depth lower and warns when the topology
 // differs. A clean torus cloud has genus 1 at depths 7 and 6: no warning. The cow's cloud with
 // exact normals (30,000 points) has genus 2 at depth 7 (1 with the statistical outlier filter

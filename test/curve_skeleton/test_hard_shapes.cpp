@@ -86,28 +86,6 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (closestPointOnSegment(p, a, b) - p).norm();
 }
 
-// A cubic lattice of n x n x n nodes one apart joined by bars of radius rb along the grid lines:
-// genus = bars - nodes + 1.
-TriangleMesh lattice(int n, double rb, double h, int* genus) {
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bars;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k + 1 < n; ++k) {
-        bars.push_back({{double(i), double(j), double(k)}, {double(i), double(j), double(k + 1)}});
-        bars.push_back({{double(i), double(k), double(j)}, {double(i), double(k + 1), double(j)}});
-        bars.push_back({{double(k), double(i), double(j)}, {double(k + 1), double(i), double(j)}});
-      }
-  *genus = static_cast<int>(bars.size()) - n * n * n + 1;
-  const double pad = rb + 2 * h;
-  return shapes::implicitSurface(
-      [&](const Eigen::Vector3d& p) {
-        double d = 1e9;
-        for (const auto& [a, b] : bars) d = std::min(d, segmentDistance(p, a, b));
-        return d - rb;
-      },
-      Eigen::Vector3d::Constant(-pad), Eigen::Vector3d::Constant(n - 1 + pad), h, 3);
-}
-
 TriangleMesh ballJoint(double h) {
   return shapes::implicitSurface(
       [](const Eigen::Vector3d& p) {
@@ -192,7 +170,7 @@ TEST(HardShapes, CoarseAndMarchingCubesGenusTwoAndFive) {
 
 TEST(HardShapes, ThinLatticeAndBallJoint) {
   int genus = 0;
-  const TriangleMesh bars = lattice(3, 0.12, 0.1, &genus);
+  const TriangleMesh bars = shapes::lattice(3, 0.12, 0.1, &genus);
   ASSERT_EQ(genus, 28);
   expectSound(measure("lattice 3^3, bars 2.4 edges thick", bars), genus);
   expectSound(measure("ball joint", ballJoint(0.08)), 0);

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <queue>
 #include <random>
@@ -365,6 +366,27 @@ TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double 
   const Eigen::Vector3d margin(half + 2 * h, half + 2 * h, half + 2 * h);
   return implicitSurface(f, Eigen::Vector3d(-length, -width, 0) - margin,
                          Eigen::Vector3d(length, width, 0) + margin, h);
+}
+
+TriangleMesh lattice(int nodes, double bar_radius, double h, int* genus) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bars;
+  for (int i = 0; i < nodes; ++i)
+    for (int j = 0; j < nodes; ++j)
+      for (int k = 0; k + 1 < nodes; ++k) {
+        bars.push_back({{double(i), double(j), double(k)}, {double(i), double(j), double(k + 1)}});
+        bars.push_back({{double(i), double(k), double(j)}, {double(i), double(k + 1), double(j)}});
+        bars.push_back({{double(k), double(i), double(j)}, {double(k + 1), double(i), double(j)}});
+      }
+  if (genus) *genus = static_cast<int>(bars.size()) - nodes * nodes * nodes + 1;
+  const double pad = bar_radius + 2 * h;
+  return implicitSurface(
+      [&](const Eigen::Vector3d& p) {
+        double d = std::numeric_limits<double>::max();
+        for (const auto& [a, b] : bars)
+          d = std::min(d, (closestPointOnSegment(p, a, b) - p).norm());
+        return d - bar_radius;
+      },
+      Eigen::Vector3d::Constant(-pad), Eigen::Vector3d::Constant(nodes - 1 + pad), h, 3);
 }
 
 TriangleMesh withZeroAreaFaces(const TriangleMesh& input, int count, double duplicate_fraction,

@@ -48,6 +48,11 @@ TriangleMesh doubleTorus(double R, double r, double h, int relax_iterations = 5)
  *  radius `hole_radius`, 3 radii apart, meshed by implicitSurface with cell size h. */
 TriangleMesh holedPlate(int holes, double hole_radius, double thickness, double h);
 
+/** Genus bars - nodes + 1 (28 for 3 nodes a side): a cubic lattice of nodes x nodes x nodes
+ *  nodes one apart, joined by bars of radius `bar_radius` along the grid lines, meshed by
+ *  implicitSurface with cell size h. `genus`, if given, receives the genus. */
+TriangleMesh lattice(int nodes, double bar_radius, double h, int* genus = nullptr);
+
 /** Failure-class generator: `input` (closed, oriented) with its coordinates snapped to a 2^-16
  *  grid and `count` T-junction slivers inserted: an edge (a, b) is split at a new vertex m on
  *  one side only, and the zero-area face (a, b, m) closes the surface. m is the midpoint
