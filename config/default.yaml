@@ -45,6 +45,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   normal_max_neighbours: 256  # ... doubled, up to this many, while the neighbourhoods are less than noise_span x wider than thick
   noise_span: 5.0             # ... (or until they thicken again); their thickness is the noise; 0 = off
   normal_span: 2.0            # ... the normals: the smallest of those neighbourhoods this x wider than the noise
+  normal_breadth: 0.3         # ... doubled further while their breadth (second axis over radius) is below this: scan lines; 0 = off
   orientation_neighbours: 10  # ... oriented along a minimum spanning tree of this k-nearest graph, then outward
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
   poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)

@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
           "0"},
          {"dense", "F", "cloud: the half x < centre F times denser", "1"},
          {"holes", "F", "cloud: remove this share of the points in 3 holes", "0"},
+         {"scan", "F", "cloud: only points near parallel planes F x diagonal apart (scan lines)",
+          "0"},
          {"outliers", "F",
           "cloud: add this share of stray points (box grown by 10%, >= 2% of the diagonal off "
           "the surface)",
@@ -102,6 +104,9 @@ int main(int argc, char** argv) {
       cs.noise = args.getDouble("noise");
       cs.dense_factor = args.getDouble("dense");
       cs.hole_fraction = args.getDouble("holes");
+      cs.scan_spacing = args.getDouble("scan");
+      if (!(cs.scan_spacing >= 0 && cs.scan_spacing <= 1))
+        throw tools::UsageError("--scan must be in [0, 1]");
       cs.outlier_fraction = args.getDouble("outliers");
       if (!(cs.outlier_fraction >= 0 && cs.outlier_fraction <= 1))
         throw tools::UsageError("--outliers must be in [0, 1]");

@@ -660,6 +660,52 @@ INSTANTIATE_TEST_SUITE_P(Variants, LatticeClouds, ::testing::Range(0, int(std::s
                            return std::string(kVariants[info.param].name);
                          });
 
+// Scan lines (shapes::CloudSampling::scan_spacing: the profiles of a sweeping line scanner, a
+// stack of slice contours): 30,000 points within 1/40 of the spacing of parallel planes 2% or
+// 3% of the diagonal apart, dense along each line, no normals, default depth. A point's 16
+// nearest then lie along its own line and fix no plane; cloud.normal_breadth doubles the
+// normals' k until the neighbourhoods span neighbouring lines (32 at 2%, 64 at 3%). With it off
+// (normal_breadth 0, k 16; make_shape's versions of these shapes, measured): every surface
+// wrong, the torus's open with 10 and 19 cycles, the double torus's open in two parts with 16
+// cycles and genus 47 with 22, the ellipsoid's genus 23 and 24 (6 and 13 cycles), the box's
+// genus 6 and open with 13 cycles, the capsule's genus 3. With it, the graphs' Hausdorff
+// distance to the meshes' own (not asserted; measured): torus 0.0034 and 0.0052, double torus
+// 0.026 and 0.024, capsule 0.011 and 0.022, ellipsoid 0.17 and 0.087, box 0.165 and 0.165.
+// All but the torus at 2% are left out of the sanitizer run.
+class ScanLineClouds : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+TEST_P(ScanLineClouds, KeepTheirTopology) {
+  const auto [si, percent] = GetParam();
+  const Shape& shape = kShapes[si];
+  const TriangleMesh mesh = shape.make();
+  shapes::CloudSampling s = sampling(false);
+  s.points = 30000;
+  s.scan_spacing = 0.01 * percent;
+  const CloudPipelineResult run =
+      runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const double inside_share = insideShare(g, mesh);
+  std::printf(
+      "scan lines %-13s %d%%: normals k %d depth %d surface genus %d cycles %d/%d comps %d "
+      "inside %.1f%%\n",
+      shape.name, percent, run.cloud.normal_neighbours, run.cloud.poisson_depth,
+      run.cloud.surface_genus, g.cycles(), shape.genus, g.components(), 100 * inside_share);
+  EXPECT_GT(run.cloud.normal_neighbours, 16);
+  EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+  EXPECT_EQ(run.cloud.surface_components, 1);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(inside_share, 0.98);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, ScanLineClouds,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                                            ::testing::Values(2, 3)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
+                                  std::to_string(std::get<1>(info.param)) + "pct";
+                         });
+
 // The genus check (cloud.genus_check) reconstructs one depth lower and warns when the topology
 // differs. A clean torus cloud has genus 1 at depths 7 and 6: no warning. The cow's cloud with
 // exact normals (30,000 points) has genus 2 at depth 7 (1 with the statistical outlier filter

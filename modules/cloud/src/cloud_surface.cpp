@@ -479,6 +479,7 @@ void addNormals(Cloud::Ptr& cloud, const CloudParameters& P, int k, int threads,
 struct Neighbourhoods {
   double thickness = 0;  ///< median RMS distance to the best plane
   double radius = 0;     ///< median distance to the k-th nearest
+  double breadth = 0;    ///< median of the RMS distance along the second principal axis over radius
 };
 
 Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int k, int threads) {
@@ -488,7 +489,7 @@ Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int 
   k = std::max(3, std::min<int>(k, static_cast<int>(n)));
   const std::size_t step = std::max<std::size_t>(1, n / 20000);
   const long queries = static_cast<long>((n + step - 1) / step);
-  std::vector<double> rms(queries, 0.0), far(queries, 0.0);
+  std::vector<double> rms(queries, 0.0), far(queries, 0.0), breadth(queries, 0.0);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
   for (long q = 0; q < queries; ++q) {
     std::vector<int> idx(k);
@@ -506,6 +507,7 @@ Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int 
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov / found, Eigen::EigenvaluesOnly);
     rms[q] = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+    breadth[q] = far[q] > 0 ? std::sqrt(std::max(0.0, eig.eigenvalues()[1])) / far[q] : 0.0;
   }
   const auto median = [](std::vector<double>& v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -513,6 +515,7 @@ Neighbourhoods neighbourhoodShape(const Cloud& cloud, const KdTree3f& tree, int 
   };
   out.thickness = median(rms);
   out.radius = median(far);
+  out.breadth = median(breadth);
   return out;
 }
 
@@ -549,6 +552,23 @@ CloudScale cloudScale(const Cloud& cloud, const KdTree3f& tree, const CloudParam
       out.normal_neighbours = k;
       break;
     }
+  // Scan lines (a sweeping scanner's profiles, a stack of slice contours): points dense along
+  // lines farther apart than k nearest points reach. Such neighbourhoods lie along a line and
+  // fix no plane (PCA then picks any direction across the line); k doubles until they span
+  // lines side by side. The breadth of a neighbourhood of a surface sampled evenly is about
+  // 0.4 (the RMS distance along the second axis of a disc, half its radius), of one along a line
+  // under 0.1.
+  const auto shapeAt = [&](int k) {
+    for (const auto& [kk, h] : seen)
+      if (kk == k) return h;
+    seen.emplace_back(k, neighbourhoodShape(cloud, tree, k, threads));
+    return seen.back().second;
+  };
+  if (P.normal_breadth > 0) {
+    int k = out.normal_neighbours;
+    while (shapeAt(k).breadth < P.normal_breadth && 2 * k <= P.normal_max_neighbours) k *= 2;
+    out.normal_neighbours = k;
+  }
   return out;
 }
 

@@ -469,6 +469,11 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
     const Face& F = mesh.faces[f];
     const Eigen::Vector3d p = V[F[0]] + a * (V[F[1]] - V[F[0]]) + b * (V[F[2]] - V[F[0]]);
     if (s.dense_factor > 1 && p.x() >= centre_x && U(rng) * s.dense_factor > 1) continue;
+    if (s.scan_spacing > 0) {
+      const double t =
+          (p - lo).dot(Eigen::Vector3d(1, 0.6, 0.3).normalized()) / (s.scan_spacing * diag);
+      if (std::abs(t - std::round(t)) > 1.0 / 40) continue;
+    }
     out.points.push_back(p);
     out.normals.push_back((V[F[1]] - V[F[0]]).cross(V[F[2]] - V[F[0]]).normalized());
   }

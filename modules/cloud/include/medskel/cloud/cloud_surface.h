@@ -34,6 +34,11 @@ struct CloudParameters {
   int normal_max_neighbours = 256;
   double noise_span = 5.0;
   double normal_span = 2.0;
+  /// ... and, where the normals' neighbourhoods lie along lines (scan lines, slice contours:
+  /// their RMS extent along the second principal axis under normal_breadth x their radius;
+  /// about 0.4 on a surface sampled evenly), k doubled (up to normal_max_neighbours) until they
+  /// span neighbouring lines. 0 = off.
+  double normal_breadth = 0.3;
   /// ... oriented consistently along a minimum spanning tree of the k-nearest-neighbour graph
   /// (Hoppe et al. 1992), then outward per connected part.
   int orientation_neighbours = 10;
@@ -79,6 +84,7 @@ struct CloudParameters {
     v("normal_max_neighbours", &P::normal_max_neighbours, 3, 4096, false);
     v("noise_span", &P::noise_span, 0, 100, false);
     v("normal_span", &P::normal_span, 0, 100, false);
+    v("normal_breadth", &P::normal_breadth, 0, 1, false);
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);

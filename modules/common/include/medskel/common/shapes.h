@@ -85,6 +85,11 @@ struct CloudSampling {
   /// sample (so none is a sample with noise); exact-normal clouds give them random normals.
   double outlier_fraction = 0;
   double outlier_distance = 0.02;
+  /// Scan lines: only the points within scan_spacing / 40 x diagonal of parallel planes
+  /// scan_spacing x diagonal apart (normal (1, 0.6, 0.3), oblique to the axes, so that no face
+  /// of a box is one of them) are kept: the profiles of a sweeping line scanner, a stack of
+  /// slice contours; still `points` of them. 0 = off.
+  double scan_spacing = 0;
   /// Positions rounded to multiples of this before the offset (0: not rounded); on a fine
   /// enough grid the offset adds exactly (fixed-point coordinates).
   double grid = 0;
