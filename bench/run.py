@@ -142,7 +142,7 @@ clouds = [int(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUDS", "100000 1000000
 # ... each clean and with Gaussian noise (x diagonal per coordinate; a depth sensor's scan is
 # dense and noisy). MEDSKEL_BENCH_CLOUD_NOISE sets the levels.
 cloud_noise = [float(s) for s in os.environ.get("MEDSKEL_BENCH_CLOUD_NOISE", "0 0.005").split()]
-cloud_steps = ["cloud clean-up", "cloud normals", "surface reconstruction"] + names
+cloud_steps = ["cloud clean-up", "cloud normals", "surface reconstruction"] + names + ["cut ends"]
 if clouds:
     lines += ["", "Point clouds (double torus R 1, r 0.35, no normals; seconds per step from report.json):", "",
               "| points | noise | " + " | ".join(cloud_steps) + " | total s | wall s | peak MiB | KiB/point | normals k | surface V | genus | cycles |",

@@ -147,7 +147,8 @@ std::string RunReport::toJson() const {
       << ", \"unsupported_part_vertices\": " << k.unsupported_part_vertices
       << ", \"poisson_messages\": " << k.poisson_messages
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
-      << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false") << "},\n";
+      << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false")
+      << ", \"bridged_gaps\": " << k.bridged_gaps << "},\n";
   }
   o << "  \"parameters\": {";
   std::string section;
@@ -335,6 +336,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.poisson_messages = k["poisson_messages"].as<long>(0);
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
+      c.bridged_gaps = k["bridged_gaps"].as<long>(0);
     }
     for (const auto& section : j["parameters"])
       for (const auto& kv : section.second) {

@@ -524,6 +524,7 @@ class ItemRun {
     k.poisson_messages = c.poisson_messages;
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
+    k.bridged_gaps = c.bridged_gaps;
     rep.input.file_vertices = cloud_read_.points_read;
     rep.input.file_faces = 0;
   }

@@ -823,4 +823,128 @@ std::vector<int> nearestVertices(const TriangleMesh& mesh,
   return out;
 }
 
+int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
+                  const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
+                  int threads) {
+  const int n = static_cast<int>(skeleton.nodes.size());
+  if (!(max_gap > 0) || n == 0 || points.size() < 10 || surface.vertices.empty() ||
+      skeleton.vertex_to_node.size() != surface.vertices.size() ||
+      skeleton.radius.size() != skeleton.nodes.size())
+    return 0;
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& [a, b] : skeleton.edges) {
+    adj[a].push_back(b);
+    adj[b].push_back(a);
+  }
+  // Each leaf's end: from the tip back along its branch while within twice the largest radius
+  // met, short of a junction.
+  struct End {
+    int tip = -1;
+    std::vector<int> nodes;
+    double radius = 0;
+    Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+    bool open = false;
+  };
+  std::vector<End> ends;
+  std::vector<int> end_of(n, -1);
+  for (int t = 0; t < n; ++t) {
+    if (adj[t].size() != 1) continue;
+    End e;
+    e.tip = t;
+    e.nodes.push_back(t);
+    e.radius = skeleton.radius[t];
+    int prev = t, cur = adj[t][0];
+    double arc = (skeleton.nodes[t] - skeleton.nodes[cur]).norm();
+    int far = cur;  // the end's far node: its direction runs from there to the tip
+    while (adj[cur].size() == 2 && arc <= 2 * std::max(e.radius, skeleton.radius[cur])) {
+      e.nodes.push_back(cur);
+      e.radius = std::max(e.radius, skeleton.radius[cur]);
+      far = cur;
+      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      arc += (skeleton.nodes[cur] - skeleton.nodes[next]).norm();
+      prev = cur;
+      cur = next;
+    }
+    const Eigen::Vector3d d = skeleton.nodes[t] - skeleton.nodes[far];
+    if (!(d.norm() > 0) || !(e.radius > 0)) continue;
+    e.direction = d.normalized();
+    for (int x : e.nodes) end_of[x] = static_cast<int>(ends.size());
+    ends.push_back(std::move(e));
+  }
+  if (ends.size() < 2) return 0;
+
+  // Support of the ends' vertices: the nearest point, against that point's local spacing.
+  const Eigen::Vector3d origin = boxCentre(points);
+  const auto tree = localFrameTree(points, origin);
+  std::vector<int> candidates;
+  for (int v = 0; v < static_cast<int>(surface.vertices.size()); ++v) {
+    const int node = skeleton.vertex_to_node[v];
+    if (node >= 0 && node < n && end_of[node] >= 0) candidates.push_back(v);
+  }
+  std::vector<char> unsupported(candidates.size(), 0);
+  constexpr int kSpacingNeighbour = 8;  // the local spacing: distance to the 8th nearest
+  constexpr double kSupport = 1.5;      // unsupported beyond 1.5 x that (about 5 spacings)
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long i = 0; i < static_cast<long>(candidates.size()); ++i) {
+    const Eigen::Vector3f q = (surface.vertices[candidates[i]] - origin).cast<float>();
+    float d2 = 0;
+    const int p = tree->nearest(q.data(), &d2);
+    if (p < 0) continue;
+    const Eigen::Vector3f at = (points[p] - origin).cast<float>();
+    int idx[kSpacingNeighbour + 1];
+    float nd2[kSpacingNeighbour + 1];
+    const int found = tree->knn(at.data(), kSpacingNeighbour + 1, idx, nd2);
+    if (found < kSpacingNeighbour + 1) continue;
+    unsupported[i] = std::sqrt(d2) > kSupport * std::sqrt(nd2[kSpacingNeighbour]);
+  }
+  std::vector<int> unsupported_count(ends.size(), 0);
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (unsupported[i]) ++unsupported_count[end_of[skeleton.vertex_to_node[candidates[i]]]];
+  constexpr int kOpenVertices = 3;
+  for (std::size_t e = 0; e < ends.size(); ++e)
+    ends[e].open = unsupported_count[e] >= kOpenVertices;
+
+  // Pairs of open ends facing each other, closest (relative to their radii) first.
+  struct Pair {
+    double rank;
+    int a, b;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t a = 0; a < ends.size(); ++a)
+    for (std::size_t b = a + 1; b < ends.size(); ++b) {
+      const End &A = ends[a], &B = ends[b];
+      if (!A.open || !B.open) continue;
+      const Eigen::Vector3d g = skeleton.nodes[B.tip] - skeleton.nodes[A.tip];
+      const double len = g.norm(), radii = A.radius + B.radius;
+      if (!(len > 0) || len > max_gap * radii) continue;
+      const double ca = A.direction.dot(g) / len, cb = -B.direction.dot(g) / len;
+      if (ca < 0 || cb < 0 || ca + cb < 1) continue;
+      pairs.push_back({len / radii, static_cast<int>(a), static_cast<int>(b)});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+    return x.rank != y.rank ? x.rank < y.rank : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  });
+  std::vector<char> used(ends.size(), 0);
+  int bridged = 0;
+  for (const Pair& p : pairs) {
+    if (used[p.a] || used[p.b]) continue;
+    used[p.a] = used[p.b] = 1;
+    const End &A = ends[p.a], &B = ends[p.b];
+    const Eigen::Vector3d pa = skeleton.nodes[A.tip], pb = skeleton.nodes[B.tip];
+    const int steps = std::max(1, static_cast<int>(std::ceil((pb - pa).norm() / spacing)));
+    int prev = A.tip;
+    for (int k = 1; k < steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      skeleton.nodes.push_back(pa + t * (pb - pa));
+      skeleton.radius.push_back((1 - t) * A.radius + t * B.radius);
+      const int id = static_cast<int>(skeleton.nodes.size()) - 1;
+      skeleton.edges.emplace_back(prev, id);
+      prev = id;
+    }
+    skeleton.edges.emplace_back(std::min(prev, B.tip), std::max(prev, B.tip));
+    ++bridged;
+  }
+  return bridged;
+}
+
 }  // namespace medskel

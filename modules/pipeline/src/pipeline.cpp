@@ -210,6 +210,20 @@ CloudPipelineResult runCloudPipeline(
   PipelineParameters surface_params = P;  // a scan's surface: its noise balls do not steer
   if (P.cloud.noise_ratio > 0) surface_params.curve.noise_ratio = P.cloud.noise_ratio;
   out.result = runPipeline(Surface::create(out.surface), surface_params, last, on_stage, progress);
+  if (!out.result.curve_skeleton.nodes.empty() && P.cloud.bridge_gap > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    CurveSkeleton& g = out.result.curve_skeleton;
+    out.cloud.bridged_gaps =
+        bridgeCutEnds(g, out.surface, cloud.points, P.cloud.bridge_gap,
+                      P.curve.node_spacing * boundingBoxDiagonal(out.surface.vertices), P.threads);
+    ::getrusage(RUSAGE_SELF, &usage);
+    out.result.timings.push_back(
+        {"cut ends", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+         std::to_string(out.cloud.bridged_gaps) + " joined across gaps in the points, " +
+             std::to_string(g.cycles()) + " cycles",
+         usage.ru_maxrss / 1024.0});
+    if (on_stage) on_stage(out.result.timings.back());
+  }
   out.result.timings.insert(out.result.timings.begin(), cloud_steps.begin(), cloud_steps.end());
   for (const auto& w : c.warnings) out.result.warnings.insert(out.result.warnings.begin(), w);
   out.point_node.assign(cloud.points.size(), -1);

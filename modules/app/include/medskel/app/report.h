@@ -46,7 +46,8 @@ struct RunReport {
     long poisson_messages = 0;           ///< lines PCL's Poisson printed (captured)
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
-    double noise = 0;  ///< the noise estimate, x diagonal (sets the Poisson depth)
+    long bridged_gaps = 0;  ///< cut ends the graph joined across gaps in the points
+    double noise = 0;       ///< the noise estimate, x diagonal (sets the Poisson depth)
     long check_depth = 0, check_genus = -1, check_components = 0;  ///< cloud.genus_check's surface
   } cloud;
   /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list

@@ -2,6 +2,7 @@
 #include <string>
 #include <vector>
 
+#include "medskel/common/curve_skeleton.h"
 #include "medskel/common/parameters.h"
 #include "medskel/common/triangle_mesh.h"
 #include "medskel/io/cloud_io.h"
@@ -72,6 +73,12 @@ struct CloudParameters {
   /// its diagonal off the mesh's without, 0.016 with). 0 = curve.noise_ratio's value (0, off,
   /// unless set).
   double noise_ratio = 0.3;
+  /// Cut limbs: where the points leave a part's whole cross-section out (a scanner's shadow
+  /// across a thin limb), Poisson closes each side with a cap the points do not support, and
+  /// the graph ends in two tips facing each other across the gap. Two such ends are joined by
+  /// a straight branch when the gap is at most bridge_gap x the sum of their radii
+  /// (bridgeCutEnds). 0 = off.
+  double bridge_gap = 4.0;
 
   template <class V>
   static void describe(V&& v) {
@@ -95,6 +102,7 @@ struct CloudParameters {
     v("coverage_distance", &P::coverage_distance, 0, 1, true);
     v("max_uncovered", &P::max_uncovered, 0, 1, false);
     v("noise_ratio", &P::noise_ratio, 0, 1, false);
+    v("bridge_gap", &P::bridge_gap, 0, 100, false);
   }
 };
 
@@ -123,6 +131,7 @@ struct CloudSurfaceReport {
   /// Lines PCL's Poisson printed to standard output while captured (setCapturePoissonOutput;
   /// marching-cubes edges it could not pair), both depths of the genus check included.
   long poisson_messages = 0;
+  int bridged_gaps = 0;  ///< cut ends joined across a gap in the points (bridgeCutEnds)
   std::vector<std::string> warnings;
 };
 
@@ -204,6 +213,21 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& normals, const std::vector<int
 TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameters& params,
                                      CloudSurfaceReport* report = nullptr, int threads = 0,
                                      const std::string& what = "point cloud");
+
+/** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
+ *  the same coordinates) across gaps in the points, and returns how many it joined. A surface
+ *  vertex is unsupported when its nearest point is farther than 3 x that point's local spacing
+ *  (its distance to its 8th nearest neighbour). A leaf's end (its branch from the tip back
+ *  along twice the branch's largest radius r there, short of a junction) is open when at least
+ *  3 of the vertices mapped to it are unsupported: Poisson capped a part the points left open.
+ *  Two open ends a, b whose tips are a gap g apart, |g| <= max_gap x (r_a + r_b), and whose
+ *  directions (from the end's far node to its tip) both point towards the other (cosines with
+ *  g at least 0, summing to at least 1) are joined by a straight branch, nodes at most
+ *  `spacing` apart, radii linear from r_a to r_b; closest pairs (|g| / (r_a + r_b)) first, each
+ *  end once. The mapping of the vertices is kept. max_gap <= 0: off. */
+int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
+                  const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
+                  int threads = 0);
 
 /** For each point of `points`, the nearest vertex of `mesh` (FLANN kd-tree). */
 std::vector<int> nearestVertices(const TriangleMesh& mesh,
