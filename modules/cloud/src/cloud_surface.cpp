@@ -827,8 +827,8 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
                   int threads) {
   const int n = static_cast<int>(skeleton.nodes.size());
-  if (!(max_gap > 0) || n == 0 || points.size() < 10 || surface.vertices.empty() ||
-      skeleton.vertex_to_node.size() != surface.vertices.size() ||
+  if (!(max_gap > 0) || !(spacing > 0) || n == 0 || points.size() < 10 ||
+      surface.vertices.empty() || skeleton.vertex_to_node.size() != surface.vertices.size() ||
       skeleton.radius.size() != skeleton.nodes.size())
     return 0;
   std::vector<std::vector<int>> adj(n);

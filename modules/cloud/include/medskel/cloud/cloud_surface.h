@@ -216,15 +216,15 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
 
 /** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
  *  the same coordinates) across gaps in the points, and returns how many it joined. A surface
- *  vertex is unsupported when its nearest point is farther than 3 x that point's local spacing
- *  (its distance to its 8th nearest neighbour). A leaf's end (its branch from the tip back
+ *  vertex is unsupported when its nearest point is farther than 1.5 x that point's local
+ *  spacing (its distance to its 8th nearest neighbour). A leaf's end (its branch from the tip back
  *  along twice the branch's largest radius r there, short of a junction) is open when at least
  *  3 of the vertices mapped to it are unsupported: Poisson capped a part the points left open.
  *  Two open ends a, b whose tips are a gap g apart, |g| <= max_gap x (r_a + r_b), and whose
  *  directions (from the end's far node to its tip) both point towards the other (cosines with
  *  g at least 0, summing to at least 1) are joined by a straight branch, nodes at most
  *  `spacing` apart, radii linear from r_a to r_b; closest pairs (|g| / (r_a + r_b)) first, each
- *  end once. The mapping of the vertices is kept. max_gap <= 0: off. */
+ *  end once. The mapping of the vertices is kept. max_gap <= 0 or spacing <= 0: off. */
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
                   int threads = 0);
