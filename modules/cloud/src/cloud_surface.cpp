@@ -15,6 +15,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <queue>
@@ -871,35 +873,34 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     for (int x : e.nodes) end_of[x] = static_cast<int>(ends.size());
     ends.push_back(std::move(e));
   }
-  if (ends.size() < 2) return 0;
 
-  // Support of the ends' vertices: the nearest point, against that point's local spacing.
+  // Support of the surface's vertices: the nearest point, against that point's local spacing.
   const Eigen::Vector3d origin = boxCentre(points);
   const auto tree = localFrameTree(points, origin);
-  std::vector<int> candidates;
-  for (int v = 0; v < static_cast<int>(surface.vertices.size()); ++v) {
-    const int node = skeleton.vertex_to_node[v];
-    if (node >= 0 && node < n && end_of[node] >= 0) candidates.push_back(v);
-  }
-  std::vector<char> unsupported(candidates.size(), 0);
   constexpr int kSpacingNeighbour = 8;  // the local spacing: distance to the 8th nearest
   constexpr double kSupport = 1.5;      // unsupported beyond 1.5 x that (about 5 spacings)
-#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (long i = 0; i < static_cast<long>(candidates.size()); ++i) {
-    const Eigen::Vector3f q = (surface.vertices[candidates[i]] - origin).cast<float>();
+  const auto isUnsupported = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3f q = (x - origin).cast<float>();
     float d2 = 0;
     const int p = tree->nearest(q.data(), &d2);
-    if (p < 0) continue;
+    if (p < 0) return false;
     const Eigen::Vector3f at = (points[p] - origin).cast<float>();
     int idx[kSpacingNeighbour + 1];
     float nd2[kSpacingNeighbour + 1];
     const int found = tree->knn(at.data(), kSpacingNeighbour + 1, idx, nd2);
-    if (found < kSpacingNeighbour + 1) continue;
-    unsupported[i] = std::sqrt(d2) > kSupport * std::sqrt(nd2[kSpacingNeighbour]);
-  }
+    if (found < kSpacingNeighbour + 1) return false;
+    return std::sqrt(d2) > kSupport * std::sqrt(nd2[kSpacingNeighbour]);
+  };
+  const int nv = static_cast<int>(surface.vertices.size());
+  std::vector<char> unsupported(nv, 0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (int v = 0; v < nv; ++v) unsupported[v] = isUnsupported(surface.vertices[v]);
   std::vector<int> unsupported_count(ends.size(), 0);
-  for (std::size_t i = 0; i < candidates.size(); ++i)
-    if (unsupported[i]) ++unsupported_count[end_of[skeleton.vertex_to_node[candidates[i]]]];
+  for (int v = 0; v < nv; ++v) {
+    const int node = skeleton.vertex_to_node[v];
+    if (unsupported[v] && node >= 0 && node < n && end_of[node] >= 0)
+      ++unsupported_count[end_of[node]];
+  }
   constexpr int kOpenVertices = 3;
   for (std::size_t e = 0; e < ends.size(); ++e)
     ends[e].open = unsupported_count[e] >= kOpenVertices;
@@ -924,25 +925,314 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
     return x.rank != y.rank ? x.rank < y.rank : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
   });
+  // A straight run of nodes at most `spacing` apart from node `from` through `via` to node
+  // `to`, radii linear in the arc length from r_from to r_to.
+  const auto addPath = [&](int from, const std::vector<Eigen::Vector3d>& via, int to, double r_from,
+                           double r_to) {
+    std::vector<Eigen::Vector3d> corners{skeleton.nodes[from]};
+    corners.insert(corners.end(), via.begin(), via.end());
+    corners.push_back(skeleton.nodes[to]);
+    double total = 0;
+    for (std::size_t k = 1; k < corners.size(); ++k) total += (corners[k] - corners[k - 1]).norm();
+    double arc = 0;
+    int prev = from;
+    for (std::size_t k = 1; k < corners.size(); ++k) {
+      const Eigen::Vector3d a = corners[k - 1], b = corners[k];
+      const double len = (b - a).norm();
+      const int steps = std::max(1, static_cast<int>(std::ceil(len / spacing)));
+      const int last = k + 1 == corners.size() ? steps - 1 : steps;  // `to` ends the run
+      for (int j = 1; j <= last; ++j) {
+        const double t = static_cast<double>(j) / steps;
+        const double u = total > 0 ? (arc + t * len) / total : 0.5;
+        skeleton.nodes.push_back(a + t * (b - a));
+        skeleton.radius.push_back((1 - u) * r_from + u * r_to);
+        const int id = static_cast<int>(skeleton.nodes.size()) - 1;
+        skeleton.edges.emplace_back(prev, id);
+        prev = id;
+      }
+      arc += len;
+    }
+    skeleton.edges.emplace_back(std::min(prev, to), std::max(prev, to));
+  };
+
   std::vector<char> used(ends.size(), 0);
   int bridged = 0;
   for (const Pair& p : pairs) {
     if (used[p.a] || used[p.b]) continue;
     used[p.a] = used[p.b] = 1;
     const End &A = ends[p.a], &B = ends[p.b];
-    const Eigen::Vector3d pa = skeleton.nodes[A.tip], pb = skeleton.nodes[B.tip];
-    const int steps = std::max(1, static_cast<int>(std::ceil((pb - pa).norm() / spacing)));
-    int prev = A.tip;
-    for (int k = 1; k < steps; ++k) {
-      const double t = static_cast<double>(k) / steps;
-      skeleton.nodes.push_back(pa + t * (pb - pa));
-      skeleton.radius.push_back((1 - t) * A.radius + t * B.radius);
-      const int id = static_cast<int>(skeleton.nodes.size()) - 1;
-      skeleton.edges.emplace_back(prev, id);
-      prev = id;
-    }
-    skeleton.edges.emplace_back(std::min(prev, B.tip), std::max(prev, B.tip));
+    addPath(A.tip, {}, B.tip, A.radius, B.radius);
     ++bridged;
+  }
+
+  // Caps where no leaf's end is: the cut runs close to a junction (whose stub was pruned), the
+  // graph runs on past it, or several parts end at one void (a node of a frame taken away with
+  // the stubs of its bars). A vertex is at the points' edge when it is unsupported or when the
+  // points nearest it lie to one side (the mean of their unit directions in its tangent plane
+  // is longer than kOneSided: 0 among evenly spread points, about 0.64 at a straight edge). A
+  // cap is a connected patch of at least kCapVertices such vertices; it faces along their mean
+  // normal from their centroid and stands for the node most of them map to.
+  constexpr int kSideNeighbours = 16;
+  constexpr double kOneSided = 0.6;
+  constexpr int kCapVertices = 8;
+  constexpr double kRadiusRatio = 0.5;
+  constexpr double kLoop = 4;  // a join closes a loop at least kLoop + 1 times its length
+  std::vector<Eigen::Vector3d> normal(nv, Eigen::Vector3d::Zero());
+  if (surface.normals.size() == surface.vertices.size()) {
+    normal = surface.normals;
+  } else {
+    for (const Face& f : surface.faces) {
+      const Eigen::Vector3d fn = (surface.vertices[f[1]] - surface.vertices[f[0]])
+                                     .cross(surface.vertices[f[2]] - surface.vertices[f[0]]);
+      for (int k = 0; k < 3; ++k) normal[f[k]] += fn;
+    }
+    for (auto& x : normal)
+      if (x.norm() > 0) x.normalize();
+  }
+  // Each point's share of the surface (its local spacing squared): a denser half's many points
+  // weigh as much as a sparser half's few, so a step in density is not an edge. Only for the
+  // points some vertex has among its nearest.
+  std::vector<int> side(static_cast<std::size_t>(nv) * kSideNeighbours, -1);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (int v = 0; v < nv; ++v) {
+    if (unsupported[v]) continue;
+    const Eigen::Vector3f q = (surface.vertices[v] - origin).cast<float>();
+    float d2[kSideNeighbours];
+    int* row = &side[static_cast<std::size_t>(v) * kSideNeighbours];
+    const int found = tree->knn(q.data(), kSideNeighbours, row, d2);
+    for (int j = std::max(found, 0); j < kSideNeighbours; ++j) row[j] = -1;
+  }
+  std::vector<int> needed;
+  {
+    std::vector<char> mark(points.size(), 0);
+    for (int i : side)
+      if (i >= 0 && !mark[i]) {
+        mark[i] = 1;
+        needed.push_back(i);
+      }
+  }
+  std::vector<double> share(points.size(), 0.0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long k = 0; k < static_cast<long>(needed.size()); ++k) {
+    const int i = needed[k];
+    const Eigen::Vector3f at = (points[i] - origin).cast<float>();
+    int idx[kSpacingNeighbour + 1];
+    float nd2[kSpacingNeighbour + 1];
+    const int found = tree->knn(at.data(), kSpacingNeighbour + 1, idx, nd2);
+    share[i] = found > 0 ? nd2[found - 1] : 0.0;
+  }
+  std::vector<char> edge(nv, 0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (int v = 0; v < nv; ++v) {
+    if (unsupported[v]) {
+      edge[v] = 1;
+      continue;
+    }
+    const Eigen::Vector3d& nrm = normal[v];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double weight = 0;
+    for (int j = 0; j < kSideNeighbours; ++j) {
+      const int i = side[static_cast<std::size_t>(v) * kSideNeighbours + j];
+      if (i < 0) continue;
+      Eigen::Vector3d t = points[i] - surface.vertices[v];
+      t -= t.dot(nrm) * nrm;
+      const double len = t.norm();
+      if (!(len > 0)) continue;
+      sum += share[i] * t / len;
+      weight += share[i];
+    }
+    edge[v] = weight > 0 && sum.norm() > kOneSided * weight;
+  }
+  std::vector<std::vector<int>> around(nv);
+  for (const Face& f : surface.faces)
+    for (int k = 0; k < 3; ++k)
+      if (edge[f[k]] && edge[f[(k + 1) % 3]]) {
+        around[f[k]].push_back(f[(k + 1) % 3]);
+        around[f[(k + 1) % 3]].push_back(f[k]);
+      }
+  struct Cap {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+    int node = -1;
+    double radius =
+        0;  // the cut part's: that of a disc with its vertices' RMS distance from the normal's line
+  };
+  std::vector<Cap> caps;
+  {
+    std::vector<char> seen(nv, 0);
+    std::vector<int> stack, members;
+    std::map<int, int> votes;
+    for (int v = 0; v < nv; ++v) {
+      if (!edge[v] || seen[v]) continue;
+      members.clear();
+      stack.assign(1, v);
+      seen[v] = 1;
+      while (!stack.empty()) {
+        const int x = stack.back();
+        stack.pop_back();
+        members.push_back(x);
+        for (int y : around[x])
+          if (!seen[y]) {
+            seen[y] = 1;
+            stack.push_back(y);
+          }
+      }
+      if (static_cast<int>(members.size()) < kCapVertices) continue;
+      Cap cap;
+      votes.clear();
+      for (int x : members) {
+        cap.centre += surface.vertices[x];
+        cap.normal += normal[x];
+        const int node = skeleton.vertex_to_node[x];
+        if (node >= 0 && node < n) ++votes[node];
+      }
+      int best = 0;
+      for (const auto& [node, count] : votes)  // most votes; ties: the lowest node
+        if (count > best) {
+          best = count;
+          cap.node = node;
+        }
+      cap.centre /= static_cast<double>(members.size());
+      if (cap.node < 0 || !(cap.normal.norm() > 0)) continue;
+      if (end_of[cap.node] >= 0 && used[end_of[cap.node]]) continue;  // joined above
+      cap.normal.normalize();
+      double lateral2 = 0;
+      for (int x : members) {
+        const Eigen::Vector3d o = surface.vertices[x] - cap.centre;
+        lateral2 += (o - o.dot(cap.normal) * cap.normal).squaredNorm();
+      }
+      cap.radius = std::sqrt(2 * lateral2 / static_cast<double>(members.size()));
+      if (!(cap.radius > 0)) continue;
+      // The part's axis: the leaf end's direction when the cap sits at that end's tip (within
+      // 60 degrees of its normal; a cut at a slant tilts a cap, not the part), else the normal.
+      cap.axis = cap.normal;
+      if (end_of[cap.node] >= 0 && ends[end_of[cap.node]].direction.dot(cap.normal) >= 0.5)
+        cap.axis = ends[end_of[cap.node]].direction;
+      caps.push_back(cap);
+    }
+  }
+
+  // Caps whose axes meet in a void: the rays from their centres along their normals pass within
+  // the two radii summed of each other, each at most max_gap x the two radii summed ahead of its
+  // cap, and the points leave the place between the nearest points of the rays unsupported.
+  // Linked caps form groups; a group meets at the point nearest all its rays (least squares,
+  // drawn a little towards the caps' centroid, which settles coaxial rays), which must be ahead
+  // of every cap, within its reach and unsupported.
+  const int nc = static_cast<int>(caps.size());
+  std::vector<int> group(nc);
+  std::iota(group.begin(), group.end(), 0);
+  for (int i = 0; i < nc; ++i)
+    for (int j = i + 1; j < nc; ++j) {
+      const Cap &A = caps[i], &B = caps[j];
+      if (A.node == B.node) continue;
+      // The two sides of a cut are one part: radii within a factor of kRadiusRatio.
+      if (std::min(A.radius, B.radius) < kRadiusRatio * std::max(A.radius, B.radius)) continue;
+      const double radii = A.radius + B.radius, reach = max_gap * radii;
+      if ((B.centre - A.centre).norm() > 2 * reach) continue;
+      // Nearest points of the rays c_a + s n_a, c_b + t n_b (s, t >= 0).
+      const Eigen::Vector3d w = A.centre - B.centre;
+      const double b = A.axis.dot(B.axis), d = A.axis.dot(w), e = B.axis.dot(w);
+      const double den = 1 - b * b;
+      double s_ray, t_ray;
+      if (den > 1e-4) {
+        s_ray = (b * e - d) / den;
+        t_ray = (e - b * d) / den;
+      } else {  // (anti)parallel: meet halfway between the centres, along the axis
+        s_ray = std::max(0.0, -d) / 2;
+        t_ray = std::max(0.0, e) / 2;
+      }
+      if (!(s_ray >= 0) || !(t_ray >= 0) || s_ray > reach || t_ray > reach) continue;
+      const Eigen::Vector3d pa = A.centre + s_ray * A.axis, pb = B.centre + t_ray * B.axis;
+      if ((pa - pb).norm() > radii) continue;
+      if ((B.centre - A.centre).dot(A.axis) < 0 || (A.centre - B.centre).dot(B.axis) < 0)
+        continue;  // each must look towards the other
+      if (!isUnsupported(0.5 * (pa + pb))) continue;
+      group[findRoot(group, i)] = findRoot(group, j);
+    }
+  std::map<int, std::vector<int>> groups;
+  for (int i = 0; i < nc; ++i) groups[findRoot(group, i)].push_back(i);
+  // Graph distances from a node over the skeleton grown so far plus `extra` links.
+  const auto graphDistance = [&](int from, int to,
+                                 const std::vector<std::pair<int, std::pair<int, double>>>& extra) {
+    const int m = static_cast<int>(skeleton.nodes.size()) + 1;  // + the group's meeting point
+    std::vector<std::vector<std::pair<int, double>>> links(m);
+    for (const auto& [a, b] : skeleton.edges) {
+      const double len = (skeleton.nodes[a] - skeleton.nodes[b]).norm();
+      links[a].emplace_back(b, len);
+      links[b].emplace_back(a, len);
+    }
+    for (const auto& [a, bl] : extra) {
+      links[a].emplace_back(bl.first, bl.second);
+      links[bl.first].emplace_back(a, bl.second);
+    }
+    std::vector<double> dist(m, std::numeric_limits<double>::infinity());
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    dist[from] = 0;
+    heap.emplace(0.0, from);
+    while (!heap.empty()) {
+      const auto [dd, x] = heap.top();
+      heap.pop();
+      if (x == to) break;
+      if (dd > dist[x]) continue;
+      for (const auto& [y, len] : links[x])
+        if (dd + len < dist[y]) {
+          dist[y] = dd + len;
+          heap.emplace(dist[y], y);
+        }
+    }
+    return dist[to];
+  };
+  for (const auto& [root, members] : groups) {
+    if (members.size() < 2) continue;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    constexpr double kPull = 0.01;
+    for (int i : members) {
+      const Cap& C = caps[i];
+      const Eigen::Matrix3d Pn = Eigen::Matrix3d::Identity() - C.axis * C.axis.transpose();
+      M += Pn + kPull * Eigen::Matrix3d::Identity();
+      rhs += (Pn + kPull * Eigen::Matrix3d::Identity()) * C.centre;
+    }
+    const Eigen::Vector3d X = M.ldlt().solve(rhs);
+    if (!X.allFinite() || !isUnsupported(X)) continue;
+    double r_mean = 0, reach_mean = 0;
+    for (int i : members) {
+      r_mean += skeleton.radius[caps[i].node];
+      reach_mean += caps[i].radius;
+    }
+    r_mean /= static_cast<double>(members.size());
+    reach_mean /= static_cast<double>(members.size());
+    // Caps nearest the meeting point first; a cap joins when the graph (with the joins so far)
+    // does not already reach the meeting point from its node within twice its join's length.
+    std::vector<int> order;
+    for (int i : members) {
+      const Cap& C = caps[i];
+      const double ahead = (X - C.centre).dot(C.axis);
+      if (ahead >= 0 && ahead <= max_gap * (C.radius + reach_mean)) order.push_back(i);
+    }
+    std::sort(order.begin(), order.end(), [&](int x, int y) {
+      const double dx = (X - caps[x].centre).norm(), dy = (X - caps[y].centre).norm();
+      return dx != dy ? dx < dy : x < y;
+    });
+    const int meet = static_cast<int>(skeleton.nodes.size());  // X's id, if it is made
+    std::vector<std::pair<int, std::pair<int, double>>> joins;
+    std::vector<int> joined;
+    for (int i : order) {
+      const Cap& C = caps[i];
+      const double length = (skeleton.nodes[C.node] - C.centre).norm() + (C.centre - X).norm();
+      if (!joins.empty() && graphDistance(C.node, meet, joins) <= kLoop * length) continue;
+      joins.push_back({C.node, {meet, length}});
+      joined.push_back(i);
+    }
+    if (joined.size() < 2) continue;
+    skeleton.nodes.push_back(X);
+    skeleton.radius.push_back(r_mean);
+    for (int i : joined) {
+      const Cap& C = caps[i];
+      addPath(C.node, {C.centre}, meet, skeleton.radius[C.node], r_mean);
+    }
+    bridged += static_cast<int>(joined.size()) - 1;
   }
   return bridged;
 }

@@ -76,8 +76,9 @@ struct CloudParameters {
   /// Cut limbs: where the points leave a part's whole cross-section out (a scanner's shadow
   /// across a thin limb), Poisson closes each side with a cap the points do not support, and
   /// the graph ends in two tips facing each other across the gap. Two such ends are joined by
-  /// a straight branch when the gap is at most bridge_gap x the sum of their radii
-  /// (bridgeCutEnds). 0 = off.
+  /// a straight branch when the gap is at most bridge_gap x the sum of their radii; caps whose
+  /// parts' axes meet in a void (a frame's node taken with its bars' stubs) are joined at the
+  /// meeting point, each at most bridge_gap x two radii from it (bridgeCutEnds). 0 = off.
   double bridge_gap = 4.0;
 
   template <class V>
@@ -215,16 +216,32 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
                                      const std::string& what = "point cloud");
 
 /** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
- *  the same coordinates) across gaps in the points, and returns how many it joined. A surface
- *  vertex is unsupported when its nearest point is farther than 1.5 x that point's local
- *  spacing (its distance to its 8th nearest neighbour). A leaf's end (its branch from the tip back
- *  along twice the branch's largest radius r there, short of a junction) is open when at least
- *  3 of the vertices mapped to it are unsupported: Poisson capped a part the points left open.
- *  Two open ends a, b whose tips are a gap g apart, |g| <= max_gap x (r_a + r_b), and whose
- *  directions (from the end's far node to its tip) both point towards the other (cosines with
- *  g at least 0, summing to at least 1) are joined by a straight branch, nodes at most
- *  `spacing` apart, radii linear from r_a to r_b; closest pairs (|g| / (r_a + r_b)) first, each
- *  end once. The mapping of the vertices is kept. max_gap <= 0 or spacing <= 0: off. */
+ *  the same coordinates) across gaps in the points, and returns how many gaps it closed. A
+ *  surface vertex is unsupported when its nearest point is farther than 1.5 x that point's local
+ *  spacing (its distance to its 8th nearest neighbour).
+ *  1. Leaf ends. A leaf's end (its branch from the tip back along twice the branch's largest
+ *     radius r there, short of a junction) is open when at least 3 of the vertices mapped to it
+ *     are unsupported: Poisson capped a part the points left open. Two open ends a, b whose tips
+ *     are a gap g apart, |g| <= max_gap x (r_a + r_b), and whose directions (from the end's far
+ *     node to its tip) both point towards the other (cosines with g at least 0, summing to at
+ *     least 1) are joined by a straight branch, radii linear from r_a to r_b; closest pairs
+ *     (|g| / (r_a + r_b)) first, each end once.
+ *  2. Caps. A vertex is at the points' edge when unsupported or when its 16 nearest points lie
+ *     to one side (their unit directions in its tangent plane, each weighted by the point's
+ *     spacing squared, average longer than 0.6); a cap is a connected patch of at least 8 such
+ *     vertices, with a centre (their centroid), a radius (that of the disc with their RMS
+ *     distance from the line of their mean normal), a node (the one most of them map to) and
+ *     an axis (that node's leaf end direction if within 60 degrees of the mean normal, else the
+ *     normal). Two caps not joined in 1, radii within a factor 2, are linked when the rays from
+ *     their centres along their axes pass within the radii summed of each other, each at most
+ *     max_gap x the radii summed ahead of its cap and ahead of the other cap, with the points
+ *     leaving the place between them unsupported. Linked caps meet at the point nearest all
+ *     their rays (least squares), which must be unsupported and ahead of each; nearest first,
+ *     a cap joins (node, centre, meeting point) unless the graph with the joins so far already
+ *     reaches the meeting point from its node within 4 x the join's length; a group closes
+ *     (caps joined - 1) gaps, and at least 2 must join.
+ *  Nodes are at most `spacing` apart. The mapping of the vertices is kept. max_gap <= 0 or
+ *  spacing <= 0: off. */
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
                   int threads = 0);
