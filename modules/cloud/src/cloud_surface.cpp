@@ -968,10 +968,11 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   // Caps where no leaf's end is: the cut runs close to a junction (whose stub was pruned), the
   // graph runs on past it, or several parts end at one void (a node of a frame taken away with
   // the stubs of its bars). A vertex is at the points' edge when it is unsupported or when the
-  // points nearest it lie to one side (the mean of their unit directions in its tangent plane
-  // is longer than kOneSided: 0 among evenly spread points, about 0.64 at a straight edge). A
-  // cap is a connected patch of at least kCapVertices such vertices; it faces along their mean
-  // normal from their centroid and stands for the node most of them map to.
+  // points nearest it lie to one side (the mean of their unit directions in its tangent plane,
+  // weighted by each point's share below, is longer than kOneSided: 0 among points all round,
+  // 2/pi = 0.64 at a straight edge). A cap is a connected patch of at least kCapVertices such
+  // vertices; it faces along their mean normal from their centroid and stands for the node
+  // most of them map to.
   constexpr int kSideNeighbours = 16;
   constexpr double kOneSided = 0.6;
   constexpr int kCapVertices = 8;
@@ -1054,8 +1055,9 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();
     int node = -1;
-    double radius =
-        0;  // the cut part's: that of a disc with its vertices' RMS distance from the normal's line
+    // The cut part's radius: that of the disc whose RMS distance from its centre equals the
+    // vertices' RMS distance from the line through the centre along the normal.
+    double radius = 0;
   };
   std::vector<Cap> caps;
   {
@@ -1112,7 +1114,7 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     }
   }
 
-  // Caps whose axes meet in a void: the rays from their centres along their normals pass within
+  // Caps whose axes meet in a void: the rays from their centres along their axes pass within
   // the two radii summed of each other, each at most max_gap x the two radii summed ahead of its
   // cap, and the points leave the place between the nearest points of the rays unsupported.
   // Linked caps form groups; a group meets at the point nearest all its rays (least squares,
@@ -1204,7 +1206,7 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     r_mean /= static_cast<double>(members.size());
     reach_mean /= static_cast<double>(members.size());
     // Caps nearest the meeting point first; a cap joins when the graph (with the joins so far)
-    // does not already reach the meeting point from its node within twice its join's length.
+    // does not already reach the meeting point from its node within kLoop x its join's length.
     std::vector<int> order;
     for (int i : members) {
       const Cap& C = caps[i];
