@@ -619,8 +619,8 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
 // points round a bar, came out open with 27 cycles. The holes (10% of the points, 3 balls of
 // nearest points) take two of the lattice's nodes with the stubs of their bars: the surface has
 // genus 22; the caps around each void are joined at the meeting point of their bars' axes
-// (bridgeCutEnds): 27 cycles (22 without), the cloud's graph within 2% of the mesh's (0.019), the
-// mesh's to it 0.14 (one bar's cap lies farther from its node's meeting point than the joins
+// (bridgeCutEnds): 27 cycles (22 without), the cloud's graph within 2% of the mesh's (0.0169), the
+// mesh's to it 0.125 (one bar's cap lies farther from its node's meeting point than the joins
 // reach). Left out of the sanitizer run.
 class LatticeClouds : public ::testing::TestWithParam<int> {};
 
