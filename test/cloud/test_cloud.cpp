@@ -620,8 +620,8 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
 // nearest points) take two of the lattice's nodes with the stubs of their bars: the surface has
 // genus 22; the caps around each void are joined at the meeting point of their bars' axes
 // (bridgeCutEnds): 27 cycles (22 without), the cloud's graph within 2% of the mesh's (0.0169), the
-// mesh's to it 0.125 (one bar's cap lies farther from its node's meeting point than the joins
-// reach). Left out of the sanitizer run.
+// mesh's to it 0.125 (the sixth cut's cap spreads 0.35 wide along the long cut, three times
+// its bar's radius, and is not linked with the others). Left out of the sanitizer run.
 class LatticeClouds : public ::testing::TestWithParam<int> {};
 
 TEST_P(LatticeClouds, KeepTheirHandles) {
@@ -781,11 +781,11 @@ INSTANTIATE_TEST_SUITE_P(Tori, CutLimbClouds,
 // bars through: the surface keeps at most 4 of the 5 handles in every seed here. Where no leaf's
 // end faces another, the caps (patches where the points stop) whose parts' axes meet in the void
 // are joined at their meeting point (bridgeCutEnds, second pass). Measured here: 5 cycles in
-// seeds 1 to 3 and 5 to 8 (the graph within 2% to 3% of the mesh's own both ways; seed 6 keeps a
-// stub of a cut bar, 6% from the mesh's graph), 4 in seed 4 (a cap too far from the others'
-// meeting point). Asserted: never a handle the frame does not have, one component, every node
-// inside; where mended, 5 cycles, every bar of the mesh's graph within 4% of the diagonal of the
-// cloud's graph (a missing bar is 10% or more) and the cloud's graph within 10% of the mesh's.
+// seeds 1 to 3 and 5 to 8 (the graph within 2% to 3% of the mesh's own both ways; in seed 6 one
+// part of the graph lies 6% from the mesh's), 4 in seed 4 (one of its cuts stays open). Asserted:
+// never a handle the frame does not have, one component, every node inside; where mended, 5 cycles,
+// every bar of the mesh's graph within 4% of the diagonal of the cloud's graph (a missing bar is
+// 10% or more) and the cloud's graph within 10% of the mesh's.
 class FrameVoidClouds : public ::testing::TestWithParam<int> {};
 
 TEST_P(FrameVoidClouds, AreJoinedAtTheNode) {
