@@ -879,22 +879,59 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   const auto tree = localFrameTree(points, origin);
   constexpr int kSpacingNeighbour = 8;  // the local spacing: distance to the 8th nearest
   constexpr double kSupport = 1.5;      // unsupported beyond 1.5 x that (about 5 spacings)
-  const auto isUnsupported = [&](const Eigen::Vector3d& x) {
-    const Eigen::Vector3f q = (x - origin).cast<float>();
-    float d2 = 0;
-    const int p = tree->nearest(q.data(), &d2);
-    if (p < 0) return false;
-    const Eigen::Vector3f at = (points[p] - origin).cast<float>();
+  // A point's local spacing squared (its kSpacingNeighbour-th nearest other point), computed
+  // once for every point a surface vertex has nearest or among its kSideNeighbours nearest
+  // (the cap test below weighs those by it); -1 where not needed, or the cloud too small.
+  constexpr int kSideNeighbours = 16;
+  const auto spacing2Of = [&](int i) {
+    const Eigen::Vector3f at = (points[i] - origin).cast<float>();
     int idx[kSpacingNeighbour + 1];
     float nd2[kSpacingNeighbour + 1];
     const int found = tree->knn(at.data(), kSpacingNeighbour + 1, idx, nd2);
-    if (found < kSpacingNeighbour + 1) return false;
-    return std::sqrt(d2) > kSupport * std::sqrt(nd2[kSpacingNeighbour]);
+    return found == kSpacingNeighbour + 1 ? static_cast<double>(nd2[kSpacingNeighbour]) : -1.0;
   };
   const int nv = static_cast<int>(surface.vertices.size());
-  std::vector<char> unsupported(nv, 0);
+  std::vector<int> nearest(nv, -1);
+  std::vector<float> nearest_d2(nv, 0.0f);
+  std::vector<int> side(static_cast<std::size_t>(nv) * kSideNeighbours, -1);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (int v = 0; v < nv; ++v) unsupported[v] = isUnsupported(surface.vertices[v]);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3f q = (surface.vertices[v] - origin).cast<float>();
+    nearest[v] = tree->nearest(q.data(), &nearest_d2[v]);
+    float d2[kSideNeighbours];
+    int* row = &side[static_cast<std::size_t>(v) * kSideNeighbours];
+    const int found = tree->knn(q.data(), kSideNeighbours, row, d2);
+    for (int j = std::max(found, 0); j < kSideNeighbours; ++j) row[j] = -1;
+  }
+  std::vector<double> spacing2(points.size(), -1.0);
+  {
+    std::vector<int> needed;
+    std::vector<char> mark(points.size(), 0);
+    const auto need = [&](int i) {
+      if (i >= 0 && !mark[i]) {
+        mark[i] = 1;
+        needed.push_back(i);
+      }
+    };
+    for (int i : nearest) need(i);
+    for (int i : side) need(i);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+    for (long k = 0; k < static_cast<long>(needed.size()); ++k)
+      spacing2[needed[k]] = spacing2Of(needed[k]);
+  }
+  const auto unsupportedGiven = [&](int p, float d2, double s2) {
+    return p >= 0 && s2 >= 0 && std::sqrt(d2) > kSupport * std::sqrt(s2);
+  };
+  const auto isUnsupported = [&](const Eigen::Vector3d& x) {  // anywhere, not only a vertex
+    const Eigen::Vector3f q = (x - origin).cast<float>();
+    float d2 = 0;
+    const int p = tree->nearest(q.data(), &d2);
+    return p >= 0 && unsupportedGiven(p, d2, spacing2[p] >= 0 ? spacing2[p] : spacing2Of(p));
+  };
+  std::vector<char> unsupported(nv, 0);
+  for (int v = 0; v < nv; ++v)
+    unsupported[v] =
+        unsupportedGiven(nearest[v], nearest_d2[v], nearest[v] >= 0 ? spacing2[nearest[v]] : -1.0);
   std::vector<int> unsupported_count(ends.size(), 0);
   for (int v = 0; v < nv; ++v) {
     const int node = skeleton.vertex_to_node[v];
@@ -969,11 +1006,10 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   // graph runs on past it, or several parts end at one void (a node of a frame taken away with
   // the stubs of its bars). A vertex is at the points' edge when it is unsupported or when the
   // points nearest it lie to one side (the mean of their unit directions in its tangent plane,
-  // weighted by each point's share below, is longer than kOneSided: 0 among points all round,
+  // weighted by each point's share (below), is longer than kOneSided: 0 among points all round,
   // 2/pi = 0.64 at a straight edge). A cap is a connected patch of at least kCapVertices such
   // vertices; it faces along their mean normal from their centroid and stands for the node
   // most of them map to.
-  constexpr int kSideNeighbours = 16;
   constexpr double kOneSided = 0.6;
   constexpr int kCapVertices = 8;
   constexpr double kRadiusRatio = 0.5;
@@ -990,38 +1026,9 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     for (auto& x : normal)
       if (x.norm() > 0) x.normalize();
   }
-  // Each point's share of the surface (its local spacing squared): a denser half's many points
-  // weigh as much as a sparser half's few, so a step in density is not an edge. Only for the
-  // points some vertex has among its nearest.
-  std::vector<int> side(static_cast<std::size_t>(nv) * kSideNeighbours, -1);
-#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (int v = 0; v < nv; ++v) {
-    if (unsupported[v]) continue;
-    const Eigen::Vector3f q = (surface.vertices[v] - origin).cast<float>();
-    float d2[kSideNeighbours];
-    int* row = &side[static_cast<std::size_t>(v) * kSideNeighbours];
-    const int found = tree->knn(q.data(), kSideNeighbours, row, d2);
-    for (int j = std::max(found, 0); j < kSideNeighbours; ++j) row[j] = -1;
-  }
-  std::vector<int> needed;
-  {
-    std::vector<char> mark(points.size(), 0);
-    for (int i : side)
-      if (i >= 0 && !mark[i]) {
-        mark[i] = 1;
-        needed.push_back(i);
-      }
-  }
-  std::vector<double> share(points.size(), 0.0);
-#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (long k = 0; k < static_cast<long>(needed.size()); ++k) {
-    const int i = needed[k];
-    const Eigen::Vector3f at = (points[i] - origin).cast<float>();
-    int idx[kSpacingNeighbour + 1];
-    float nd2[kSpacingNeighbour + 1];
-    const int found = tree->knn(at.data(), kSpacingNeighbour + 1, idx, nd2);
-    share[i] = found > 0 ? nd2[found - 1] : 0.0;
-  }
+  // Each point's share of the surface is its local spacing squared (spacing2 above): a denser
+  // half's many points weigh as much as a sparser half's few, so a step in density is not an
+  // edge.
   std::vector<char> edge(nv, 0);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
   for (int v = 0; v < nv; ++v) {
@@ -1039,8 +1046,9 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
       t -= t.dot(nrm) * nrm;
       const double len = t.norm();
       if (!(len > 0)) continue;
-      sum += share[i] * t / len;
-      weight += share[i];
+      const double share = std::max(spacing2[i], 0.0);
+      sum += share * t / len;
+      weight += share;
     }
     edge[v] = weight > 0 && sum.norm() > kOneSided * weight;
   }
@@ -1153,19 +1161,16 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     }
   std::map<int, std::vector<int>> groups;
   for (int i = 0; i < nc; ++i) groups[findRoot(group, i)].push_back(i);
-  // Graph distances from a node over the skeleton grown so far plus `extra` links.
-  const auto graphDistance = [&](int from, int to,
+  // Graph distances from a node over the skeleton's links (`base`, built once per group: the
+  // skeleton grows only after a group's joins are chosen) plus `extra` links to its meeting point.
+  using Links = std::vector<std::vector<std::pair<int, double>>>;
+  const auto graphDistance = [&](const Links& base, int from, int to,
                                  const std::vector<std::pair<int, std::pair<int, double>>>& extra) {
-    const int m = static_cast<int>(skeleton.nodes.size()) + 1;  // + the group's meeting point
-    std::vector<std::vector<std::pair<int, double>>> links(m);
-    for (const auto& [a, b] : skeleton.edges) {
-      const double len = (skeleton.nodes[a] - skeleton.nodes[b]).norm();
-      links[a].emplace_back(b, len);
-      links[b].emplace_back(a, len);
-    }
+    const int m = static_cast<int>(base.size());
+    std::vector<std::vector<std::pair<int, double>>> more(m);
     for (const auto& [a, bl] : extra) {
-      links[a].emplace_back(bl.first, bl.second);
-      links[bl.first].emplace_back(a, bl.second);
+      more[a].emplace_back(bl.first, bl.second);
+      more[bl.first].emplace_back(a, bl.second);
     }
     std::vector<double> dist(m, std::numeric_limits<double>::infinity());
     using Item = std::pair<double, int>;
@@ -1177,11 +1182,15 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
       heap.pop();
       if (x == to) break;
       if (dd > dist[x]) continue;
-      for (const auto& [y, len] : links[x])
-        if (dd + len < dist[y]) {
-          dist[y] = dd + len;
-          heap.emplace(dist[y], y);
-        }
+      const auto relax = [&](const std::vector<std::pair<int, double>>& list) {
+        for (const auto& [y, len] : list)
+          if (dd + len < dist[y]) {
+            dist[y] = dd + len;
+            heap.emplace(dist[y], y);
+          }
+      };
+      relax(base[x]);
+      relax(more[x]);
     }
     return dist[to];
   };
@@ -1218,12 +1227,18 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
       return dx != dy ? dx < dy : x < y;
     });
     const int meet = static_cast<int>(skeleton.nodes.size());  // X's id, if it is made
+    Links base(skeleton.nodes.size() + 1);                     // + the meeting point
+    for (const auto& [a, b] : skeleton.edges) {
+      const double len = (skeleton.nodes[a] - skeleton.nodes[b]).norm();
+      base[a].emplace_back(b, len);
+      base[b].emplace_back(a, len);
+    }
     std::vector<std::pair<int, std::pair<int, double>>> joins;
     std::vector<int> joined;
     for (int i : order) {
       const Cap& C = caps[i];
       const double length = (skeleton.nodes[C.node] - C.centre).norm() + (C.centre - X).norm();
-      if (!joins.empty() && graphDistance(C.node, meet, joins) <= kLoop * length) continue;
+      if (!joins.empty() && graphDistance(base, C.node, meet, joins) <= kLoop * length) continue;
       joins.push_back({C.node, {meet, length}});
       joined.push_back(i);
     }
