@@ -611,6 +611,38 @@ TEST(DenseNoisyClouds, KeepTheirTopology) {
   }
 }
 
+// A lattice of `nodes` a side (bars of radius 0.12), its genus and its own graph, made once
+// per size (the parameterised tests share it).
+struct LatticeCase {
+  TriangleMesh mesh;
+  int genus = 0;
+  CurveSkeleton own;
+  double diag = 0;
+};
+const LatticeCase& latticeCase(int nodes) {
+  static std::mutex mutex;
+  static std::map<int, LatticeCase> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(nodes);
+  if (it == cache.end()) {
+    LatticeCase c;
+    c.mesh = shapes::lattice(nodes, 0.12, 1.0 / 12, &c.genus);
+    c.own = runPipeline(c.mesh, PipelineParameters()).curve_skeleton;
+    c.diag = boundingBoxDiagonal(c.mesh.vertices);
+    it = cache.emplace(nodes, std::move(c)).first;
+  }
+  return it->second;
+}
+
+// Distances (x diag) from the graph `g`, moved back by `shift`, to `own` and from `own` to it,
+// on edges densified at 0.2% of the diagonal.
+std::pair<double, double> graphDistances(const CurveSkeleton& g, const CurveSkeleton& own,
+                                         double diag,
+                                         const Eigen::Vector3d& shift = Eigen::Vector3d::Zero()) {
+  const auto a = densifySkeleton(g, 0.002 * diag, shift), b = densifySkeleton(own, 0.002 * diag);
+  return {directedDistance(a, b) / diag, directedDistance(b, a) / diag};
+}
+
 // Many thin handles: a cubic lattice of 3 x 3 x 3 nodes joined by 54 bars of radius 0.12
 // (2.6% of the diagonal; genus 28), 30,000 points, default depth (7). Every variant but the
 // holes keeps the 28 handles with the graph within 2% of the mesh's own graph both ways
@@ -626,12 +658,11 @@ class LatticeClouds : public ::testing::TestWithParam<int> {};
 
 TEST_P(LatticeClouds, KeepTheirHandles) {
   const Variant& variant = kVariants[GetParam()];
-  int genus = 0;
-  const TriangleMesh mesh = shapes::lattice(3, 0.12, 1.0 / 12, &genus);
+  const LatticeCase& lattice = latticeCase(3);
+  const TriangleMesh& mesh = lattice.mesh;
+  const int genus = lattice.genus;
   ASSERT_EQ(genus, 28);
-  static const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
-  ASSERT_EQ(own.cycles(), genus);
-  const double diag = boundingBoxDiagonal(mesh.vertices);
+  ASSERT_EQ(lattice.own.cycles(), genus);
   shapes::CloudSampling s = variant.sampling;
   s.points = 30000;
   const CloudPipelineResult run =
@@ -639,8 +670,7 @@ TEST_P(LatticeClouds, KeepTheirHandles) {
   const CurveSkeleton& g = run.result.curve_skeleton;
   const Eigen::Vector3d shift = s.offset;
   const double inside_share = insideShare(g, mesh, shift);
-  const auto a = densifySkeleton(g, 0.002 * diag, shift), b = densifySkeleton(own, 0.002 * diag);
-  const double to_mesh = directedDistance(a, b) / diag, from_mesh = directedDistance(b, a) / diag;
+  const auto [to_mesh, from_mesh] = graphDistances(g, lattice.own, lattice.diag, shift);
   std::printf(
       "lattice cloud %-15s depth %d surface genus %d cycles %d/%d comps %d inside %.1f%% "
       "cloud->mesh %.4f mesh->cloud %.4f diag\n",
@@ -790,19 +820,17 @@ class FrameVoidClouds : public ::testing::TestWithParam<int> {};
 
 TEST_P(FrameVoidClouds, AreJoinedAtTheNode) {
   const int seed = GetParam();
-  int genus = 0;
-  const TriangleMesh mesh = shapes::lattice(2, 0.12, 1.0 / 12, &genus);
+  const LatticeCase& frame = latticeCase(2);
+  const TriangleMesh& mesh = frame.mesh;
+  const int genus = frame.genus;
   ASSERT_EQ(genus, 5);
-  static const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
-  ASSERT_EQ(own.cycles(), genus);
-  const double diag = boundingBoxDiagonal(mesh.vertices);
+  ASSERT_EQ(frame.own.cycles(), genus);
   shapes::CloudSampling s = sampling(false, 0, 1, 0.10);
   s.seed = seed;
   const CloudPipelineResult run =
       runCloudPipeline(shapes::sampleCloud(mesh, s), PipelineParameters());
   const CurveSkeleton& g = run.result.curve_skeleton;
-  const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(own, 0.002 * diag);
-  const double to_mesh = directedDistance(a, b) / diag, from_mesh = directedDistance(b, a) / diag;
+  const auto [to_mesh, from_mesh] = graphDistances(g, frame.own, frame.diag);
   const double inside_share = insideShare(g, mesh);
   std::printf(
       "frame void seed %d: surface genus %d parts %d, bridged %d, cycles %d/%d comps %d inside "
