@@ -811,11 +811,13 @@ INSTANTIATE_TEST_SUITE_P(Tori, CutLimbClouds,
 // bars through: the surface keeps at most 4 of the 5 handles in every seed here. Where no leaf's
 // end faces another, the caps (patches where the points stop) whose parts' axes meet in the void
 // are joined at their meeting point (bridgeCutEnds, second pass). Measured here: 5 cycles in
-// seeds 1 to 3 and 5 to 8 (the graph within 2% to 3% of the mesh's own both ways; in seed 6 one
-// part of the graph lies 6% from the mesh's), 4 in seed 4 (one of its cuts stays open). Asserted:
-// never a handle the frame does not have, one component, every node inside; where mended, 5 cycles,
-// every bar of the mesh's graph within 4% of the diagonal of the cloud's graph (a missing bar is
-// 10% or more) and the cloud's graph within 10% of the mesh's.
+// every seed (the graph within 2% to 3.3% of the mesh's own both ways; in seed 6 one part of the
+// graph lies 6% from the mesh's). Seed 4's last cut was open (4 cycles, 10% from the mesh's)
+// until two caps facing each other whose axes' lines cross just behind one of them were taken
+// as meeting where their rays overlap. Asserted: never a handle the frame does not have, one
+// component, every node inside, 5 cycles, every bar of the mesh's graph within 4% of the
+// diagonal of the cloud's graph (a missing bar is 10% or more) and the cloud's graph within 10%
+// of the mesh's.
 class FrameVoidClouds : public ::testing::TestWithParam<int> {};
 
 TEST_P(FrameVoidClouds, AreJoinedAtTheNode) {
@@ -841,7 +843,6 @@ TEST_P(FrameVoidClouds, AreJoinedAtTheNode) {
   EXPECT_LE(g.cycles(), genus);
   EXPECT_EQ(g.components(), 1);
   EXPECT_GE(inside_share, 0.98);
-  if (seed == 4) return;
   EXPECT_EQ(g.cycles(), genus);
   EXPECT_GE(run.cloud.bridged_gaps, 1);
   EXPECT_LE(from_mesh, 0.04);

@@ -1124,10 +1124,48 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
 
   // Caps whose axes meet in a void: the rays from their centres along their axes pass within
   // the two radii summed of each other, each at most max_gap x the two radii summed ahead of its
-  // cap, and the points leave the place between the nearest points of the rays unsupported.
-  // Linked caps form groups; a group meets at the point nearest all its rays (least squares,
-  // drawn a little towards the caps' centroid, which settles coaxial rays), which must be ahead
-  // of every cap, within its reach and unsupported.
+  // cap, and the points leave the place where they meet unsupported. Linked caps form groups; a
+  // group meets at the point nearest all its rays (meetRays), which must be unsupported and, for
+  // each cap it joins, within its reach ahead and at most its radius behind it.
+  //
+  // meetRays: the point nearest the rays of `members` in the least-squares sense, drawn a little
+  // (kPull) towards their centres (which settles coaxial rays): that of the axes' lines when it
+  // is ahead of every cap; else the rays' own (the distance to a ray is convex; averaged
+  // projections onto the rays converge to it). Two caps facing each other across a cut have
+  // nearly opposed axes, and when one tilts (a cap's normal, an oblique cut) their lines cross
+  // behind one of them while the rays still overlap between the caps.
+  constexpr double kPull = 0.01;
+  const auto meetRays = [&](const std::vector<int>& members) {
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero(), centres = Eigen::Vector3d::Zero();
+    for (int i : members) {
+      const Cap& C = caps[i];
+      const Eigen::Matrix3d Pn = Eigen::Matrix3d::Identity() - C.axis * C.axis.transpose();
+      M += Pn + kPull * Eigen::Matrix3d::Identity();
+      rhs += (Pn + kPull * Eigen::Matrix3d::Identity()) * C.centre;
+      centres += C.centre;
+    }
+    Eigen::Vector3d X = M.ldlt().solve(rhs);
+    const auto behind = [&](const Eigen::Vector3d& x) {
+      for (int i : members)
+        if ((x - caps[i].centre).dot(caps[i].axis) < 0) return true;
+      return false;
+    };
+    if (!X.allFinite() || !behind(X)) return X;
+    const double m = static_cast<double>(members.size()), tol = 1e-9 * max_gap * spacing;
+    for (int iteration = 0; iteration < 1000; ++iteration) {
+      Eigen::Vector3d next = kPull * centres;
+      for (int i : members) {
+        const Cap& C = caps[i];
+        next += C.centre + std::max(0.0, (X - C.centre).dot(C.axis)) * C.axis;
+      }
+      next /= m * (1 + kPull);
+      const double moved = (next - X).norm();
+      X = next;
+      if (!(moved > tol)) break;
+    }
+    return X;
+  };
   const int nc = static_cast<int>(caps.size());
   std::vector<int> group(nc);
   std::iota(group.begin(), group.end(), 0);
@@ -1151,12 +1189,21 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
         s_ray = std::max(0.0, -d) / 2;
         t_ray = std::max(0.0, e) / 2;
       }
+      Eigen::Vector3d pa = A.centre + s_ray * A.axis, pb = B.centre + t_ray * B.axis;
+      Eigen::Vector3d between = 0.5 * (pa + pb);
+      if (!(s_ray >= 0) || !(t_ray >= 0)) {  // the lines cross behind a cap: the rays' point
+        between = meetRays({i, j});
+        if (!between.allFinite()) continue;
+        s_ray = std::max(0.0, (between - A.centre).dot(A.axis));
+        t_ray = std::max(0.0, (between - B.centre).dot(B.axis));
+        pa = A.centre + s_ray * A.axis;
+        pb = B.centre + t_ray * B.axis;
+      }
       if (!(s_ray >= 0) || !(t_ray >= 0) || s_ray > reach || t_ray > reach) continue;
-      const Eigen::Vector3d pa = A.centre + s_ray * A.axis, pb = B.centre + t_ray * B.axis;
       if ((pa - pb).norm() > radii) continue;
       if ((B.centre - A.centre).dot(A.axis) < 0 || (A.centre - B.centre).dot(B.axis) < 0)
         continue;  // each must look towards the other
-      if (!isUnsupported(0.5 * (pa + pb))) continue;
+      if (!isUnsupported(between)) continue;
       group[findRoot(group, i)] = findRoot(group, j);
     }
   std::map<int, std::vector<int>> groups;
@@ -1196,16 +1243,7 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   };
   for (const auto& [root, members] : groups) {
     if (members.size() < 2) continue;
-    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    constexpr double kPull = 0.01;
-    for (int i : members) {
-      const Cap& C = caps[i];
-      const Eigen::Matrix3d Pn = Eigen::Matrix3d::Identity() - C.axis * C.axis.transpose();
-      M += Pn + kPull * Eigen::Matrix3d::Identity();
-      rhs += (Pn + kPull * Eigen::Matrix3d::Identity()) * C.centre;
-    }
-    const Eigen::Vector3d X = M.ldlt().solve(rhs);
+    const Eigen::Vector3d X = meetRays(members);
     if (!X.allFinite() || !isUnsupported(X)) continue;
     double r_mean = 0, reach_mean = 0;
     for (int i : members) {
@@ -1220,7 +1258,7 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
     for (int i : members) {
       const Cap& C = caps[i];
       const double ahead = (X - C.centre).dot(C.axis);
-      if (ahead >= 0 && ahead <= max_gap * (C.radius + reach_mean)) order.push_back(i);
+      if (ahead >= -C.radius && ahead <= max_gap * (C.radius + reach_mean)) order.push_back(i);
     }
     std::sort(order.begin(), order.end(), [&](int x, int y) {
       const double dx = (X - caps[x].centre).norm(), dy = (X - caps[y].centre).norm();

@@ -235,8 +235,10 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
  *     normal). Two caps not joined in 1, radii within a factor 2, are linked when the rays from
  *     their centres along their axes pass within the radii summed of each other, each at most
  *     max_gap x the radii summed ahead of its cap and ahead of the other cap, with the points
- *     leaving the place between them unsupported. Linked caps meet at the point nearest all
- *     their rays (least squares), which must be unsupported and ahead of each; nearest first,
+ *     leaving the place between them unsupported (where the axes' lines cross behind a cap,
+ *     the rays' own nearest point stands for the lines'). Linked caps meet at the point nearest
+ *     all their rays (least squares), which must be unsupported, ahead of each cap within its
+ *     reach, or at most its radius behind it; nearest first,
  *     a cap joins (node, centre, meeting point) unless the graph with the joins so far already
  *     reaches the meeting point from its node within 4 x the join's length; a group closes
  *     (caps joined - 1) gaps, and at least 2 must join.
