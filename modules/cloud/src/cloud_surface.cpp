@@ -1104,8 +1104,14 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
         }
       cap.centre /= static_cast<double>(members.size());
       if (cap.node < 0 || !(cap.normal.norm() > 0)) continue;
-      if (end_of[cap.node] >= 0 && used[end_of[cap.node]]) continue;  // joined above
       cap.normal.normalize();
+      // The cap at a leaf end's tip (its normal within 60 degrees of the end's direction; a cut
+      // at a slant tilts a cap, not the part): the part's axis is the end's direction, and an
+      // end joined above is done. A cap on that end's nodes facing elsewhere is another cut (a
+      // node's side, where the bar of another direction was cut flush with it).
+      const int end = end_of[cap.node];
+      const bool at_tip = end >= 0 && ends[end].direction.dot(cap.normal) >= 0.5;
+      if (at_tip && used[end]) continue;  // joined above
       double lateral2 = 0;
       for (int x : members) {
         const Eigen::Vector3d o = surface.vertices[x] - cap.centre;
@@ -1113,11 +1119,7 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
       }
       cap.radius = std::sqrt(2 * lateral2 / static_cast<double>(members.size()));
       if (!(cap.radius > 0)) continue;
-      // The part's axis: the leaf end's direction when the cap sits at that end's tip (within
-      // 60 degrees of its normal; a cut at a slant tilts a cap, not the part), else the normal.
-      cap.axis = cap.normal;
-      if (end_of[cap.node] >= 0 && ends[end_of[cap.node]].direction.dot(cap.normal) >= 0.5)
-        cap.axis = ends[end_of[cap.node]].direction;
+      cap.axis = at_tip ? ends[end].direction : cap.normal;
       caps.push_back(cap);
     }
   }

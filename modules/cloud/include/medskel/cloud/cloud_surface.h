@@ -232,7 +232,9 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
  *     vertices, with a centre (their centroid), a radius (that of the disc with their RMS
  *     distance from the line of their mean normal), a node (the one most of them map to) and
  *     an axis (that node's leaf end direction if within 60 degrees of the mean normal, else the
- *     normal). Two caps not joined in 1, radii within a factor 2, are linked when the rays from
+ *     normal; a cap so at the tip of an end joined in 1 is dropped, one on that end's nodes
+ *     facing elsewhere, a node's side where another bar was cut flush, is kept). Two caps,
+ *     radii within a factor 2, are linked when the rays from
  *     their centres along their axes pass within the radii summed of each other, each at most
  *     max_gap x the radii summed ahead of its cap and ahead of the other cap, with the points
  *     leaving the place between them unsupported (where the axes' lines cross behind a cap,
