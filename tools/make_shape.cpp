@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
     tools::Arguments args(
         "medskel_make_shape", "SHAPE OUTPUT.{ply,obj,off} [options]",
         "Writes a closed, outward-oriented triangle mesh. SHAPE is one of: sphere, ellipsoid, "
-        "torus,\ncapsule, cylinder, box, double_torus (genus 2), lattice (--nodes a side, bars of "
+        "torus,\ncapsule, cylinder, box, double_torus (genus 2), split_ring (a torus cut across by "
+        "a gap of\n--gap), lattice (--nodes a side, bars of "
         "radius --r;\ngenus 28 for 3 nodes). --resolution sets the detail: icosphere subdivisions "
         "for\nsphere/ellipsoid, segments around for the others (box: cells per unit length,\n"
         "double_torus: grid cells per unit length, lattice: 4 x that). SHAPE may also be a mesh "
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
          {"h", "H", "capsule/cylinder half length", "1"},
          {"resolution", "N", "detail level (see above)", "4"},
          {"nodes", "N", "lattice: nodes a side (one apart)", "3"},
+         {"gap", "G", "split_ring: the gap's width across the tube's centre line", "0.01"},
          {"uv", "SEGMENTS", "ellipsoid as a revolution grid with this many segments (any size)",
           ""},
          {"cloud", "POINTS", "write a point cloud of this many points instead (.pcd, .ply, .xyz)",
@@ -80,7 +82,11 @@ int main(int argc, char** argv) {
       mesh = shapes::box(a, b, c, 1.0 / n);
     else if (shape == "double_torus")
       mesh = shapes::doubleTorus(R, r, 1.0 / n, args.has("raw") ? 0 : 5);
-    else if (shape == "lattice") {
+    else if (shape == "split_ring") {
+      const double gap = args.getDouble("gap");
+      if (!(gap > 0 && gap < 2 * R)) throw tools::UsageError("--gap must be in (0, 2 R)");
+      mesh = shapes::splitRing(R, r, gap, 64 * n, 8 * n, 2 * n);
+    } else if (shape == "lattice") {
       const int nodes = args.getInt("nodes");
       if (nodes < 2 || nodes > 12) throw tools::UsageError("--nodes must be in [2, 12]");
       if (!(r > 0 && r < 0.5)) throw tools::UsageError("--r must be in (0, 0.5) for a lattice");
@@ -88,10 +94,11 @@ int main(int argc, char** argv) {
     } else if (isMeshFileName(shape))
       mesh = loadSurfaceMesh(shape);
     else
-      throw tools::UsageError(
-          "unknown shape '" + shape +
-          "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus, lattice, or a mesh "
-          "file)");
+      throw tools::UsageError("unknown shape '" + shape +
+                              "' (sphere, ellipsoid, torus, capsule, cylinder, box, double_torus, "
+                              "split_ring, lattice, or "
+                              "a mesh "
+                              "file)");
     const double keep = args.getDouble("decimate");
     if (!(keep > 0 && keep <= 1)) throw tools::UsageError("--decimate must be in (0, 1]");
     if (keep < 1)

@@ -151,6 +151,63 @@ TriangleMesh torus(double R, double r, int major_segments, int minor_segments, d
   return m;
 }
 
+TriangleMesh splitRing(double R, double r, double gap, int major_segments, int minor_segments,
+                       int cap_rings) {
+  // The tube runs from angle u0 to 2 pi - u0 (the chord between its end planes at radius R is
+  // the gap), each end closed by a flat disc of cap_rings rings around a centre vertex.
+  const double u0 = std::asin(std::clamp(gap / (2 * R), 0.0, 1.0));
+  TriangleMesh m;
+  const auto at = [&](double u, double rho, double v) {
+    return Eigen::Vector3d((R + rho * std::cos(v)) * std::cos(u),
+                           (R + rho * std::cos(v)) * std::sin(u), rho * std::sin(v));
+  };
+  const auto ring = [&](double u, double rho) {
+    const int first = static_cast<int>(m.vertices.size());
+    for (int j = 0; j < minor_segments; ++j)
+      m.vertices.push_back(at(u, rho, 2 * kPi * j / minor_segments));
+    return first;
+  };
+  // Each face is turned to face `outward`.
+  const auto face = [&](int a, int b, int c, const Eigen::Vector3d& outward) {
+    const Eigen::Vector3d n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+    if (n.dot(outward) < 0) std::swap(b, c);
+    m.faces.push_back({a, b, c});
+  };
+  const auto next = [&](int j) { return (j + 1) % minor_segments; };
+  std::vector<int> tube;
+  for (int i = 0; i <= major_segments; ++i)
+    tube.push_back(ring(u0 + (2 * kPi - 2 * u0) * i / major_segments, r));
+  for (int i = 0; i < major_segments; ++i)
+    for (int j = 0; j < minor_segments; ++j) {
+      const int a = tube[i] + j, b = tube[i + 1] + j, c = tube[i + 1] + next(j),
+                d = tube[i] + next(j);
+      const Eigen::Vector3d mid = (m.vertices[a] + m.vertices[c]) / 2;
+      const double rho = std::hypot(mid.x(), mid.y());
+      const Eigen::Vector3d out = mid - Eigen::Vector3d(R * mid.x() / rho, R * mid.y() / rho, 0);
+      face(a, b, c, out);
+      face(a, c, d, out);
+    }
+  for (int end = 0; end < 2; ++end) {
+    const double u = end == 0 ? u0 : 2 * kPi - u0;
+    const Eigen::Vector3d tangent(-std::sin(u), std::cos(u), 0);
+    const Eigen::Vector3d out = end == 0 ? Eigen::Vector3d(-tangent) : tangent;
+    int outer = end == 0 ? tube.front() : tube.back();
+    for (int k = cap_rings - 1; k >= 1; --k) {
+      const int inner = ring(u, r * k / cap_rings);
+      for (int j = 0; j < minor_segments; ++j) {
+        face(outer + j, outer + next(j), inner + next(j), out);
+        face(outer + j, inner + next(j), inner + j, out);
+      }
+      outer = inner;
+    }
+    const int centre = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(at(u, 0, 0));
+    for (int j = 0; j < minor_segments; ++j) face(outer + j, outer + next(j), centre, out);
+  }
+  computeVertexNormals(m);
+  return m;
+}
+
 TriangleMesh capsule(double r, double h, int segments, int cap_rings, int body_rings) {
   std::vector<std::pair<double, double>> profile;
   for (int i = 0; i <= cap_rings; ++i) {

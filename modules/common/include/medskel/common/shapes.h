@@ -24,6 +24,12 @@ TriangleMesh ellipsoidUV(double a, double b, double c, int segments, int rings);
  *  major segments unevenly, the longest `grading` times the shortest (irregular triangles). */
 TriangleMesh torus(double R, double r, int major_segments, int minor_segments, double grading = 1);
 
+/** Genus 0: the torus (R, r) with a gap cut across its tube, the chord between the two end
+ *  planes `gap` at radius R, each end closed by a flat disc (cap_rings rings): two parts closer
+ *  than a reconstruction resolves where the gap is narrow. */
+TriangleMesh splitRing(double R, double r, double gap, int major_segments, int minor_segments,
+                       int cap_rings);
+
 /** Capsule: points within r of the segment from (0,0,-h) to (0,0,h). */
 TriangleMesh capsule(double r, double h, int segments, int cap_rings, int body_rings);
 
