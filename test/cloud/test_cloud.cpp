@@ -854,6 +854,72 @@ INSTANTIATE_TEST_SUITE_P(Seeds, FrameVoidClouds, ::testing::Values(1, 2, 3, 4, 5
                            return "seed" + std::to_string(info.param);
                          });
 
+// Fused parts (two parts of an object closer than Poisson's cells resolve: a tail hanging by a
+// leg, fingers side by side): a torus (R 1, tube radius 0.3) cut across by a gap, the chord
+// between its flat end faces 0.01 or 0.025 at the tube's centre line (a cell at the default
+// depth 7 is 0.022, the points' spacing about 0.017), genus 0, 40,000 points with exact normals
+// or none. Poisson joins the two end faces across the gap with one to a dozen handles (a
+// sieve; surface genus 1 to 11 measured), and the graph has loops through the gap, where the
+// points' tangent planes all face them. cutFusedLoops cuts them: asserted, no cycle, one
+// component, every loop cut (with cloud.fused_loop_share 0 the graph keeps at least one), no
+// join across the gap (its end faces are sampled: no cap the points leave open), at least 98%
+// of the nodes inside, and the mesh's own graph within 3% of the diagonal of the cloud's
+// (measured 0.0014 to 0.011). The other way, the cloud's graph reaches 0.06 to 0.11 of the
+// diagonal from the mesh's: it runs on to the gap, where the mesh's own graph stops 0.3 and 0.5
+// short of the two flat faces (not asserted). A gap of 0.04 is not fused (genus 0, nothing
+// cut). Measured, not asserted: gaps 0.015 and 0.02 behave the same, but at 0.015 with exact
+// normals Poisson also closes a sheet inside the gap as a part of its own (a second graph
+// component, 86% of the nodes inside); at 0.005, below the spacing, the no-normals cloud keeps
+// one loop (the two faces' points interleave; with exact normals: cut).
+class FusedPartsClouds : public ::testing::TestWithParam<std::tuple<double, bool>> {};
+
+TEST_P(FusedPartsClouds, LoopsAreCut) {
+  const auto [gap, normals] = GetParam();
+  const TriangleMesh mesh = shapes::splitRing(1.0, 0.3, gap, 256, 32, 8);
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
+  ASSERT_EQ(own.cycles(), 0);
+  shapes::CloudSampling s = sampling(normals);
+  s.points = 40000;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  const CloudPipelineResult run = runCloudPipeline(cloud, PipelineParameters());
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const auto [to_mesh, from_mesh] = graphDistances(g, own, diag);
+  const double inside_share = insideShare(g, mesh);
+  std::printf(
+      "fused parts gap %.3f %s: surface genus %d, cut %d, bridged %d, cycles %d comps %d inside "
+      "%.1f%% cloud->mesh %.4f mesh->cloud %.4f diag\n",
+      gap, normals ? "normals" : "no normals", run.cloud.surface_genus, run.cloud.cut_loops,
+      run.cloud.bridged_gaps, g.cycles(), g.components(), 100 * inside_share, to_mesh, from_mesh);
+  EXPECT_EQ(g.cycles(), 0);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_EQ(run.cloud.bridged_gaps, 0);
+  EXPECT_GE(inside_share, 0.98);
+  EXPECT_LE(from_mesh, 0.03);
+  if (gap > 0.035) {
+    EXPECT_EQ(run.cloud.surface_genus, 0);
+    EXPECT_EQ(run.cloud.cut_loops, 0);
+    return;
+  }
+  EXPECT_GE(run.cloud.surface_genus, 1);  // the class: Poisson fused the end faces
+  EXPECT_GE(run.cloud.cut_loops, 1);
+  PipelineParameters off;
+  off.cloud.fused_loop_share = 0;
+  EXPECT_GE(runCloudPipeline(cloud, off).result.curve_skeleton.cycles(), 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Gaps, FusedPartsClouds,
+                         ::testing::Values(std::make_tuple(0.01, true),
+                                           std::make_tuple(0.01, false),
+                                           std::make_tuple(0.025, true),
+                                           std::make_tuple(0.025, false),
+                                           std::make_tuple(0.04, true)),
+                         [](const ::testing::TestParamInfo<std::tuple<double, bool>>& info) {
+                           return "gap" +
+                                  std::to_string(int(1000 * std::get<0>(info.param) + 0.5)) +
+                                  (std::get<1>(info.param) ? "_normals" : "_no_normals");
+                         });
+
 // The genus check (cloud.genus_check) reconstructs one depth lower and warns when the topology
 // differs. A clean torus cloud has genus 1 at depths 7 and 6: no warning. The cow's cloud with
 // exact normals (30,000 points) has genus 2 at depth 7 (1 with the statistical outlier filter

@@ -148,7 +148,7 @@ std::string RunReport::toJson() const {
       << ", \"poisson_messages\": " << k.poisson_messages
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false")
-      << ", \"bridged_gaps\": " << k.bridged_gaps << "},\n";
+      << ", \"bridged_gaps\": " << k.bridged_gaps << ", \"cut_loops\": " << k.cut_loops << "},\n";
   }
   o << "  \"parameters\": {";
   std::string section;
@@ -337,6 +337,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
       c.bridged_gaps = k["bridged_gaps"].as<long>(0);
+      c.cut_loops = k["cut_loops"].as<long>(0);
     }
     for (const auto& section : j["parameters"])
       for (const auto& kv : section.second) {

@@ -525,6 +525,7 @@ class ItemRun {
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
     k.bridged_gaps = c.bridged_gaps;
+    k.cut_loops = c.cut_loops;
     rep.input.file_vertices = cloud_read_.points_read;
     rep.input.file_faces = 0;
   }

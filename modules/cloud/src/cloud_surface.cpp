@@ -31,6 +31,8 @@ namespace medskel {
 
 namespace {
 
+constexpr int kSideNeighboursOfAPlace = 16;  // cutFusedLoops: the points that tell a place's side
+
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -823,6 +825,214 @@ std::vector<int> nearestVertices(const TriangleMesh& mesh,
     out[i] = tree->nearest(q.data());
   }
   return out;
+}
+
+namespace {
+// The edges of `edges` (over n nodes) that lie on no cycle (bridges, Tarjan's low-link; an
+// iterative depth-first search).
+std::vector<char> bridgeEdges(int n, const std::vector<std::pair<int, int>>& edges) {
+  std::vector<std::vector<std::pair<int, int>>> adj(n);  // (neighbour, edge)
+  for (int e = 0; e < static_cast<int>(edges.size()); ++e) {
+    adj[edges[e].first].emplace_back(edges[e].second, e);
+    adj[edges[e].second].emplace_back(edges[e].first, e);
+  }
+  std::vector<int> entered(n, -1), low(n, 0);
+  std::vector<char> bridge(edges.size(), 0);
+  struct Frame {
+    int node, via;  // via: the edge it was reached by (-1 at a root)
+    std::size_t next;
+  };
+  std::vector<Frame> stack;
+  int clock = 0;
+  for (int root = 0; root < n; ++root) {
+    if (entered[root] >= 0) continue;
+    entered[root] = low[root] = clock++;
+    stack.push_back({root, -1, 0});
+    while (!stack.empty()) {
+      Frame& f = stack.back();
+      if (f.next < adj[f.node].size()) {
+        const auto [w, e] = adj[f.node][f.next++];
+        if (e == f.via) continue;
+        if (entered[w] < 0) {
+          entered[w] = low[w] = clock++;
+          stack.push_back({w, e, 0});
+        } else {
+          low[f.node] = std::min(low[f.node], entered[w]);
+        }
+        continue;
+      }
+      const Frame done = f;
+      stack.pop_back();
+      if (stack.empty()) break;
+      const int parent = stack.back().node;
+      low[parent] = std::min(low[parent], low[done.node]);
+      if (low[done.node] > entered[parent]) bridge[done.via] = 1;
+    }
+  }
+  return bridge;
+}
+}  // namespace
+
+int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& points,
+                  const std::vector<Eigen::Vector3d>& normals, double outside_share,
+                  double containment, double min_branch, double branch_radius_factor, int threads) {
+  const int n = static_cast<int>(skeleton.nodes.size());
+  if (!(outside_share > 0) || n == 0 || normals.size() != points.size() ||
+      points.size() < static_cast<std::size_t>(kSideNeighboursOfAPlace) || skeleton.cycles() == 0)
+    return 0;
+  std::vector<char> bridge = bridgeEdges(n, skeleton.edges);
+  std::vector<int> candidates;
+  for (int e = 0; e < static_cast<int>(skeleton.edges.size()); ++e)
+    if (!bridge[e]) candidates.push_back(e);
+  if (candidates.empty()) return 0;
+  // The side of a place m: the share of its nearest points p whose tangent plane it lies in
+  // front of, n(p) . (m - p) > 0. Inside a part the nearest points are where the largest ball
+  // around m touches the surface, their planes tangent to it, m behind every one (share 0);
+  // between two parts that Poisson fused, the nearest points are on both parts' facing sides,
+  // m in front of every one (share 1), however narrow the gap. An edge's side is that of the
+  // most outside of kEdgeSamples places along it (a gap narrower than an edge is crossed
+  // between its nodes); ties go to the mean cosine between the normals and the directions to
+  // the points (lower: more outside).
+  constexpr int kEdgeSamples = 5;
+  const Eigen::Vector3d origin = boxCentre(points);
+  const auto tree = localFrameTree(points, origin);
+  std::vector<double> share(skeleton.edges.size(), 0.0), cosine(skeleton.edges.size(), 1.0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long k = 0; k < static_cast<long>(candidates.size()); ++k) {
+    const int e = candidates[k];
+    const Eigen::Vector3d &a = skeleton.nodes[skeleton.edges[e].first],
+                          &b = skeleton.nodes[skeleton.edges[e].second];
+    for (int s = 0; s < kEdgeSamples; ++s) {
+      const Eigen::Vector3d m = a + (s + 0.5) / kEdgeSamples * (b - a);
+      const Eigen::Vector3f q = (m - origin).cast<float>();
+      int idx[kSideNeighboursOfAPlace];
+      float d2[kSideNeighboursOfAPlace];
+      const int found = tree->knn(q.data(), kSideNeighboursOfAPlace, idx, d2);
+      double sum = 0;
+      int used = 0, facing = 0;
+      for (int j = 0; j < found; ++j) {
+        const Eigen::Vector3d d = points[idx[j]] - m;
+        if (!(d.norm() > 0)) continue;
+        const double c = normals[idx[j]].dot(d.normalized());
+        sum += c;
+        facing += c < 0;
+        ++used;
+      }
+      if (used == 0) continue;
+      const double f = static_cast<double>(facing) / used, mean = sum / used;
+      if (f > share[e] || (f == share[e] && mean < cosine[e])) {
+        share[e] = f;
+        cosine[e] = mean;
+      }
+    }
+  }
+  // Cut the most outside loop edge while one's share exceeds outside_share; a cut edge's loop
+  // is gone, so the others' bridges are found again.
+  const auto moreOutside = [&](int a, int b) {
+    return share[a] != share[b] ? share[a] > share[b] : cosine[a] < cosine[b];
+  };
+  std::vector<char> cut(skeleton.edges.size(), 0);
+  int cuts = 0;
+  for (;;) {
+    int best = -1;
+    for (int e : candidates)
+      if (!cut[e] && !bridge[e] && share[e] > outside_share && (best < 0 || moreOutside(e, best)))
+        best = e;
+    if (best < 0) break;
+    cut[best] = 1;
+    ++cuts;
+    std::vector<std::pair<int, int>> kept;
+    std::vector<int> index;
+    for (int e = 0; e < static_cast<int>(skeleton.edges.size()); ++e)
+      if (!cut[e]) {
+        kept.push_back(skeleton.edges[e]);
+        index.push_back(e);
+      }
+    const std::vector<char> b = bridgeEdges(n, kept);
+    for (std::size_t i = 0; i < kept.size(); ++i) bridge[index[i]] = b[i];
+  }
+  if (cuts == 0) return 0;
+  std::vector<std::pair<int, int>> kept;
+  std::vector<int> cut_ends;
+  for (int e = 0; e < static_cast<int>(skeleton.edges.size()); ++e)
+    if (!cut[e])
+      kept.push_back(skeleton.edges[e]);
+    else
+      cut_ends.insert(cut_ends.end(), {skeleton.edges[e].first, skeleton.edges[e].second});
+  skeleton.edges = std::move(kept);
+
+  // The graph of the fused surface runs on through the gap, past where each part ends: there
+  // a part's own ball (radius: the distance to the nearest point) shrinks towards the end
+  // face, each inside the next one's along the branch. From each end a cut left, nodes whose
+  // ball lies within the next node's (to `containment` x its radius) are trimmed, their
+  // vertices mapped to the node where the trimming stops.
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& [a, b] : skeleton.edges) {
+    adj[a].push_back(b);
+    adj[b].push_back(a);
+  }
+  const auto ball = [&](int i) {
+    const Eigen::Vector3f q = (skeleton.nodes[i] - origin).cast<float>();
+    float d2 = 0;
+    return tree->nearest(q.data(), &d2) >= 0 ? std::sqrt(static_cast<double>(d2)) : 0.0;
+  };
+  std::vector<int> moved_to(n, -1);
+  for (int t : cut_ends) {
+    while (moved_to[t] < 0 && adj[t].size() == 1) {
+      const int u = adj[t][0];
+      const double ru = ball(u);
+      if (!((skeleton.nodes[t] - skeleton.nodes[u]).norm() + ball(t) <= (1 + containment) * ru))
+        break;
+      moved_to[t] = u;
+      adj[t].clear();
+      adj[u].erase(std::find(adj[u].begin(), adj[u].end(), t));
+      t = u;
+    }
+  }
+  // What is left of a cut end's branch, when it ends at a junction, is pruned as the graph
+  // prunes its leaf branches (shorter than min_branch or branch_radius_factor x the
+  // junction's radius): the stubs the fused surface's sheet left at the other part.
+  for (int t : cut_ends) {
+    while (moved_to[t] >= 0) t = moved_to[t];
+    if (adj[t].size() != 1) continue;
+    std::vector<int> branch = {t};
+    double length = 0;
+    int prev = t, cur = adj[t][0];
+    length += (skeleton.nodes[t] - skeleton.nodes[cur]).norm();
+    while (adj[cur].size() == 2) {
+      branch.push_back(cur);
+      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      length += (skeleton.nodes[cur] - skeleton.nodes[next]).norm();
+      prev = cur;
+      cur = next;
+    }
+    if (adj[cur].size() < 3) continue;  // a path: the component's only branch stays
+    const double r = cur < static_cast<int>(skeleton.radius.size()) ? skeleton.radius[cur] : 0.0;
+    if (!(length < std::max(min_branch, branch_radius_factor * r))) continue;
+    for (int x : branch) moved_to[x] = cur;
+    for (int x : branch) adj[x].clear();
+    adj[cur].erase(std::find(adj[cur].begin(), adj[cur].end(), prev));
+  }
+  const auto target = [&](int i) {
+    while (moved_to[i] >= 0) i = moved_to[i];
+    return i;
+  };
+  std::vector<int> index(n, -1);
+  CurveSkeleton trimmed;
+  for (int i = 0; i < n; ++i)
+    if (moved_to[i] < 0) {
+      index[i] = static_cast<int>(trimmed.nodes.size());
+      trimmed.nodes.push_back(skeleton.nodes[i]);
+      if (i < static_cast<int>(skeleton.radius.size()))
+        trimmed.radius.push_back(skeleton.radius[i]);
+    }
+  for (const auto& [a, b] : skeleton.edges)
+    if (moved_to[a] < 0 && moved_to[b] < 0) trimmed.edges.emplace_back(index[a], index[b]);
+  trimmed.vertex_to_node = skeleton.vertex_to_node;
+  for (int& v : trimmed.vertex_to_node)
+    if (v >= 0 && v < n) v = index[target(v)];
+  skeleton = std::move(trimmed);
+  return cuts;
 }
 
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,

@@ -210,9 +210,29 @@ CloudPipelineResult runCloudPipeline(
   PipelineParameters surface_params = P;  // a scan's surface: its noise balls do not steer
   if (P.cloud.noise_ratio > 0) surface_params.curve.noise_ratio = P.cloud.noise_ratio;
   out.result = runPipeline(Surface::create(out.surface), surface_params, last, on_stage, progress);
-  if (!out.result.curve_skeleton.nodes.empty() && P.cloud.bridge_gap > 0) {
+  if (!out.result.curve_skeleton.nodes.empty() &&
+      (P.cloud.bridge_gap > 0 || P.cloud.fused_loop_share > 0)) {
     const auto t0 = std::chrono::steady_clock::now();
     CurveSkeleton& g = out.result.curve_skeleton;
+    // Fused loops first, so that no join across a gap in the points (closing a loop by
+    // design) is taken for one. The loops' side: from the points' own normals where the
+    // cloud has them, else from the surface's at each point's nearest vertex (the estimated
+    // normals' signs err on sheets thinner than the spacing; the surface is oriented as a
+    // whole).
+    if (P.cloud.fused_loop_share > 0 && g.cycles() > 0) {
+      out.point_vertex = nearestVertices(out.surface, cloud.points);
+      std::vector<Eigen::Vector3d> surface_normals;
+      if (!cloud.hasNormals()) {
+        surface_normals.reserve(cloud.points.size());
+        for (int v : out.point_vertex)
+          surface_normals.push_back(v >= 0 ? out.surface.normals[v] : Eigen::Vector3d::Zero());
+      }
+      out.cloud.cut_loops =
+          cutFusedLoops(g, cloud.points, cloud.hasNormals() ? cloud.normals : surface_normals,
+                        P.cloud.fused_loop_share, P.curve.tip_containment,
+                        P.curve.min_branch_length * boundingBoxDiagonal(out.surface.vertices),
+                        P.curve.branch_radius_factor, P.threads);
+    }
     out.cloud.bridged_gaps =
         bridgeCutEnds(g, out.surface, cloud.points, P.cloud.bridge_gap,
                       P.curve.node_spacing * boundingBoxDiagonal(out.surface.vertices), P.threads);
@@ -220,6 +240,7 @@ CloudPipelineResult runCloudPipeline(
     out.result.timings.push_back(
         {"cut ends", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
          std::to_string(out.cloud.bridged_gaps) + " joined across gaps in the points, " +
+             std::to_string(out.cloud.cut_loops) + " loops cut outside them, " +
              std::to_string(g.cycles()) + " cycles",
          usage.ru_maxrss / 1024.0});
     if (on_stage) on_stage(out.result.timings.back());
@@ -227,7 +248,8 @@ CloudPipelineResult runCloudPipeline(
   out.result.timings.insert(out.result.timings.begin(), cloud_steps.begin(), cloud_steps.end());
   for (const auto& w : c.warnings) out.result.warnings.insert(out.result.warnings.begin(), w);
   out.point_node.assign(cloud.points.size(), -1);
-  out.point_vertex = nearestVertices(out.surface, cloud.points);
+  if (out.point_vertex.size() != cloud.points.size())
+    out.point_vertex = nearestVertices(out.surface, cloud.points);
   const auto& map = out.result.curve_skeleton.vertex_to_node;
   if (map.size() == out.surface.vertices.size())
     for (std::size_t i = 0; i < out.point_vertex.size(); ++i)

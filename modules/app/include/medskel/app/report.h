@@ -47,6 +47,7 @@ struct RunReport {
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
     long bridged_gaps = 0;  ///< cut ends the graph joined across gaps in the points
+    long cut_loops = 0;     ///< graph loops cut where they pass outside the points
     double noise = 0;       ///< the noise estimate, x diagonal (sets the Poisson depth)
     long check_depth = 0, check_genus = -1, check_components = 0;  ///< cloud.genus_check's surface
   } cloud;

@@ -80,6 +80,13 @@ struct CloudParameters {
   /// parts' axes meet in a void (a frame's node taken with its bars' stubs) are joined at the
   /// meeting point, each at most bridge_gap x two radii from it (bridgeCutEnds). 0 = off.
   double bridge_gap = 4.0;
+  /// Fused parts: where two parts of the object come closer than Poisson's cells resolve (a
+  /// tail hanging by a leg), the surface joins them with a handle the object does not have,
+  /// and the graph closes a loop through the air between them. There the points around the
+  /// loop face it: a loop edge in front of the tangent planes of more than fused_loop_share of
+  /// its nearest points lies outside the object, and the most outside such edge of each loop
+  /// is cut (cutFusedLoops). 0 = off.
+  double fused_loop_share = 0.9;
 
   template <class V>
   static void describe(V&& v) {
@@ -104,6 +111,7 @@ struct CloudParameters {
     v("max_uncovered", &P::max_uncovered, 0, 1, false);
     v("noise_ratio", &P::noise_ratio, 0, 1, false);
     v("bridge_gap", &P::bridge_gap, 0, 100, false);
+    v("fused_loop_share", &P::fused_loop_share, 0, 1, false);
   }
 };
 
@@ -133,6 +141,7 @@ struct CloudSurfaceReport {
   /// marching-cubes edges it could not pair), both depths of the genus check included.
   long poisson_messages = 0;
   int bridged_gaps = 0;  ///< cut ends joined across a gap in the points (bridgeCutEnds)
+  int cut_loops = 0;     ///< graph loops cut where they pass outside the points (cutFusedLoops)
   std::vector<std::string> warnings;
 };
 
@@ -248,6 +257,27 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
  *  spacing <= 0: off. */
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
+                  int threads = 0);
+
+/** Cuts the loops of a cloud's graph that pass outside the object the points describe: where
+ *  two parts closer than the reconstruction resolves are fused, the surface has a handle
+ *  there and the graph a loop through the gap between them. A loop edge (one on a cycle) is
+ *  outside when a place m on it (one of 5 spaced along it) lies in front of the tangent
+ *  planes of more than outside_share of its 16 nearest points p, n(p) . (m - p) > 0 with n(p)
+ *  the outward normal `normals` gives p (inside a part m is behind them all, between two
+ *  fused parts in front of them all). While some loop edge is outside, the most outside one
+ *  (highest share, then lowest mean cosine of n(p) with the directions to p) is removed; the
+ *  loops are found again after each cut. Then, from each end a cut left, the graph is trimmed
+ *  back to where its part ends: a leaf node whose ball (radius: its distance to the nearest
+ *  point) lies within its neighbour's, to `containment` x that one's radius, is removed and
+ *  its vertices mapped to the node where the trimming stops; and what is left of the end's
+ *  branch, if it ends at a junction and is shorter than max(min_branch, branch_radius_factor x
+ *  the junction's radius), is merged into the junction (the graph's pruning bound). Node
+ *  indices are compacted.
+ *  Returns the edges cut; outside_share <= 0 or no normals: off. */
+int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& points,
+                  const std::vector<Eigen::Vector3d>& normals, double outside_share,
+                  double containment, double min_branch, double branch_radius_factor,
                   int threads = 0);
 
 /** For each point of `points`, the nearest vertex of `mesh` (FLANN kd-tree). */
