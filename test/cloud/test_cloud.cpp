@@ -873,11 +873,24 @@ INSTANTIATE_TEST_SUITE_P(Seeds, FrameVoidClouds, ::testing::Values(1, 2, 3, 4, 5
 // one loop (the two faces' points interleave; with exact normals: cut).
 class FusedPartsClouds : public ::testing::TestWithParam<std::tuple<double, bool>> {};
 
+// The split ring's mesh and its own graph, once per gap.
+const std::pair<TriangleMesh, CurveSkeleton>& splitRingCase(double gap) {
+  static std::mutex mutex;
+  static std::map<double, std::pair<TriangleMesh, CurveSkeleton>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(gap);
+  if (it == cache.end()) {
+    TriangleMesh mesh = shapes::splitRing(1.0, 0.3, gap, 256, 32, 8);
+    CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
+    it = cache.emplace(gap, std::make_pair(std::move(mesh), std::move(own))).first;
+  }
+  return it->second;
+}
+
 TEST_P(FusedPartsClouds, LoopsAreCut) {
   const auto [gap, normals] = GetParam();
-  const TriangleMesh mesh = shapes::splitRing(1.0, 0.3, gap, 256, 32, 8);
+  const auto& [mesh, own] = splitRingCase(gap);
   const double diag = boundingBoxDiagonal(mesh.vertices);
-  const CurveSkeleton own = runPipeline(mesh, PipelineParameters()).curve_skeleton;
   ASSERT_EQ(own.cycles(), 0);
   shapes::CloudSampling s = sampling(normals);
   s.points = 40000;
