@@ -790,7 +790,24 @@ TEST_P(CutLimbClouds, AreBridged) {
   EXPECT_GE(run.cloud.bridged_gaps, run.cloud.surface_components);
   PipelineParameters off;
   off.cloud.bridge_gap = 0;
-  EXPECT_EQ(runCloudPipeline(cloud, off).result.curve_skeleton.cycles(), 0);
+  const CloudPipelineResult open_run = runCloudPipeline(cloud, off);
+  EXPECT_EQ(open_run.result.curve_skeleton.cycles(), 0);
+  // The step called on its own gives the pipeline's graph: with its own tree of the points,
+  // with one built by the caller, and with a tree of other points (ignored).
+  const PipelineParameters P;
+  const double spacing = P.curve.node_spacing * boundingBoxDiagonal(open_run.surface.vertices);
+  const CloudPointTree tree(cloud.points);
+  const std::vector<Eigen::Vector3d> fewer(cloud.points.begin(), cloud.points.end() - 1);
+  const CloudPointTree other(fewer);
+  for (const CloudPointTree* t : {static_cast<const CloudPointTree*>(nullptr), &tree, &other}) {
+    CurveSkeleton h = open_run.result.curve_skeleton;
+    EXPECT_EQ(
+        bridgeCutEnds(h, open_run.surface, cloud.points, P.cloud.bridge_gap, spacing, P.threads, t),
+        run.cloud.bridged_gaps);
+    EXPECT_EQ(h.nodes, g.nodes);
+    EXPECT_EQ(h.edges, g.edges);
+    EXPECT_EQ(h.vertex_to_node, g.vertex_to_node);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Tori, CutLimbClouds,
@@ -916,9 +933,28 @@ TEST_P(FusedPartsClouds, LoopsAreCut) {
   }
   EXPECT_GE(run.cloud.surface_genus, 1);  // the class: Poisson fused the end faces
   EXPECT_GE(run.cloud.cut_loops, 1);
+  // Without the step (and without the joins) the graph keeps loops; the steps called on their
+  // own on that graph (each building its own tree of the points) give the pipeline's.
   PipelineParameters off;
   off.cloud.fused_loop_share = 0;
-  EXPECT_GE(runCloudPipeline(cloud, off).result.curve_skeleton.cycles(), 1);
+  off.cloud.bridge_gap = 0;
+  const CloudPipelineResult raw = runCloudPipeline(cloud, off);
+  EXPECT_GE(raw.result.curve_skeleton.cycles(), 1);
+  const PipelineParameters P;
+  const double surface_diag = boundingBoxDiagonal(raw.surface.vertices);
+  std::vector<Eigen::Vector3d> side = cloud.normals;
+  if (!normals)
+    for (int v : nearestVertices(raw.surface, cloud.points)) side.push_back(raw.surface.normals[v]);
+  CurveSkeleton h = raw.result.curve_skeleton;
+  EXPECT_EQ(cutFusedLoops(h, cloud.points, side, P.cloud.fused_loop_share, P.curve.tip_containment,
+                          P.curve.min_branch_length * surface_diag, P.curve.branch_radius_factor),
+            run.cloud.cut_loops);
+  EXPECT_EQ(bridgeCutEnds(h, raw.surface, cloud.points, P.cloud.bridge_gap,
+                          P.curve.node_spacing * surface_diag),
+            0);
+  EXPECT_EQ(h.nodes, g.nodes);
+  EXPECT_EQ(h.edges, g.edges);
+  EXPECT_EQ(h.vertex_to_node, g.vertex_to_node);
 }
 
 INSTANTIATE_TEST_SUITE_P(Gaps, FusedPartsClouds,

@@ -23,6 +23,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/kd_tree.h"
+#include "medskel/common/leaf_branch.h"
 #include "medskel/common/stdout_capture.h"
 #include "medskel/common/union_find.h"
 #include "medskel/io/mesh_io.h"
@@ -654,6 +655,14 @@ std::unique_ptr<KdTree3f> localFrameTree(const std::vector<Eigen::Vector3d>& poi
 
 }  // namespace
 
+CloudPointTree::CloudPointTree(const std::vector<Eigen::Vector3d>& points)
+    : origin_(points.empty() ? Eigen::Vector3d::Zero() : boxCentre(points)), size_(points.size()) {
+  if (points.empty()) throw Error("CloudPointTree: no points");
+  tree_ = localFrameTree(points, origin_);
+}
+
+CloudPointTree::~CloudPointTree() = default;
+
 namespace {
 // `points` (and `normals`, if given; else zero) as a float cloud in the frame centred at `origin`.
 Cloud::Ptr centredCloud(const std::vector<Eigen::Vector3d>& points,
@@ -875,7 +884,8 @@ std::vector<char> bridgeEdges(int n, const std::vector<std::pair<int, int>>& edg
 
 int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& points,
                   const std::vector<Eigen::Vector3d>& normals, double outside_share,
-                  double containment, double min_branch, double branch_radius_factor, int threads) {
+                  double containment, double min_branch, double branch_radius_factor, int threads,
+                  const CloudPointTree* shared) {
   const int n = static_cast<int>(skeleton.nodes.size());
   if (!(outside_share > 0) || n == 0 || normals.size() != points.size() ||
       points.size() < static_cast<std::size_t>(kSideNeighboursOfAPlace) || skeleton.cycles() == 0)
@@ -894,8 +904,11 @@ int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& p
   // between its nodes); ties go to the mean cosine between the normals and the directions to
   // the points (lower: more outside).
   constexpr int kEdgeSamples = 5;
-  const Eigen::Vector3d origin = boxCentre(points);
-  const auto tree = localFrameTree(points, origin);
+  std::unique_ptr<CloudPointTree> own;
+  if (!shared || shared->size() != points.size())
+    shared = (own = std::make_unique<CloudPointTree>(points)).get();
+  const Eigen::Vector3d origin = shared->origin();
+  const KdTree3f* tree = &shared->tree();
   std::vector<double> share(skeleton.edges.size(), 0.0), cosine(skeleton.edges.size(), 1.0);
 #pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
   for (long k = 0; k < static_cast<long>(candidates.size()); ++k) {
@@ -976,6 +989,7 @@ int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& p
     float d2 = 0;
     return tree->nearest(q.data(), &d2) >= 0 ? std::sqrt(static_cast<double>(d2)) : 0.0;
   };
+  const auto node_at = [&skeleton](int i) -> const Eigen::Vector3d& { return skeleton.nodes[i]; };
   std::vector<int> moved_to(n, -1);
   for (int t : cut_ends) {
     while (moved_to[t] < 0 && adj[t].size() == 1) {
@@ -995,17 +1009,10 @@ int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& p
   for (int t : cut_ends) {
     while (moved_to[t] >= 0) t = moved_to[t];
     if (adj[t].size() != 1) continue;
-    std::vector<int> branch = {t};
+    std::vector<int> branch;
+    int prev = -1;
     double length = 0;
-    int prev = t, cur = adj[t][0];
-    length += (skeleton.nodes[t] - skeleton.nodes[cur]).norm();
-    while (adj[cur].size() == 2) {
-      branch.push_back(cur);
-      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
-      length += (skeleton.nodes[cur] - skeleton.nodes[next]).norm();
-      prev = cur;
-      cur = next;
-    }
+    const int cur = walkLeafBranch(adj, node_at, t, branch, &prev, &length);
     if (adj[cur].size() < 3) continue;  // a path: the component's only branch stays
     const double r = cur < static_cast<int>(skeleton.radius.size()) ? skeleton.radius[cur] : 0.0;
     if (!(length < std::max(min_branch, branch_radius_factor * r))) continue;
@@ -1037,7 +1044,7 @@ int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& p
 
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
-                  int threads) {
+                  int threads, const CloudPointTree* shared) {
   const int n = static_cast<int>(skeleton.nodes.size());
   if (!(max_gap > 0) || !(spacing > 0) || n == 0 || points.size() < 10 ||
       surface.vertices.empty() || skeleton.vertex_to_node.size() != surface.vertices.size() ||
@@ -1059,24 +1066,19 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   };
   std::vector<End> ends;
   std::vector<int> end_of(n, -1);
+  const auto node_at = [&skeleton](int i) -> const Eigen::Vector3d& { return skeleton.nodes[i]; };
   for (int t = 0; t < n; ++t) {
     if (adj[t].size() != 1) continue;
     End e;
     e.tip = t;
-    e.nodes.push_back(t);
     e.radius = skeleton.radius[t];
-    int prev = t, cur = adj[t][0];
-    double arc = (skeleton.nodes[t] - skeleton.nodes[cur]).norm();
-    int far = cur;  // the end's far node: its direction runs from there to the tip
-    while (adj[cur].size() == 2 && arc <= 2 * std::max(e.radius, skeleton.radius[cur])) {
-      e.nodes.push_back(cur);
-      e.radius = std::max(e.radius, skeleton.radius[cur]);
-      far = cur;
-      const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
-      arc += (skeleton.nodes[cur] - skeleton.nodes[next]).norm();
-      prev = cur;
-      cur = next;
-    }
+    walkLeafBranch(adj, node_at, t, e.nodes, nullptr, nullptr, [&](int x, double arc) {
+      if (!(arc <= 2 * std::max(e.radius, skeleton.radius[x]))) return false;
+      e.radius = std::max(e.radius, skeleton.radius[x]);
+      return true;
+    });
+    // The end's far node (its direction runs from there to the tip): the last node passed.
+    const int far = e.nodes.size() > 1 ? e.nodes.back() : adj[t][0];
     const Eigen::Vector3d d = skeleton.nodes[t] - skeleton.nodes[far];
     if (!(d.norm() > 0) || !(e.radius > 0)) continue;
     e.direction = d.normalized();
@@ -1085,8 +1087,11 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
   }
 
   // Support of the surface's vertices: the nearest point, against that point's local spacing.
-  const Eigen::Vector3d origin = boxCentre(points);
-  const auto tree = localFrameTree(points, origin);
+  std::unique_ptr<CloudPointTree> own;
+  if (!shared || shared->size() != points.size())
+    shared = (own = std::make_unique<CloudPointTree>(points)).get();
+  const Eigen::Vector3d origin = shared->origin();
+  const KdTree3f* tree = &shared->tree();
   constexpr int kSpacingNeighbour = 8;  // the local spacing: distance to the 8th nearest
   constexpr double kSupport = 1.5;      // unsupported beyond 1.5 x that (about 5 spacings)
   // A point's local spacing squared (its kSpacingNeighbour-th nearest other point), computed

@@ -14,6 +14,7 @@
 
 #include "medskel/common/error.h"
 #include "medskel/common/geometry.h"
+#include "medskel/common/leaf_branch.h"
 #include "medskel/common/quaternary_heap.h"
 #include "medskel/common/union_find.h"
 
@@ -330,22 +331,15 @@ int pruneBranches(SkeletonGraph& g, double floor,
   std::vector<unsigned> taken(n, 0);      // = round number when edited in that round
   std::vector<std::pair<int, int>> cut;   // (junction, branch end) edges removed after the round
   std::vector<int> branch, dropped;
+  const auto at = [&g](int x) -> const Eigen::Vector3d& { return g.pos[x]; };
   int pruned = 0;
   for (unsigned round = 1;; ++round) {
     cut.clear();
     dropped.clear();
     for (int leaf : leaves) {
       if (adj[leaf].size() != 1 || taken[leaf] == round) continue;
-      branch.assign(1, leaf);
-      int prev = leaf, cur = adj[leaf][0];
-      double len = (g.pos[leaf] - g.pos[cur]).norm();
-      while (adj[cur].size() == 2) {
-        branch.push_back(cur);
-        const int next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
-        len += (g.pos[cur] - g.pos[next]).norm();
-        prev = cur;
-        cur = next;
-      }
+      double len = 0;
+      const int cur = walkLeafBranch(adj, at, leaf, branch, nullptr, &len);
       if (adj[cur].size() < 3 || taken[cur] == round)
         continue;  // a bare path, or a junction already edited
       if (len >= floor) {

@@ -214,6 +214,7 @@ CloudPipelineResult runCloudPipeline(
       (P.cloud.bridge_gap > 0 || P.cloud.fused_loop_share > 0)) {
     const auto t0 = std::chrono::steady_clock::now();
     CurveSkeleton& g = out.result.curve_skeleton;
+    const CloudPointTree point_tree(cloud.points);  // one tree for both steps
     // Fused loops first, so that no join across a gap in the points (closing a loop by
     // design) is taken for one. The loops' side: from the points' own normals where the
     // cloud has them, else from the surface's at each point's nearest vertex (the estimated
@@ -231,11 +232,11 @@ CloudPipelineResult runCloudPipeline(
           cutFusedLoops(g, cloud.points, cloud.hasNormals() ? cloud.normals : surface_normals,
                         P.cloud.fused_loop_share, P.curve.tip_containment,
                         P.curve.min_branch_length * boundingBoxDiagonal(out.surface.vertices),
-                        P.curve.branch_radius_factor, P.threads);
+                        P.curve.branch_radius_factor, P.threads, &point_tree);
     }
-    out.cloud.bridged_gaps =
-        bridgeCutEnds(g, out.surface, cloud.points, P.cloud.bridge_gap,
-                      P.curve.node_spacing * boundingBoxDiagonal(out.surface.vertices), P.threads);
+    out.cloud.bridged_gaps = bridgeCutEnds(
+        g, out.surface, cloud.points, P.cloud.bridge_gap,
+        P.curve.node_spacing * boundingBoxDiagonal(out.surface.vertices), P.threads, &point_tree);
     ::getrusage(RUSAGE_SELF, &usage);
     out.result.timings.push_back(
         {"cut ends", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),

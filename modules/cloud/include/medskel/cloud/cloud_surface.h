@@ -1,4 +1,5 @@
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,30 @@
 #include "medskel/io/cloud_io.h"
 
 namespace medskel {
+
+class KdTree3f;
+
+/** A cloud's points in a FLANN kd-tree (KdTree3f), in the frame centred at their bounding
+ *  box's centre (float keeps there the digits a map frame's offset would take). Built once
+ *  and handed to the graph steps that read the same points (bridgeCutEnds, cutFusedLoops):
+ *  at 1,000,000 points a tree takes 0.7 s to build. Throws medskel::Error when no point is
+ *  finite. */
+class CloudPointTree {
+ public:
+  explicit CloudPointTree(const std::vector<Eigen::Vector3d>& points);
+  ~CloudPointTree();
+  CloudPointTree(const CloudPointTree&) = delete;
+  CloudPointTree& operator=(const CloudPointTree&) = delete;
+  const KdTree3f& tree() const { return *tree_; }
+  const Eigen::Vector3d& origin() const { return origin_; }
+  /** The number of points it was built from (finite or not: indices are theirs). */
+  std::size_t size() const { return size_; }
+
+ private:
+  Eigen::Vector3d origin_;
+  std::size_t size_ = 0;
+  std::unique_ptr<KdTree3f> tree_;
+};
 
 /** How a point cloud becomes the closed surface the stages need (the `cloud:` section of the
  *  configuration). Lengths are fractions of the cloud's bounding-box diagonal. */
@@ -254,10 +279,11 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
  *     reaches the meeting point from its node within 4 x the join's length; a group closes
  *     (caps joined - 1) gaps, and at least 2 must join.
  *  Nodes are at most `spacing` apart. The mapping of the vertices is kept. max_gap <= 0 or
- *  spacing <= 0: off. */
+ *  spacing <= 0: off. `tree`: the points' tree if the caller has one (CloudPointTree of
+ *  `points`; one of another size is ignored), else one is built. */
 int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
                   const std::vector<Eigen::Vector3d>& points, double max_gap, double spacing,
-                  int threads = 0);
+                  int threads = 0, const CloudPointTree* tree = nullptr);
 
 /** Cuts the loops of a cloud's graph that pass outside the object the points describe: where
  *  two parts closer than the reconstruction resolves are fused, the surface has a handle
@@ -274,11 +300,12 @@ int bridgeCutEnds(CurveSkeleton& skeleton, const TriangleMesh& surface,
  *  branch, if it ends at a junction and is shorter than max(min_branch, branch_radius_factor x
  *  the junction's radius), is merged into the junction (the graph's pruning bound). Node
  *  indices are compacted.
- *  Returns the edges cut; outside_share <= 0 or no normals: off. */
+ *  Returns the edges cut; outside_share <= 0 or no normals: off. `tree`: as for
+ *  bridgeCutEnds. */
 int cutFusedLoops(CurveSkeleton& skeleton, const std::vector<Eigen::Vector3d>& points,
                   const std::vector<Eigen::Vector3d>& normals, double outside_share,
                   double containment, double min_branch, double branch_radius_factor,
-                  int threads = 0);
+                  int threads = 0, const CloudPointTree* tree = nullptr);
 
 /** For each point of `points`, the nearest vertex of `mesh` (FLANN kd-tree). */
 std::vector<int> nearestVertices(const TriangleMesh& mesh,
