@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
           "cloud: add this share of stray points (box grown by 10%, >= 2% of the diagonal off "
           "the surface)",
           "0"},
+         {"flip", "F",
+          "cloud: turn the normals of this share of the points, a patch round the one of "
+          "largest x, around (normals that disagree)",
+          "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
          {"seed", "N", "random seed (a cloud's samples, a mesh's --noise)", "1"},
          {"raw", "", "double_torus: the marching-tetrahedra triangles as they come (no relaxation)",
@@ -117,6 +121,9 @@ int main(int argc, char** argv) {
       cs.outlier_fraction = args.getDouble("outliers");
       if (!(cs.outlier_fraction >= 0 && cs.outlier_fraction <= 1))
         throw tools::UsageError("--outliers must be in [0, 1]");
+      cs.flip_fraction = args.getDouble("flip");
+      if (!(cs.flip_fraction >= 0 && cs.flip_fraction <= 1))
+        throw tools::UsageError("--flip must be in [0, 1]");
       cs.seed = static_cast<unsigned>(args.getInt("seed"));
       const std::string offset = args.get("offset");
       if (std::sscanf(offset.c_str(), "%lf,%lf,%lf", &cs.offset.x(), &cs.offset.y(),

@@ -555,6 +555,18 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
       }
     out = std::move(kept);
   }
+  if (s.flip_fraction > 0 && !out.points.empty()) {
+    const std::size_t n = out.points.size();
+    const std::size_t count = std::min(n, static_cast<std::size_t>(s.flip_fraction * n));
+    std::size_t centre = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (out.points[i].x() > out.points[centre].x()) centre = i;
+    const Eigen::Vector3d c = out.points[centre];
+    std::vector<std::pair<double, std::size_t>> by_distance(n);
+    for (std::size_t i = 0; i < n; ++i) by_distance[i] = {(out.points[i] - c).squaredNorm(), i};
+    std::sort(by_distance.begin(), by_distance.end());
+    for (std::size_t k = 0; k < count; ++k) out.normals[by_distance[k].second] *= -1;
+  }
   if (s.noise > 0) {
     std::normal_distribution<double> G(0, s.noise * diag);
     for (auto& p : out.points) p += Eigen::Vector3d(G(rng), G(rng), G(rng));

@@ -96,6 +96,9 @@ struct CloudSampling {
   /// of a box is one of them) are kept: the profiles of a sweeping line scanner, a stack of
   /// slice contours; still `points` of them. 0 = off.
   double scan_spacing = 0;
+  /// Normals that disagree over a patch (a scanner's or a merge's): the normals of this share
+  /// of the points, the ones nearest the sample of largest x, turned around. 0 = off.
+  double flip_fraction = 0;
   /// Positions rounded to multiples of this before the offset (0: not rounded); on a fine
   /// enough grid the offset adds exactly (fixed-point coordinates).
   double grid = 0;
