@@ -50,6 +50,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
   poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)
   poisson_cell_noise: 1.5     # ... octree cells at least this many times the noise (depth lowered until they are; 0 = off)
+  poisson_cube_doublings: 2   # ... a surface cut open at Poisson's cube: made again in a cube 2x as large, 1 depth deeper, up to this often
   genus_check: true           # also reconstruct one depth lower; warn when genus or parts differ (topology the resolution decides)
   min_component_fraction: 0.01   # drop reconstructed parts with fewer than this share of the vertices
   unsupported_part_ratio: 3    # drop parts whose median distance to the points is over this x the largest part's; 0 = off

@@ -32,6 +32,6 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # code too; of the cut-limb clouds (twelve bridged tori) one runs, and of the frame voids
   # (eight cube frames whose nodes the holes took) one, and of the five fused parts (split
   # rings) the narrower gap's with normals (the others run the same code on other data).
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)")
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

@@ -1103,6 +1103,92 @@ TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
   EXPECT_GE(inside_share, 0.95);
 }
 
+// Poisson's cube, on a generated cloud (shapes::CloudSampling::flip_fraction): the torus (R 1,
+// r 0.3) sampled with exact normals, 15,000 points, the normals of the 3% nearest the sample
+// of largest x (on the torus's outer rim) turned around, depth 6. At PCL's cube the surface leaks
+// out there to the cube's face and is cut open (measured 2026-12-21: 28 boundary edges); in the
+// doubled cube it is closed (genus 9: the flipped patch itself is a cavity with handles, which no
+// cube mends; the normals were given). Asserted: open without the doublings, closed with one.
+TEST(CloudSurface, ASurfaceCutOpenAtPoissonsCubeIsMadeAgain) {
+  shapes::CloudSampling s = sampling(true);
+  s.flip_fraction = 0.03;
+  const PointSet cloud = shapes::sampleCloud(shapes::torus(1.0, 0.3, 96, 32), s);
+  CloudParameters P;
+  P.poisson_depth = kTestDepth;
+  CloudSurfaceReport closed_report;
+  const MeshStatistics closed =
+      computeStatistics(reconstructCloudSurface(cloud, P, &closed_report));
+  P.poisson_cube_doublings = 0;
+  CloudSurfaceReport open_report;
+  const MeshStatistics open = computeStatistics(reconstructCloudSurface(cloud, P, &open_report));
+  std::printf("flipped patch: open %ld boundary edges; doubled %d time(s): %ld, genus %d\n",
+              open.boundary_edges, closed_report.poisson_cube_doublings, closed.boundary_edges,
+              closed.genus);
+  EXPECT_TRUE(open_report.poisson_cut_open);
+  EXPECT_EQ(open_report.poisson_cube_doublings, 0);
+  EXPECT_GT(open.boundary_edges, 0);
+  EXPECT_EQ(closed_report.poisson_cube_doublings, 1);
+  EXPECT_FALSE(closed_report.poisson_cut_open);
+  EXPECT_EQ(closed.boundary_edges, 0);
+  // The warning names it.
+  bool warned = false;
+  for (const auto& w : closed_report.warnings)
+    warned = warned || w.find("Poisson's cube") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+// Poisson's cube (cloud.poisson_cube_doublings): elk.off's clouds with noise of 0.5% of the
+// diagonal and with one half 8x sparser (30,000 points, no normals, defaults), whose estimated
+// normals disagree on the antlers. In PCL's cube (1.1 x the cloud's extent) the surface leaked
+// out to the cube and was cut open at its faces (92 and 137 boundary edges, every one within a
+// cell of a face); the balls then leaked out of it too: a graph hub 0.23 and 0.16 of the
+// diagonal from the elk's nearest vertex, 62.9% and 54.2% of the nodes inside it, 0.321 and
+// 0.247 of the diagonal from the mesh's own graph (measured 2026-12-21). Made again in a cube
+// twice as large, one depth deeper (the same cells): closed (genus 6 and 4: the antlers' webs
+// stay), the nodes outside the elk within 0.058 and 0.050 of the diagonal of it, 71.3% and
+// 77.8% inside, 0.149 and 0.142 from the mesh's graph. Asserted: the surface is closed, it took
+// a doubling, no node lies farther than 0.08 of the diagonal outside the elk, and without the
+// doublings the surface is open.
+class PoissonCubeClouds : public ::testing::TestWithParam<int> {};
+
+TEST_P(PoissonCubeClouds, ASurfaceCutOpenAtTheCubeIsMadeClosed) {
+  MEDSKEL_SHARED_MESH_OR_SKIP(path, "elk.off");
+  const TriangleMesh mesh = loadSurfaceMesh(path);
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  shapes::CloudSampling s = GetParam() == 0 ? sampling(false, 0.005) : sampling(false, 0, 8);
+  s.points = 30000;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  const CloudPipelineResult run = runCloudPipeline(cloud, PipelineParameters());
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const MeshStatistics stats = computeStatistics(run.surface);
+  const Surface::ConstPtr elk = Surface::create(mesh);
+  const SurfaceDistance to_elk(*elk);
+  double farthest = 0;
+  for (const auto& n : g.nodes)
+    if (!insideClosedMesh(n, mesh)) farthest = std::max(farthest, to_elk(n) / diag);
+  std::printf(
+      "elk %s: cube doublings %d, surface boundary edges %ld genus %d, cycles %d, inside %.1f%%, "
+      "farthest node outside %.4f diag\n",
+      GetParam() == 0 ? "noise" : "uneven", run.cloud.poisson_cube_doublings, stats.boundary_edges,
+      stats.genus, g.cycles(), 100 * insideShare(g, mesh), farthest);
+  EXPECT_GE(run.cloud.poisson_cube_doublings, 1);
+  EXPECT_FALSE(run.cloud.poisson_cut_open);
+  EXPECT_EQ(stats.boundary_edges, 0);
+  EXPECT_GE(stats.genus, 1);
+  EXPECT_LE(farthest, 0.08);
+  CloudParameters off;
+  off.poisson_cube_doublings = 0;
+  CloudSurfaceReport report;
+  const TriangleMesh open = reconstructCloudSurface(cloud, off, &report);
+  EXPECT_TRUE(report.poisson_cut_open);
+  EXPECT_GT(computeStatistics(open).boundary_edges, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Elk, PoissonCubeClouds, ::testing::Values(0, 1),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return info.param == 0 ? std::string("noise") : std::string("uneven");
+                         });
+
 // knot.off sampled with one half 8x sparser, at the default depth: its thinnest stretch of tube
 // (radius 1.5% of the diagonal) lies in the sparse half, and the statistical filter alone took
 // 817 of its 27,206 points (3%), after which Poisson pinched the tube off (surface genus 0,

@@ -146,6 +146,7 @@ std::string RunReport::toJson() const {
     o << ", \"dropped_component_vertices\": " << k.dropped_component_vertices
       << ", \"unsupported_part_vertices\": " << k.unsupported_part_vertices
       << ", \"poisson_messages\": " << k.poisson_messages
+      << ", \"poisson_cube_doublings\": " << k.poisson_cube_doublings
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false")
       << ", \"bridged_gaps\": " << k.bridged_gaps << ", \"cut_loops\": " << k.cut_loops << "},\n";
@@ -334,6 +335,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.dropped_component_vertices = k["dropped_component_vertices"].as<long>(0);
       c.unsupported_part_vertices = k["unsupported_part_vertices"].as<long>(0);
       c.poisson_messages = k["poisson_messages"].as<long>(0);
+      c.poisson_cube_doublings = k["poisson_cube_doublings"].as<long>(0);
       c.uncovered_fraction = k["uncovered_fraction"].as<double>(0);
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
       c.bridged_gaps = k["bridged_gaps"].as<long>(0);

@@ -511,6 +511,9 @@ class ItemRun {
     k.orientation_parts = c.orientation_parts;
     k.normal_neighbours = c.normal_neighbours;
     k.surface = "poisson depth " + std::to_string(c.poisson_depth);
+    if (c.poisson_cube_doublings > 0)
+      k.surface += ", cube " + std::to_string(1 << c.poisson_cube_doublings) + "x (depth " +
+                   std::to_string(c.poisson_depth + c.poisson_cube_doublings) + ")";
     k.noise = c.noise;
     k.surface_vertices = c.surface_vertices;
     k.surface_faces = c.surface_faces;
@@ -522,6 +525,7 @@ class ItemRun {
     k.dropped_component_vertices = c.dropped_component_vertices;
     k.unsupported_part_vertices = c.unsupported_part_vertices;
     k.poisson_messages = c.poisson_messages;
+    k.poisson_cube_doublings = c.poisson_cube_doublings;
     k.uncovered_fraction = c.uncovered_fraction;
     k.encloses_volume = c.encloses_volume;
     k.bridged_gaps = c.bridged_gaps;

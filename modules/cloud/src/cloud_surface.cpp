@@ -593,10 +593,59 @@ int poissonDepth(const Cloud& cloud, int depth, double noise, double cell_noise)
 
 std::atomic<bool> g_capture_poisson{false};
 
+// PCL's default cube: 1.1 x the points' largest side.
+constexpr double kPoissonScale = 1.1;
+
+// Whether `mesh` (Poisson's, in the cloud's local frame plus `origin`) is cut open at the faces
+// of the cube PCL's Poisson solves in: the cube centred on the points' bounding box, `scale` x
+// its largest side (PoissonRecon's setTree), split 2^depth times. Where a misoriented patch of
+// normals lets the indicator function leak, the iso-surface runs out to that cube and is cut
+// there (elk.off's noisy cloud: a hole 1.4 x the diagonal round, all its 92 edges on the
+// cube's faces): an open surface, whose balls then leak out of it. Poisson's surface is
+// otherwise closed (setManifold), so a boundary edge with both ends within a cell of one face
+// tells.
+bool cutOpenByCube(const TriangleMesh& mesh, const Cloud& cloud, const Eigen::Vector3d& origin,
+                   double scale, int depth) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& p : cloud) {
+    const Eigen::Vector3d q = p.getVector3fMap().cast<double>();
+    if (!q.allFinite()) continue;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  if (!(hi.x() >= lo.x())) return false;
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double half = 0.5 * scale * (hi - lo).maxCoeff();
+  const double cell = 2 * half / std::ldexp(1.0, depth);
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * mesh.faces.size());
+  for (const auto& f : mesh.faces)
+    for (int k = 0; k < 3; ++k)
+      edges.emplace_back(std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  const auto onFace = [&](int v, int axis, int side) {
+    const double x = mesh.vertices[v][axis] - origin[axis] - centre[axis];
+    return side > 0 ? x >= half - cell : x <= -half + cell;
+  };
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1)
+      for (int axis = 0; axis < 3; ++axis)
+        for (int side : {-1, 1})
+          if (onFace(edges[i].first, axis, side) && onFace(edges[i].second, axis, side))
+            return true;
+    i = j;
+  }
+  return false;
+}
+
 TriangleMesh poissonSurface(const Cloud::Ptr& cloud, const CloudParameters& P, int depth,
-                            const Eigen::Vector3d& origin, long& messages) {
+                            double scale, const Eigen::Vector3d& origin, long& messages) {
   pcl::Poisson<pcl::PointNormal> poisson;
   poisson.setDepth(depth);
+  poisson.setScale(static_cast<float>(scale));
   poisson.setSamplesPerNode(static_cast<float>(P.poisson_samples_per_node));
   // One thread: PCL's Poisson solver sums in a thread-dependent order, and two threads gave two
   // different surfaces for the same cloud; the result must not depend on the machine.
@@ -749,19 +798,45 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   t0 = std::chrono::steady_clock::now();
   R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
   // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
+  // A surface cut open at Poisson's cube that the cleaning does not close (a hole larger than
+  // mesh.max_hole_perimeter) is made again in a cube twice as large, one level deeper (the
+  // same cells), up to poisson_cube_doublings times.
   const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
-    TriangleMesh m = poissonSurface(cloud, P, depth, origin, R.poisson_messages);
-    if (!m.faces.empty()) {
-      dropSpuriousParts(m, *tree, origin,
-                        static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
-                        P.unsupported_part_ratio, threads, into);
-      cleanMesh(m, cleaning, what + " (reconstructed surface)");
+    TriangleMesh m;
+    into.poisson_cube_doublings = 0;
+    long messages = 0;  // the surface kept's
+    for (double scale = kPoissonScale;; scale *= 2, ++into.poisson_cube_doublings) {
+      const int d = depth + into.poisson_cube_doublings;
+      messages = 0;
+      m = poissonSurface(cloud, P, d, scale, origin, messages);
+      const bool cut = cutOpenByCube(m, *cloud, origin, scale, d);
+      cleaning = MeshCleaningReport();
+      if (!m.faces.empty()) {
+        dropSpuriousParts(
+            m, *tree, origin,
+            static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
+            P.unsupported_part_ratio, threads, into);
+        cleanMesh(m, cleaning, what + " (reconstructed surface)");
+      }
+      into.poisson_cut_open = cut && computeStatistics(m).boundary_edges > 0;
+      if (!into.poisson_cut_open || into.poisson_cube_doublings >= P.poisson_cube_doublings) break;
     }
+    R.poisson_messages += messages;
     return m;
   };
   MeshCleaningReport cleaning;
   TriangleMesh mesh = surfaceAt(R.poisson_depth, R, cleaning);
   if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
+  if (R.poisson_cube_doublings > 0) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "the reconstructed surface ran out to the faces of Poisson's cube and was cut "
+                  "open there, a hole the cleaning does not fill (normals that disagree let it "
+                  "leak); made again in a cube %d x as large at depth %d%s",
+                  1 << R.poisson_cube_doublings, R.poisson_depth + R.poisson_cube_doublings,
+                  R.poisson_cut_open ? ", still cut open" : ", closed");
+    R.warnings.push_back(text);
+  }
   for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
   const MeshStatistics stats = computeStatistics(mesh);
   R.surface_vertices = stats.vertices;

@@ -203,7 +203,10 @@ CloudPipelineResult runCloudPipeline(
                            : std::string("given"),
        rss},
       {"surface reconstruction", c.seconds_surface,
-       std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus),
+       std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus) +
+           (c.poisson_cube_doublings > 0
+                ? ", Poisson's cube doubled " + std::to_string(c.poisson_cube_doublings) + "x"
+                : std::string()),
        rss}};
   if (on_stage)
     for (const auto& t : cloud_steps) on_stage(t);

@@ -44,6 +44,7 @@ struct RunReport {
     long surface_vertices = 0, surface_faces = 0, dropped_component_vertices = 0;
     long unsupported_part_vertices = 0;  ///< in surface parts far from the points
     long poisson_messages = 0;           ///< lines PCL's Poisson printed (captured)
+    long poisson_cube_doublings = 0;     ///< Poisson's cube doubled: the surface reached it
     long surface_components = 0, surface_genus = -1;
     double uncovered_fraction = 0;
     long bridged_gaps = 0;  ///< cut ends the graph joined across gaps in the points

@@ -76,6 +76,11 @@ struct CloudParameters {
   /// (estimateCloudScale): the depth is lowered from poisson_depth (not below 4) until they are.
   /// Finer cells follow the noise with tunnels and bubbles. 0 = off (always poisson_depth).
   double poisson_cell_noise = 1.5;
+  /// PCL's Poisson solves in a cube 1.1 x the cloud's largest extent; where normals that
+  /// disagree let the surface leak, it runs out to the cube and is cut open at its faces (an
+  /// open surface, whose balls leak out). Such a surface is made again in a cube twice as
+  /// large, one depth deeper (the same cells), up to this many times. 0 = off.
+  int poisson_cube_doublings = 2;
   /// The surface is also reconstructed one depth lower (when above 4), and a warning says so
   /// when the two differ in genus or in parts: a handle or a part that the octree's resolution
   /// decides (two limbs closer than a cell fused, a sheet thinner than one pierced, a sparse
@@ -129,6 +134,7 @@ struct CloudParameters {
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
     v("poisson_cell_noise", &P::poisson_cell_noise, 0, 100, false);
+    v("poisson_cube_doublings", &P::poisson_cube_doublings, 0, 4, false);
     v("genus_check", &P::genus_check, 0, 1, false);
     v("min_component_fraction", &P::min_component_fraction, 0, 1, false);
     v("unsupported_part_ratio", &P::unsupported_part_ratio, 0, kUnbounded, true);
@@ -157,6 +163,11 @@ struct CloudSurfaceReport {
   long unsupported_part_vertices = 0;   ///< in parts far from the points (unsupported_part_ratio)
   double noise = 0;                     ///< the cloud's noise estimate, x diagonal
   int poisson_depth = 0;                ///< the depth used (poisson_cell_noise may lower it)
+  /// Times Poisson's cube was doubled (and the depth raised by one, the cells kept) because
+  /// the surface ran out to its faces and was cut open there; poisson_cut_open: still so after
+  /// the last doubling allowed (CloudParameters::poisson_cube_doublings).
+  int poisson_cube_doublings = 0;
+  bool poisson_cut_open = false;
   /// genus_check: the surface one depth lower (check_depth 0: not made), its genus and parts.
   int check_depth = 0, check_genus = -1, check_components = 0;
   double uncovered_fraction = 0;  ///< surface vertices far from every point
