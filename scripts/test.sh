@@ -31,7 +31,11 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # run the code of the other cloud variants, and the scan-line clouds but the torus's at 2% that
   # code too; of the cut-limb clouds (twelve bridged tori) one runs, and of the frame voids
   # (eight cube frames whose nodes the holes took) one, and of the five fused parts (split
-  # rings) the narrower gap's with normals (the others run the same code on other data).
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds")
+  # rings) the narrower gap's with normals (the others run the same code on other data). The
+  # determinism test (263 s under ASan: every mode at 1 and 2 threads, twice) runs code every
+  # other test runs, and its point is the Release build's bytes; the double torus's stray-point
+  # cloud (114 s) runs its exact-normals variant's code and the other shapes' stray-point code;
+  # the shared meshes far away (97 s) run the code of the generated shapes far away.
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds|Determinism.EveryModeIsIdenticalForAnyThreadCountAndRun|double_torus_stray_points|FarAway.SharedMeshesGiveTheTranslatedSkeleton")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"
