@@ -35,7 +35,9 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # determinism test (263 s under ASan: every mode at 1 and 2 threads, twice) runs code every
   # other test runs, and its point is the Release build's bytes; the double torus's stray-point
   # cloud (114 s) runs its exact-normals variant's code and the other shapes' stray-point code;
-  # the shared meshes far away (97 s) run the code of the generated shapes far away.
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds|Determinism.EveryModeIsIdenticalForAnyThreadCountAndRun|double_torus_stray_points|FarAway.SharedMeshesGiveTheTranslatedSkeleton")
+  # the shared meshes far away (97 s) run the code of the generated shapes far away. Of the ten
+  # flipped-patch clouds, the torus's at 3% and the box's at 6% (its creases) run the repair's
+  # code; the others run it on other data.
+  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds|Determinism.EveryModeIsIdenticalForAnyThreadCountAndRun|double_torus_stray_points|FarAway.SharedMeshesGiveTheTranslatedSkeleton|FlippedPatchClouds.AreTurnedBack/(torus_6pct|double_torus|ellipsoid|box_3pct|capsule)")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"

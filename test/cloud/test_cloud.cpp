@@ -1109,12 +1109,15 @@ TEST_P(SharedMeshClouds, KeepTheMeshsTopology) {
 // out there to the cube's face and is cut open (measured 2026-12-21: 28 boundary edges); in the
 // doubled cube it is closed (genus 9: the flipped patch itself is a cavity with handles, which no
 // cube mends; the normals were given). Asserted: open without the doublings, closed with one.
+// The given normals' repair (cloud.repair_given_normals, FlippedPatchClouds) turns the patch
+// back and the surface never leaks: it is off here.
 TEST(CloudSurface, ASurfaceCutOpenAtPoissonsCubeIsMadeAgain) {
   shapes::CloudSampling s = sampling(true);
   s.flip_fraction = 0.03;
   const PointSet cloud = shapes::sampleCloud(shapes::torus(1.0, 0.3, 96, 32), s);
   CloudParameters P;
   P.poisson_depth = kTestDepth;
+  P.repair_given_normals = false;
   CloudSurfaceReport closed_report;
   const MeshStatistics closed =
       computeStatistics(reconstructCloudSurface(cloud, P, &closed_report));
@@ -1135,6 +1138,85 @@ TEST(CloudSurface, ASurfaceCutOpenAtPoissonsCubeIsMadeAgain) {
   for (const auto& w : closed_report.warnings)
     warned = warned || w.find("Poisson's cube") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+// Given normals that disagree over a patch (shapes::CloudSampling::flip_fraction: the normals of
+// 3% or 6% of the points, round the sample of largest x, turned around), the five shapes with
+// exact normals otherwise, 15,000 points, depth 6. Taken as given, Poisson's indicator leaks at
+// the patch (measured 2026-12-21: the torus, ellipsoid, double torus and box cut open at
+// Poisson's cube, genus 0 to 14 after doubling it; the capsule genus 2 and 8).
+// cloud.repair_given_normals turns exactly the patch back (the turned normals are the unflipped
+// cloud's), and the graph is the exact-normals cloud's: cycles = genus, one component, within
+// the shape's bound of the mesh's own graph. Without it the surface is wrong (its genus, or a
+// surface cut open at the cube).
+class FlippedPatchClouds : public ::testing::TestWithParam<std::tuple<int, double>> {};
+
+TEST_P(FlippedPatchClouds, AreTurnedBack) {
+  const auto [si, fraction] = GetParam();
+  const Shape& shape = kShapes[si];
+  const TriangleMesh mesh = shape.make();
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  shapes::CloudSampling s = sampling(true);
+  const PointSet exact = shapes::sampleCloud(mesh, s);
+  s.flip_fraction = fraction;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  ASSERT_EQ(cloud.points.size(), exact.points.size());
+  long flipped = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    ASSERT_EQ(cloud.points[i], exact.points[i]);
+    flipped += cloud.normals[i].dot(exact.normals[i]) < 0 ? 1 : 0;
+  }
+  ASSERT_GT(flipped, 0);
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const auto a = densifySkeleton(g, 0.002 * diag), b = densifySkeleton(meshGraph(si), 0.002 * diag);
+  const double hausdorff = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
+  CloudParameters off = params.cloud;
+  off.repair_given_normals = false;
+  CloudSurfaceReport off_report;
+  reconstructCloudSurface(cloud, off, &off_report);
+  std::printf(
+      "flipped %-13s %.2f: %ld flipped, %ld turned; surface genus %d, cycles %d/%d, comps %d, "
+      "hausdorff %.4f; as given: genus %d, cube doublings %d\n",
+      shape.name, fraction, flipped, run.cloud.given_normals_turned, run.cloud.surface_genus,
+      g.cycles(), shape.genus, g.components(), hausdorff, off_report.surface_genus,
+      off_report.poisson_cube_doublings);
+  EXPECT_EQ(run.cloud.given_normals_turned, flipped);
+  EXPECT_EQ(run.turned_normals, exact.normals);
+  EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+  EXPECT_EQ(run.cloud.poisson_cube_doublings, 0);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_GE(insideShare(g, mesh), 0.98);
+  EXPECT_LE(hausdorff, shape.hausdorff);
+  EXPECT_TRUE(off_report.surface_genus != shape.genus || off_report.poisson_cube_doublings > 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, FlippedPatchClouds,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                                            ::testing::Values(0.03, 0.06)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, double>>& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) +
+                                  (std::get<1>(info.param) < 0.05 ? "_3pct" : "_6pct");
+                         });
+
+// Normals that agree are left as they are by the repair: the five shapes' exact normals, and a
+// plate thinner than the point spacing (1 x 0.6 x 0.01 and x 0.005 half-axes, 15,000 points:
+// its two sides' normals disagree across it, back to back, and its rim's are at right angles to
+// both), where turning one side would make Poisson close a slab that is not there.
+TEST(CloudNormals, RepairLeavesConsistentNormalsAndThinPlates) {
+  for (const Shape& shape : kShapes) {
+    PointSet cloud = shapes::sampleCloud(shape.make(), sampling(true));
+    EXPECT_EQ(repairGivenNormals(cloud.points, cloud.normals, 10), 0) << shape.name;
+  }
+  for (double c : {0.01, 0.005}) {
+    PointSet cloud = shapes::sampleCloud(shapes::box(1.0, 0.6, c, 1.0 / 40), sampling(true));
+    const auto given = cloud.normals;
+    EXPECT_EQ(repairGivenNormals(cloud.points, cloud.normals, 10), 0) << c;
+    EXPECT_EQ(cloud.normals, given);
+  }
 }
 
 // Poisson's cube (cloud.poisson_cube_doublings): elk.off's clouds with noise of 0.5% of the

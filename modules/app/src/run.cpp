@@ -427,8 +427,9 @@ class ItemRun {
       written_.insert(written_.end(),
                       {"surface.ply", "curve_skeleton_mesh.ply", "curve_skeleton.ply"});
       if (is_cloud_) {
-        // Every input point with its normal (given, or the surface's at its nearest vertex)
-        // and its skeleton node.
+        // Every input point with its normal (given, with the patches the repair turned, or the
+        // surface's at its nearest vertex) and its skeleton node.
+        if (!cloud_run_.turned_normals.empty()) cloud_.normals = cloud_run_.turned_normals;
         if (!cloud_.hasNormals()) {
           cloud_.normals.resize(cloud_.points.size());
           for (std::size_t i = 0; i < cloud_.points.size(); ++i) {
@@ -508,6 +509,7 @@ class ItemRun {
     k.outliers_removed = c.outliers_removed;
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;
+    k.given_normals_turned = c.given_normals_turned;
     k.orientation_parts = c.orientation_parts;
     k.normal_neighbours = c.normal_neighbours;
     k.surface = "poisson depth " + std::to_string(c.poisson_depth);

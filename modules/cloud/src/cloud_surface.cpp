@@ -32,6 +32,25 @@ namespace medskel {
 
 namespace {
 
+// repairGivenNormals: a link whose normals disagree and whose ends are offset along them by more
+// than this x its length joins two sheets (the two sides of a thin solid, or of a narrow gap).
+constexpr double kSheetOffset = 0.3;
+// repairGivenNormals: two points join one region when their normals agree and each lies at most
+// this x their distance off the other's tangent plane; agreeing links up to kSheetOffset say
+// "same" between regions.
+constexpr double kJoinSlope = 0.15;
+// ... and two regions whose links' offsets have a mean above this x their mean length lie on
+// two sheets (back to back, or face to face).
+constexpr double kSheetMeanOffset = 0.1;
+// repairGivenNormals: a link at a crease tells the two normals' consistency when each end lies
+// at least this x its length off the other's tangent plane.
+constexpr double kCreaseSlope = 0.25;
+// repairGivenNormals: a region is turned when its evidence says so by at least this many links
+// net (and 3 to 1).
+constexpr long kMinTurnVote = 2;
+// repairGivenNormals: two normals agree, or disagree, clearly when their dot product is above
+// this, or below minus it.
+constexpr double kClearAgreement = 0.5;
 constexpr int kSideNeighboursOfAPlace = 16;  // cutFusedLoops: the points that tell a place's side
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -221,15 +240,117 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& N, const std::vector<int>& off
 
 }  // namespace detail
 
+namespace {
+
+// The k = neighbours + 1 nearest of n float positions `local`, `stride` floats apart (the point
+// itself among them), k per point (-1 where fewer); k is returned.
+int nearestNeighbours(const float* local, std::size_t stride, std::size_t n, int neighbours,
+                      int threads, std::vector<int>& nbr) {
+  const KdTree3f tree(local, n, stride);
+  const int k = std::min<int>(neighbours + 1, static_cast<int>(n));
+  nbr.assign(n * k, -1);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    std::vector<float> d2(k);
+    tree.knn(local + stride * i, k, &nbr[i * k], d2.data());
+  }
+  return k;
+}
+
+// The symmetric k-nearest-neighbour graph (j in knn(i) or i in knn(j)) of n float positions
+// `local`, `stride` floats apart, as CSR rows.
+void neighbourGraph(const float* local, std::size_t stride, std::size_t n, int neighbours,
+                    int threads, std::vector<int>& offsets, std::vector<int>& adjacent) {
+  std::vector<int> nbr;
+  const int k = nearestNeighbours(local, stride, n, neighbours, threads, nbr);
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(2 * n * k);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < k; ++a) {
+      const int j = nbr[i * k + a];
+      if (j < 0 || j == static_cast<int>(i)) continue;
+      pairs.emplace_back(static_cast<int>(i), j);
+      pairs.emplace_back(j, static_cast<int>(i));
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  buildCsr(static_cast<int>(n), pairs, offsets, adjacent);
+}
+
+// Prim's minimum spanning tree over the graph, per part, each part rooted at its highest point
+// (edge weight 1 - |n_i . n_j| + |n_i . d_ij|, d_ij the unit direction between the points),
+// each root's normal turned up and every normal reached turned to agree with its parent's
+// (the count is returned).
+struct SpanningTree {
+  std::vector<int> part, parent, visit;  // visit: every parent before its children
+  int parts = 0;
+};
+long spanningTree(const std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>& N,
+                  const std::vector<int>& offsets, const std::vector<int>& adjacent,
+                  SpanningTree& T) {
+  const std::size_t n = points.size();
+  auto weight = [&](int i, int j) {
+    const Eigen::Vector3d d = (points[j] - points[i]).normalized();
+    return 1.0 - std::abs(N[i].dot(N[j])) + std::abs(N[i].dot(d));
+  };
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return points[a].z() > points[b].z(); });
+  std::vector<char> done(n, 0);
+  T.part.assign(n, -1);
+  T.parent.assign(n, -1);
+  T.visit.clear();
+  T.visit.reserve(n);
+  T.parts = 0;
+  long flips = 0;
+  using Item = std::pair<double, std::pair<int, int>>;  // weight, (from, to)
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (int root : order) {
+    if (done[root]) continue;
+    if (N[root].z() < 0) N[root] = -N[root];
+    heap.push({0.0, {root, root}});
+    while (!heap.empty()) {
+      const auto [w, edge] = heap.top();
+      heap.pop();
+      const int from = edge.first, v = edge.second;
+      if (done[v]) continue;
+      done[v] = 1;
+      T.part[v] = T.parts;
+      T.visit.push_back(v);
+      if (v != from) T.parent[v] = from;
+      if (v != from && N[from].dot(N[v]) < 0) {
+        N[v] = -N[v];
+        ++flips;
+      }
+      for (int a = offsets[v]; a < offsets[v + 1]; ++a) {
+        const int u = adjacent[a];
+        if (!done[u]) heap.push({weight(v, u), {v, u}});
+      }
+    }
+    ++T.parts;
+  }
+  return flips;
+}
+
+// The cloud's positions centred on its box, as floats 4 apart (x y z and padding).
+pcl::PointCloud<pcl::PointXYZ>::Ptr centredFloats(const std::vector<Eigen::Vector3d>& points) {
+  const Eigen::Vector3d centre = boxCentre(points);
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  out->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    (*out)[i].getVector3fMap() = (points[i] - centre).cast<float>();
+  return out;
+}
+
+}  // namespace
+
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
                              int threads, int* parts_out) {
   const std::size_t n = cloud.points.size();
   // PCA normals in a frame centred on the cloud (float keeps the digits there).
   const Eigen::Vector3d centre = boxCentre(cloud.points);
-  auto pcl_cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  pcl_cloud->resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    (*pcl_cloud)[i].getVector3fMap() = (cloud.points[i] - centre).cast<float>();
+  auto pcl_cloud = centredFloats(cloud.points);
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne;
   ne.setNumberOfThreads(static_cast<unsigned>(threadCount(threads)));
   ne.setInputCloud(pcl_cloud);
@@ -245,73 +366,16 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
 
   // Orientation: Prim's minimum spanning tree over the k-nearest-neighbour graph, per part,
   // each part rooted at its highest point with its normal turned up.
-  // The PCA cloud's centred float positions, 4 floats apart (x y z and padding).
-  const float* local = &(*pcl_cloud)[0].x;
-  constexpr std::size_t kStride = sizeof(pcl::PointXYZ) / sizeof(float);
-  const KdTree3f tree(local, n, kStride);
-  const int k = std::min<int>(orientation_neighbours + 1, static_cast<int>(n));
-  std::vector<int> nbr(n * k, -1);
-#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
-  for (long i = 0; i < static_cast<long>(n); ++i) {
-    std::vector<float> d2(k);
-    tree.knn(local + kStride * i, k, &nbr[i * k], d2.data());
-  }
-  // Symmetric graph: j in knn(i) or i in knn(j).
-  std::vector<std::pair<int, int>> pairs;
-  pairs.reserve(2 * n * k);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < k; ++a) {
-      const int j = nbr[i * k + a];
-      if (j < 0 || j == static_cast<int>(i)) continue;
-      pairs.emplace_back(static_cast<int>(i), j);
-      pairs.emplace_back(j, static_cast<int>(i));
-    }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   std::vector<int> offsets, adjacent;
-  buildCsr(static_cast<int>(n), pairs, offsets, adjacent);
+  neighbourGraph(&(*pcl_cloud)[0].x, sizeof(pcl::PointXYZ) / sizeof(float), n,
+                 orientation_neighbours, threads, offsets, adjacent);
   auto& N = cloud.normals;
-  auto weight = [&](int i, int j) {
-    const Eigen::Vector3d d = (cloud.points[j] - cloud.points[i]).normalized();
-    return 1.0 - std::abs(N[i].dot(N[j])) + std::abs(N[i].dot(d));
-  };
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return cloud.points[a].z() > cloud.points[b].z(); });
-  std::vector<char> done(n, 0);
-  std::vector<int> part(n, -1), parent(n, -1), visit;
-  visit.reserve(n);
-  long flips = 0;
-  int parts = 0;
-  using Item = std::pair<double, std::pair<int, int>>;  // weight, (from, to)
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-  for (int root : order) {
-    if (done[root]) continue;
-    if (N[root].z() < 0) N[root] = -N[root];
-    heap.push({0.0, {root, root}});
-    while (!heap.empty()) {
-      const auto [w, edge] = heap.top();
-      heap.pop();
-      const int from = edge.first, v = edge.second;
-      if (done[v]) continue;
-      done[v] = 1;
-      part[v] = parts;
-      visit.push_back(v);
-      if (v != from) parent[v] = from;
-      if (v != from && N[from].dot(N[v]) < 0) {
-        N[v] = -N[v];
-        ++flips;
-      }
-      for (int a = offsets[v]; a < offsets[v + 1]; ++a) {
-        const int u = adjacent[a];
-        if (!done[u]) heap.push({weight(v, u), {v, u}});
-      }
-    }
-    ++parts;
-  }
-  flips += detail::repairTreeCuts(N, offsets, adjacent, parent, visit);
+  SpanningTree T;
+  long flips = spanningTree(cloud.points, N, offsets, adjacent, T);
+  flips += detail::repairTreeCuts(N, offsets, adjacent, T.parent, T.visit);
   // Outward per part: normals point away from the part's centroid on the whole.
+  const int parts = T.parts;
+  const auto& part = T.part;
   std::vector<Eigen::Vector3d> centroid(parts, Eigen::Vector3d::Zero());
   std::vector<long> count(parts, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -325,6 +389,147 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
     if (outward[part[i]] < 0) N[i] = -N[i];
   if (parts_out) *parts_out = parts;
   return flips;
+}
+
+long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
+                        std::vector<Eigen::Vector3d>& normals, int orientation_neighbours,
+                        int threads) {
+  const int n = static_cast<int>(points.size());
+  if (n < 3 || static_cast<int>(normals.size()) != n) return 0;
+  for (const auto& p : points)
+    if (!p.allFinite()) return 0;
+  auto local = centredFloats(points);
+  // Each point's k nearest; a link (j among i's, or i among j's) counts once.
+  std::vector<int> nbr;
+  const int k = nearestNeighbours(&(*local)[0].x, sizeof(pcl::PointXYZ) / sizeof(float), n,
+                                  orientation_neighbours, threads, nbr);
+  const auto counted_from = [&](int i, int j) {  // true for one end of each link
+    if (j > i) return true;
+    const int* row = &nbr[static_cast<std::size_t>(j) * k];
+    return std::find(row, row + k, i) == row + k;
+  };
+  const auto& N = normals;
+  // Regions: parts of the graph whose links agree clearly (n_i . n_j > 0.5: a nearly tangent
+  // normal agrees a little with both sides of a patch) and run along the sheet (d . n_i and
+  // d . n_j at most 0.15 |d|: across a part thinner than the spacing whose one side is turned,
+  // links agree too, and one such link would merge the patch with the rest).
+  std::vector<int> root(n);
+  std::iota(root.begin(), root.end(), 0);
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < k; ++a) {
+      const int j = nbr[static_cast<std::size_t>(i) * k + a];
+      if (j < 0 || j == i || !(N[i].dot(N[j]) > kClearAgreement)) continue;
+      const Eigen::Vector3d d = points[j] - points[i];
+      const double limit = kJoinSlope * d.norm();
+      if (std::abs(d.dot(N[i])) <= limit && std::abs(d.dot(N[j])) <= limit) {
+        const int ri = findRoot(root, i), rj = findRoot(root, j);
+        if (ri != rj) root[ri] = rj;
+      }
+    }
+  std::vector<int> region(n, -1), id(n, -1), size;  // id: a root's region
+  for (int i = 0; i < n; ++i) {
+    int& r = id[findRoot(root, i)];
+    if (r < 0) {
+      r = static_cast<int>(size.size());
+      size.push_back(0);
+    }
+    region[i] = r;
+    ++size[r];
+  }
+  const int regions = static_cast<int>(size.size());
+  if (regions < 2) return 0;
+  // Evidence between two regions, from their links:
+  // - on one sheet, a link that disagrees clearly (n_i . n_j < -0.5) says "opposite" where its
+  //   ends lie on one sheet: a link across a solid thinner than the spacing (outward normals
+  //   back to back) or across a gap between two parts (face to face) is offset along the
+  //   normals, and there the disagreement is right. A turned patch's offsets on one sheet have
+  //   either sign and cancel (to second order in the curvature); across a thin sheet they are
+  //   all its thickness: such links count when they are each offset by at most 0.3 x their
+  //   length, and their offsets' mean is within 0.1 of their mean length;
+  // - at a crease (|n_i . n_j| <= 0.5: a box's edge, where the faces' regions meet), each end
+  //   lies behind the other's tangent plane (a convex crease) or both in front (a concave
+  //   one) when the normals are consistent, and one behind, one in front when one is turned:
+  //   d . n_i and d . n_j (d from i to j, both at least 0.25 of |d|) of opposite signs say
+  //   "same", of one sign "opposite";
+  // - a link that agrees clearly along the sheet (d . n_i and d . n_j at most 0.3 |d|), but
+  //   not closely enough to join the regions, says "same".
+  struct Between {
+    long sheet = 0, same = 0, opposite = 0;
+    double offset = 0, length = 0;
+  };
+  std::map<std::pair<int, int>, Between> between;
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < k; ++a) {
+      const int j = nbr[static_cast<std::size_t>(i) * k + a];
+      if (j < 0 || j == i || region[i] == region[j] || !counted_from(i, j)) continue;
+      const Eigen::Vector3d d = points[j] - points[i];
+      const double length = d.norm(), agree = N[i].dot(N[j]);
+      if (!(length > 0)) continue;
+      if (agree > kClearAgreement) {  // along a sheet, but less so than within a region
+        const double si = d.dot(N[i]) / length, sj = d.dot(N[j]) / length;
+        if (std::abs(si) <= kSheetOffset && std::abs(sj) <= kSheetOffset)
+          ++between[std::minmax(region[i], region[j])].same;
+      } else if (agree < -kClearAgreement) {
+        const double offset = 0.5 * (d.dot(N[i]) - d.dot(N[j]));
+        if (std::abs(offset) > kSheetOffset * length) continue;
+        Between& b = between[std::minmax(region[i], region[j])];
+        ++b.sheet;
+        b.offset += offset;
+        b.length += length;
+      } else if (std::abs(agree) <= kClearAgreement) {
+        const double si = d.dot(N[i]) / length, sj = d.dot(N[j]) / length;
+        if (std::abs(si) < kCreaseSlope || std::abs(sj) < kCreaseSlope) continue;
+        Between& b = between[std::minmax(region[i], region[j])];
+        ++(si * sj < 0 ? b.same : b.opposite);
+      }
+    }
+  struct Link {
+    int to;
+    long same, opposite;
+  };
+  std::vector<std::vector<Link>> links(regions);
+  for (const auto& [ab, b] : between) {
+    const long sheet = std::abs(b.offset) <= kSheetMeanOffset * b.length ? b.sheet : 0;
+    if (b.same + b.opposite + sheet == 0) continue;
+    links[ab.first].push_back({ab.second, b.same, b.opposite + sheet});
+    links[ab.second].push_back({ab.first, b.same, b.opposite + sheet});
+  }
+  // From the largest region not yet reached, its signs kept, regions are reached along the
+  // most evidence first (a maximum spanning tree of the region graph), each turned when its
+  // evidence towards the regions already decided says so clearly: by at least 2 links net
+  // and 3 to 1 (a point or two at a mesh's fold, with a few links either way, stay).
+  std::vector<int> order(regions);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return size[x] > size[y]; });
+  std::vector<int> turn(regions, -1);  // -1: undecided, 0 kept, 1 turned
+  using Item = std::pair<long, int>;   // evidence towards a decided region, region
+  for (int start : order) {
+    if (turn[start] >= 0) continue;
+    turn[start] = 0;
+    std::priority_queue<Item> heap;
+    for (const Link& l : links[start]) heap.push({l.same + l.opposite, l.to});
+    while (!heap.empty()) {
+      const int r = heap.top().second;
+      heap.pop();
+      if (turn[r] >= 0) continue;
+      long vote = 0, evidence = 0;  // vote > 0: for turning
+      for (const Link& l : links[r])
+        if (turn[l.to] >= 0) {
+          vote += (turn[l.to] == 0 ? 1 : -1) * (l.opposite - l.same);
+          evidence += l.opposite + l.same;
+        }
+      turn[r] = vote >= kMinTurnVote && 2 * vote >= evidence ? 1 : 0;
+      for (const Link& l : links[r])
+        if (turn[l.to] < 0) heap.push({l.same + l.opposite, l.to});
+    }
+  }
+  long turned = 0;
+  for (int i = 0; i < n; ++i)
+    if (turn[region[i]] == 1) {
+      normals[i] = -normals[i];
+      ++turned;
+    }
+  return turned;
 }
 
 namespace {
@@ -753,7 +958,8 @@ bool capturePoissonOutput() { return g_capture_poisson.load(); }
 
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
                                      CloudSurfaceReport* report_out, int threads,
-                                     const std::string& what) {
+                                     const std::string& what,
+                                     std::vector<Eigen::Vector3d>* turned_normals) {
   CloudSurfaceReport local_report;
   CloudSurfaceReport& R = report_out ? *report_out : local_report;
   R = CloudSurfaceReport();
@@ -766,9 +972,26 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   const Eigen::Vector3d origin = boxCentre(input.points);
   const bool given = input.hasNormals();
 
-  // Everything runs in a frame centred on the cloud: float keeps the digits there.
+  // Given normals turned where a patch disagrees, before the voxel grid averages them (across
+  // a patch's rim into nearly tangent normals).
   auto t0 = std::chrono::steady_clock::now();
-  Cloud::Ptr cloud = centredCloud(input.points, given ? &input.normals : nullptr, origin);
+  std::vector<Eigen::Vector3d> repaired;
+  if (given && P.repair_given_normals) {
+    repaired = input.normals;
+    R.given_normals_turned =
+        repairGivenNormals(input.points, repaired, P.orientation_neighbours, threads);
+  }
+  const double seconds_repair = secondsSince(t0);
+  // Everything runs in a frame centred on the cloud: float keeps the digits there.
+  t0 = std::chrono::steady_clock::now();
+  Cloud::Ptr cloud = centredCloud(
+      input.points, given ? (R.given_normals_turned > 0 ? &repaired : &input.normals) : nullptr,
+      origin);
+  if (turned_normals) turned_normals->clear();
+  if (turned_normals && R.given_normals_turned > 0)
+    turned_normals->swap(repaired);
+  else
+    std::vector<Eigen::Vector3d>().swap(repaired);
   cleanUp(cloud, P, diag, given, threads, R);
   if (static_cast<long>(cloud->size()) < kMinCloudPoints)
     throw Error(what + ": only " + std::to_string(cloud->size()) +
@@ -792,7 +1015,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     tree = std::make_unique<KdTree3f>((*cloud)[0].data, cloud->size(),
                                       sizeof(pcl::PointNormal) / sizeof(float));
   }
-  R.seconds_normals = secondsSince(t0);
+  R.seconds_normals = secondsSince(t0) + seconds_repair;
 
   // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
   t0 = std::chrono::steady_clock::now();

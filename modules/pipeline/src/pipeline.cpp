@@ -184,7 +184,10 @@ CloudPipelineResult runCloudPipeline(
     const std::function<void(const PipelineResult::Timing&)>& on_stage,
     const std::function<void(const std::string&, double)>& progress) {
   CloudPipelineResult out;
-  out.surface = reconstructCloudSurface(cloud, P.cloud, &out.cloud, P.threads);
+  out.surface = reconstructCloudSurface(cloud, P.cloud, &out.cloud, P.threads, "point cloud",
+                                        &out.turned_normals);
+  const std::vector<Eigen::Vector3d>& given_normals =
+      out.turned_normals.empty() ? cloud.normals : out.turned_normals;
   const CloudSurfaceReport& c = out.cloud;
   struct rusage usage;
   ::getrusage(RUSAGE_SELF, &usage);
@@ -200,7 +203,8 @@ CloudPipelineResult runCloudPipeline(
        c.normals_estimated ? "estimated from " + std::to_string(c.normal_neighbours) +
                                  " neighbours, " + std::to_string(c.normals_flipped) +
                                  " flipped, " + std::to_string(c.orientation_parts) + " part(s)"
-                           : std::string("given"),
+       : c.given_normals_turned > 0 ? "given, " + std::to_string(c.given_normals_turned) + " turned"
+                                    : std::string("given"),
        rss},
       {"surface reconstruction", c.seconds_surface,
        std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus) +
@@ -232,7 +236,7 @@ CloudPipelineResult runCloudPipeline(
           surface_normals.push_back(v >= 0 ? out.surface.normals[v] : Eigen::Vector3d::Zero());
       }
       out.cloud.cut_loops =
-          cutFusedLoops(g, cloud.points, cloud.hasNormals() ? cloud.normals : surface_normals,
+          cutFusedLoops(g, cloud.points, cloud.hasNormals() ? given_normals : surface_normals,
                         P.cloud.fused_loop_share, P.curve.tip_containment,
                         P.curve.min_branch_length * boundingBoxDiagonal(out.surface.vertices),
                         P.curve.branch_radius_factor, P.threads, &point_tree);

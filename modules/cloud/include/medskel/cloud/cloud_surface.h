@@ -68,6 +68,12 @@ struct CloudParameters {
   /// ... oriented consistently along a minimum spanning tree of the k-nearest-neighbour graph
   /// (Hoppe et al. 1992), then outward per connected part.
   int orientation_neighbours = 10;
+  /// Given normals are kept, but a patch of them turned inward (normals of merged views, or
+  /// oriented towards a viewpoint) lets Poisson's indicator leak: cavities, handles, a surface
+  /// cut open at its cube. A region of the points whose normals agree, which its neighbours on
+  /// the sheet and across creases contradict clearly, is turned (repairGivenNormals), before the
+  /// voxel grid. false = taken as they are.
+  bool repair_given_normals = true;
   /// Screened Poisson reconstruction (pcl::Poisson): octree depth (2^depth cells across the
   /// cloud's largest extent) and the minimum number of points per octree node.
   int poisson_depth = 7;
@@ -131,6 +137,7 @@ struct CloudParameters {
     v("normal_span", &P::normal_span, 0, 100, false);
     v("normal_breadth", &P::normal_breadth, 0, 1, false);
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
+    v("repair_given_normals", &P::repair_given_normals, 0, 1, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
     v("poisson_cell_noise", &P::poisson_cell_noise, 0, 100, false);
@@ -154,9 +161,10 @@ struct CloudSurfaceReport {
   long outliers_removed = 0;   ///< of those, confirmed by their neighbours' spacing
   long without_normal = 0;     ///< dropped: no normal could be estimated (degenerate neighbourhood)
   bool normals_estimated = false;
-  int normal_neighbours = 0;  ///< neighbourhood size of the estimated normals (0: given)
-  long normals_flipped = 0;   ///< estimated normals flipped by the orientation
-  int orientation_parts = 0;  ///< connected parts of the k-nearest-neighbour graph
+  int normal_neighbours = 0;      ///< neighbourhood size of the estimated normals (0: given)
+  long normals_flipped = 0;       ///< estimated normals flipped by the orientation
+  long given_normals_turned = 0;  ///< given normals turned by repair_given_normals
+  int orientation_parts = 0;      ///< connected parts of the k-nearest-neighbour graph
   long surface_vertices = 0, surface_faces = 0;
   int surface_components = 0, surface_genus = -1;
   long dropped_component_vertices = 0;  ///< in parts below min_component_fraction
@@ -232,6 +240,24 @@ long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>
 long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orientation_neighbours,
                              int threads, int* parts = nullptr);
 
+/** Given unit normals whose signs disagree over patches (a patch turned inward), turned back.
+ *  With d from a point i to its neighbour j (k-nearest-neighbour graph, orientation_neighbours)
+ *  and s = d . n / |d|: regions are the points joined by links whose normals agree clearly
+ *  (n_i . n_j > 0.5) along the sheet (|s_i|, |s_j| <= 0.15). Between regions, agreeing links
+ *  along the sheet (<= 0.3) say "same"; links whose normals disagree clearly (< -0.5) say
+ *  "opposite" when their offset |s_i - s_j| / 2 is at most 0.3 and the pair of regions' mean
+ *  offset within 0.1 of their mean length (on one sheet a turned normal's offset cancels;
+ *  across a solid or a gap thinner than the spacing it is the thickness, and the disagreement
+ *  is right); links at a crease (|n_i . n_j| <= 0.5, |s_i|, |s_j| >= 0.25) say same when s_i
+ *  and s_j have opposite signs (each end behind the other's tangent plane, or both in front),
+ *  opposite otherwise. From the largest region, its signs kept, the others are reached along
+ *  the most evidence first (a maximum spanning tree of the regions), each turned when its
+ *  evidence towards those already decided says so by at least 2 links net and 3 to 1.
+ *  Consistent normals are left as they are. Returns the normals turned. */
+long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
+                        std::vector<Eigen::Vector3d>& normals, int orientation_neighbours,
+                        int threads = 0);
+
 namespace detail {
 
 /** The repair step of estimateOrientedNormals (public for its tests). The spanning tree fixes
@@ -255,10 +281,12 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& normals, const std::vector<int
  *  file (consistent outward orientation, vertex normals). Works in a frame centred on the cloud,
  *  so a cloud in map coordinates gives the same surface as the same cloud at the origin; the
  *  result is in the cloud's coordinates (double). Throws medskel::Error naming `what` when
- *  nothing usable is left. */
+ *  nothing usable is left. `turned_normals` (optional) receives the given normals with the
+ *  patches repair_given_normals turned, left empty when it turned none. */
 TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameters& params,
                                      CloudSurfaceReport* report = nullptr, int threads = 0,
-                                     const std::string& what = "point cloud");
+                                     const std::string& what = "point cloud",
+                                     std::vector<Eigen::Vector3d>* turned_normals = nullptr);
 
 /** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
  *  the same coordinates) across gaps in the points, and returns how many gaps it closed. A

@@ -123,6 +123,9 @@ struct CloudPipelineResult {
    *  did not run). */
   std::vector<int> point_node;
   std::vector<int> point_vertex;  ///< per input point: its nearest surface vertex
+  /** The given normals as used: with the patches cloud.repair_given_normals turned (empty when
+   *  it turned none, or the cloud has no normals). */
+  std::vector<Eigen::Vector3d> turned_normals;
 };
 
 /** Runs the cloud steps, then stages 1..`last`. Throws medskel::Error (a cloud with fewer than
