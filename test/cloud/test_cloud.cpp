@@ -1202,6 +1202,49 @@ INSTANTIATE_TEST_SUITE_P(Shapes, FlippedPatchClouds,
                                   (std::get<1>(info.param) < 0.05 ? "_3pct" : "_6pct");
                          });
 
+// The same with noise of 0.5% of the diagonal on the positions (the normals exact but for the
+// patch): the repair's tangent-plane bounds grow with the noise across the sheet (measured
+// 2026-12-21, before they did: 387 to 676 of 900 turned, the torus's graph without its cycle,
+// the double torus's surface genus 9). Asserted: at least 98% of the patch turned, no other
+// normal, the surface's genus and the graph's cycles the shape's.
+class NoisyFlippedPatchClouds : public ::testing::TestWithParam<int> {};
+
+TEST_P(NoisyFlippedPatchClouds, AreTurnedBack) {
+  const Shape& shape = kShapes[GetParam()];
+  const TriangleMesh mesh = shape.make();
+  shapes::CloudSampling s = sampling(true, 0.005);
+  const PointSet exact = shapes::sampleCloud(mesh, s);
+  s.flip_fraction = 0.06;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  ASSERT_EQ(cloud.points.size(), exact.points.size());
+  long flipped = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    flipped += cloud.normals[i].dot(exact.normals[i]) < 0 ? 1 : 0;
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  long wrong = 0;  // turned normals that differ from the unflipped cloud's
+  ASSERT_EQ(run.turned_normals.size(), cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    wrong += run.turned_normals[i].dot(exact.normals[i]) < 0 ? 1 : 0;
+  std::printf(
+      "noisy flipped %-13s: %ld flipped, %ld turned, %ld left wrong; genus %d, cycles %d/%d\n",
+      shape.name, flipped, run.cloud.given_normals_turned, wrong, run.cloud.surface_genus,
+      g.cycles(), shape.genus);
+  EXPECT_GE(run.cloud.given_normals_turned, 0.98 * flipped);
+  EXPECT_LE(wrong, 0.02 * flipped);
+  EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, NoisyFlippedPatchClouds,
+                         ::testing::Range(0, int(std::size(kShapes))),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(kShapes[info.param].name);
+                         });
+
 // Normals that agree are left as they are by the repair: the five shapes' exact normals, and a
 // plate thinner than the point spacing (1 x 0.6 x 0.01 and x 0.005 half-axes, 15,000 points:
 // its two sides' normals disagree across it, back to back, and its rim's are at right angles to

@@ -39,6 +39,9 @@ constexpr double kSheetOffset = 0.3;
 // this x their distance off the other's tangent plane; agreeing links up to kSheetOffset say
 // "same" between regions.
 constexpr double kJoinSlope = 0.15;
+// repairGivenNormals: the tangent-plane bounds are at least this x the points' RMS offset from
+// their neighbours' tangent planes (noise).
+constexpr double kNoiseBound = 2.0;
 // ... and two regions whose links' offsets have a mean above this x their mean length lie on
 // two sheets (back to back, or face to face).
 constexpr double kSheetMeanOffset = 0.1;
@@ -409,6 +412,28 @@ long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
     return std::find(row, row + k, i) == row + k;
   };
   const auto& N = normals;
+  // The noise across the sheet: the median over the points of the RMS offset d . n_i of their
+  // neighbours whose normals agree clearly (the other side of a thin part, or a turned patch,
+  // left out). The tangent-plane bounds below are at least kNoiseBound x it.
+  double noise = 0;
+  {
+    std::vector<double> rms(n, 0.0);
+#pragma omp parallel for num_threads(threadCount(threads)) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      double sum = 0;
+      int count = 0;
+      for (int a = 0; a < k; ++a) {
+        const int j = nbr[static_cast<std::size_t>(i) * k + a];
+        if (j < 0 || j == i || !(N[i].dot(N[j]) > kClearAgreement)) continue;
+        const double o = (points[j] - points[i]).dot(N[i]);
+        sum += o * o;
+        ++count;
+      }
+      rms[i] = count > 0 ? std::sqrt(sum / count) : 0.0;
+    }
+    std::nth_element(rms.begin(), rms.begin() + n / 2, rms.end());
+    noise = kNoiseBound * rms[n / 2];
+  }
   // Regions: parts of the graph whose links agree clearly (n_i . n_j > 0.5: a nearly tangent
   // normal agrees a little with both sides of a patch) and run along the sheet (d . n_i and
   // d . n_j at most 0.15 |d|: across a part thinner than the spacing whose one side is turned,
@@ -420,7 +445,7 @@ long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
       const int j = nbr[static_cast<std::size_t>(i) * k + a];
       if (j < 0 || j == i || !(N[i].dot(N[j]) > kClearAgreement)) continue;
       const Eigen::Vector3d d = points[j] - points[i];
-      const double limit = kJoinSlope * d.norm();
+      const double limit = std::max(kJoinSlope * d.norm(), noise);
       if (std::abs(d.dot(N[i])) <= limit && std::abs(d.dot(N[j])) <= limit) {
         const int ri = findRoot(root, i), rj = findRoot(root, j);
         if (ri != rj) root[ri] = rj;
@@ -466,12 +491,12 @@ long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
       const double length = d.norm(), agree = N[i].dot(N[j]);
       if (!(length > 0)) continue;
       if (agree > kClearAgreement) {  // along a sheet, but less so than within a region
-        const double si = d.dot(N[i]) / length, sj = d.dot(N[j]) / length;
-        if (std::abs(si) <= kSheetOffset && std::abs(sj) <= kSheetOffset)
+        const double limit = std::max(kSheetOffset * length, noise);
+        if (std::abs(d.dot(N[i])) <= limit && std::abs(d.dot(N[j])) <= limit)
           ++between[std::minmax(region[i], region[j])].same;
       } else if (agree < -kClearAgreement) {
         const double offset = 0.5 * (d.dot(N[i]) - d.dot(N[j]));
-        if (std::abs(offset) > kSheetOffset * length) continue;
+        if (std::abs(offset) > std::max(kSheetOffset * length, noise)) continue;
         Between& b = between[std::minmax(region[i], region[j])];
         ++b.sheet;
         b.offset += offset;

@@ -250,7 +250,9 @@ long estimateOrientedNormals(PointSet& cloud, int normal_neighbours, int orienta
  *  across a solid or a gap thinner than the spacing it is the thickness, and the disagreement
  *  is right); links at a crease (|n_i . n_j| <= 0.5, |s_i|, |s_j| >= 0.25) say same when s_i
  *  and s_j have opposite signs (each end behind the other's tangent plane, or both in front),
- *  opposite otherwise. From the largest region, its signs kept, the others are reached along
+ *  opposite otherwise (the tangent-plane bounds at least twice the noise across the sheet: the
+ *  median RMS of d . n_i over the neighbours whose normals agree). From the largest region,
+ *  its signs kept, the others are reached along
  *  the most evidence first (a maximum spanning tree of the regions), each turned when its
  *  evidence towards those already decided says so by at least 2 links net and 3 to 1.
  *  Consistent normals are left as they are. Returns the normals turned. */
