@@ -48,6 +48,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   normal_breadth: 0.3         # ... doubled further while their breadth (second axis over radius) is below this: scan lines; 0 = off
   orientation_neighbours: 10  # ... oriented along a minimum spanning tree of this k-nearest graph, then outward
   repair_given_normals: true  # given normals: a region whose signs its neighbours on the sheet contradict clearly is turned back
+  use_given_normals: true     # false: a cloud's own normals are left out and estimated (too noisy to use)
   poisson_depth: 7            # Poisson reconstruction: octree depth (2^depth cells across the cloud)
   poisson_samples_per_node: 1.5  # ... minimum points per octree node (higher: smoother, for noisy clouds)
   poisson_cell_noise: 1.5     # ... octree cells at least this many times the noise (depth lowered until they are; 0 = off)

@@ -54,6 +54,9 @@ int main(int argc, char** argv) {
           "cloud: turn the normals of this share of the points, a patch round the one of "
           "largest x, around (normals that disagree)",
           "0"},
+         {"normal-noise", "DEG",
+          "cloud: tilt each normal by Gaussian noise of this many degrees (an estimate's error)",
+          "0"},
          {"offset", "X,Y,Z", "cloud: translate by this vector (map frames)", "0,0,0"},
          {"seed", "N", "random seed (a cloud's samples, a mesh's --noise)", "1"},
          {"raw", "", "double_torus: the marching-tetrahedra triangles as they come (no relaxation)",
@@ -124,6 +127,9 @@ int main(int argc, char** argv) {
       cs.flip_fraction = args.getDouble("flip");
       if (!(cs.flip_fraction >= 0 && cs.flip_fraction <= 1))
         throw tools::UsageError("--flip must be in [0, 1]");
+      cs.normal_noise = args.getDouble("normal-noise");
+      if (!(cs.normal_noise >= 0 && cs.normal_noise <= 90))
+        throw tools::UsageError("--normal-noise must be in [0, 90]");
       cs.seed = static_cast<unsigned>(args.getInt("seed"));
       const std::string offset = args.get("offset");
       if (std::sscanf(offset.c_str(), "%lf,%lf,%lf", &cs.offset.x(), &cs.offset.y(),

@@ -1245,6 +1245,174 @@ INSTANTIATE_TEST_SUITE_P(Shapes, NoisyFlippedPatchClouds,
                            return std::string(kShapes[info.param].name);
                          });
 
+// Given normals with an estimate's error (each tilted by Gaussian noise of 10, 20 or 30 degrees
+// per coordinate: RMS tilts of about 14, 28 and 40 degrees) and a 6% patch of them turned
+// around. At 10 and 20 degrees the repair turns the patch back (measured 2026-12-21: 900 to 919
+// turned, 0 to 33 of the 15,000 normals left wrong, single points) and turns at most 0.5% of the
+// points of the same clouds without a patch; the surfaces' genus and the graphs' cycles are
+// right. At 30 degrees the regions of agreeing normals fall apart (181 to 1,085 turned, up to
+// 1,085 left wrong, three of the five surfaces of genus 7 to 10): such normals are for
+// cloud.use_given_normals false, which estimates them and gets every genus right.
+class NoisyNormalPatchClouds : public ::testing::TestWithParam<std::tuple<int, double>> {};
+
+TEST_P(NoisyNormalPatchClouds, AreTurnedBackOrLeftOut) {
+  const auto [si, degrees] = GetParam();
+  const Shape& shape = kShapes[si];
+  const TriangleMesh mesh = shape.make();
+  shapes::CloudSampling s = sampling(true);
+  s.normal_noise = degrees;
+  const PointSet noisy = shapes::sampleCloud(mesh, s);  // the patch's normals not turned
+  s.flip_fraction = 0.06;
+  const PointSet cloud = shapes::sampleCloud(mesh, s);
+  ASSERT_EQ(cloud.points.size(), noisy.points.size());
+  long flipped = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    flipped += cloud.normals[i].dot(noisy.normals[i]) < 0 ? 1 : 0;
+  ASSERT_EQ(flipped, static_cast<long>(0.06 * cloud.points.size()));
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  params.cloud.use_given_normals = degrees < 25;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const auto& used = run.turned_normals.empty() ? cloud.normals : run.turned_normals;
+  long wrong = 0;  // normals as used that differ from the unflipped noisy cloud's
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    wrong += used[i].dot(noisy.normals[i]) < 0 ? 1 : 0;
+  std::vector<Eigen::Vector3d> alone = noisy.normals;
+  const long turned_alone = repairGivenNormals(noisy.points, alone, 10);
+  std::printf(
+      "noisy normals %-13s %2.0f deg%s: %ld flipped, %ld turned (%ld without the patch), %ld "
+      "left wrong; genus %d, cycles %d/%d, comps %d\n",
+      shape.name, degrees, params.cloud.use_given_normals ? "" : " (left out)", flipped,
+      run.cloud.given_normals_turned, turned_alone, wrong, run.cloud.surface_genus, g.cycles(),
+      shape.genus, g.components());
+  EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  if (params.cloud.use_given_normals) {
+    EXPECT_GE(run.cloud.given_normals_turned, 0.98 * flipped);
+    EXPECT_LE(wrong, 0.05 * flipped);
+    EXPECT_LE(turned_alone, 0.005 * cloud.points.size());
+    EXPECT_FALSE(run.cloud.normals_estimated);
+  } else {
+    EXPECT_TRUE(run.cloud.normals_estimated);
+    EXPECT_EQ(run.cloud.given_normals_turned, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, NoisyNormalPatchClouds,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                                            ::testing::Values(10.0, 20.0, 30.0)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, double>>& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
+                                  std::to_string(int(std::get<1>(info.param))) + "deg";
+                         });
+
+// Given normals inverted as a whole (all pointing in: a scanner's normals turned towards a
+// viewpoint inside the object, PCL's default of the origin). Poisson's indicator only changes
+// sign, so the surface is right, but the normals say inside for outside to the steps that use
+// them (cutFusedLoops cut the torus's loop: 0 cycles, measured 2026-12-21 before this check).
+// Every point's normal is turned back to the exact one, alone and with a 6% patch that agreed
+// with the exact normals (the repair turns it to agree with the rest first), and the surface is
+// made again from them: the graph is the exact-normals cloud's, node for node (from the
+// inverted normals' own surface, measured before it was made again: 0.002 to 0.018 of the
+// diagonal from it, the box's 0.13).
+class InvertedNormalClouds : public ::testing::TestWithParam<std::tuple<int, bool>> {};
+
+TEST_P(InvertedNormalClouds, AreTurnedOutward) {
+  const auto [si, patch] = GetParam();
+  const Shape& shape = kShapes[si];
+  const TriangleMesh mesh = shape.make();
+  const double diag = boundingBoxDiagonal(mesh.vertices);
+  shapes::CloudSampling s = sampling(true);
+  const PointSet exact = shapes::sampleCloud(mesh, s);
+  if (patch) s.flip_fraction = 0.06;
+  PointSet cloud = shapes::sampleCloud(mesh, s);
+  for (auto& n : cloud.normals) n = -n;
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CloudPipelineResult reference = runCloudPipeline(exact, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const auto a = densifySkeleton(g, 0.002 * diag),
+             b = densifySkeleton(reference.result.curve_skeleton, 0.002 * diag);
+  const double to_exact = std::max(directedDistance(a, b), directedDistance(b, a)) / diag;
+  bool warned = false;
+  for (const auto& w : run.result.warnings)
+    warned |= w.find("pointed into the reconstructed surface") != std::string::npos;
+  std::printf(
+      "inverted %-13s%s: %ld turned, %ld inverted; genus %d, cycles %d/%d, to the exact "
+      "normals' graph %.4f\n",
+      shape.name, patch ? " with a patch" : "", run.cloud.given_normals_turned,
+      run.cloud.given_normals_inverted, run.cloud.surface_genus, g.cycles(), shape.genus, to_exact);
+  EXPECT_EQ(run.cloud.given_normals_inverted, static_cast<long>(cloud.points.size()));
+  EXPECT_EQ(run.turned_normals, exact.normals);
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(run.cloud.surface_genus, shape.genus);
+  EXPECT_EQ(g.cycles(), shape.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_EQ(g.nodes, reference.result.curve_skeleton.nodes);  // the surface made again
+  EXPECT_EQ(run.point_vertex, reference.point_vertex);
+  EXPECT_EQ(to_exact, 0.0);
+  EXPECT_EQ(reference.cloud.given_normals_inverted, 0);
+  EXPECT_TRUE(reference.turned_normals.empty());
+  EXPECT_EQ(run.point_vertex.size(), cloud.points.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, InvertedNormalClouds,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kShapes))),
+                                            ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<std::tuple<int, bool>>& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) +
+                                  (std::get<1>(info.param) ? "_with_patch" : "");
+                         });
+
+// Per part: a scan of a torus whose normals point in and a capsule whose normals point out
+// turns the torus's points only; one side of an ellipsoid (a single view) keeps its exact
+// normals, and has them turned back when they are inverted.
+TEST(InvertedNormalClouds, OnlyTheInvertedPartIsTurned) {
+  TriangleMesh torus = shapes::torus(1.0, 0.3, 96, 32),
+               capsule = shapes::capsule(0.3, 1.0, 64, 16, 32);
+  for (auto& v : capsule.vertices) v += Eigen::Vector3d(3.5, 0, 0);
+  PointSet cloud = shapes::sampleCloud(torus, sampling(true));
+  const long torus_points = static_cast<long>(cloud.points.size());
+  for (auto& n : cloud.normals) n = -n;
+  shapes::CloudSampling s = sampling(true);
+  s.seed = 12;
+  const PointSet c = shapes::sampleCloud(capsule, s);
+  cloud.points.insert(cloud.points.end(), c.points.begin(), c.points.end());
+  cloud.normals.insert(cloud.normals.end(), c.normals.begin(), c.normals.end());
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth + 1;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  std::printf("torus in, capsule out: %ld inverted of %ld torus points; cycles %d, comps %d\n",
+              run.cloud.given_normals_inverted, torus_points, run.result.curve_skeleton.cycles(),
+              run.result.curve_skeleton.components());
+  EXPECT_EQ(run.cloud.given_normals_inverted, torus_points);
+  ASSERT_EQ(run.turned_normals.size(), cloud.points.size());
+  for (long i = 0; i < static_cast<long>(cloud.points.size()); ++i)
+    ASSERT_EQ(run.turned_normals[i],
+              i < torus_points ? Eigen::Vector3d(-cloud.normals[i]) : cloud.normals[i])
+        << i;
+  EXPECT_EQ(run.result.curve_skeleton.cycles(), 1);
+  EXPECT_EQ(run.result.curve_skeleton.components(), 2);
+
+  PointSet half;
+  const PointSet all = shapes::sampleCloud(shapes::ellipsoid(2, 1.2, 0.6, 4), sampling(true));
+  for (std::size_t i = 0; i < all.points.size(); ++i)
+    if (all.points[i].z() > 0.1) {
+      half.points.push_back(all.points[i]);
+      half.normals.push_back(all.normals[i]);
+    }
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult one_side = runCloudPipeline(half, params);
+  EXPECT_FALSE(one_side.cloud.encloses_volume);
+  EXPECT_EQ(one_side.cloud.given_normals_inverted, 0);
+  for (auto& n : half.normals) n = -n;
+  const CloudPipelineResult one_side_inverted = runCloudPipeline(half, params);
+  EXPECT_EQ(one_side_inverted.cloud.given_normals_inverted, static_cast<long>(half.points.size()));
+}
+
 // Normals that agree are left as they are by the repair: the five shapes' exact normals, and a
 // plate thinner than the point spacing (1 x 0.6 x 0.01 and x 0.005 half-axes, 15,000 points:
 // its two sides' normals disagree across it, back to back, and its rim's are at right angles to

@@ -135,6 +135,7 @@ std::string RunReport::toJson() const {
       << ", \"without_normal\": " << k.without_normal
       << ", \"normals_flipped\": " << k.normals_flipped
       << ", \"given_normals_turned\": " << k.given_normals_turned
+      << ", \"given_normals_inverted\": " << k.given_normals_inverted
       << ", \"orientation_parts\": " << k.orientation_parts << ", \"noise\": " << num(k.noise)
       << ", \"surface\": " << jsonString(k.surface)
       << ", \"surface_vertices\": " << k.surface_vertices
@@ -322,6 +323,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.without_normal = k["without_normal"].as<long>(0);
       c.normals_flipped = k["normals_flipped"].as<long>(0);
       c.given_normals_turned = k["given_normals_turned"].as<long>(0);
+      c.given_normals_inverted = k["given_normals_inverted"].as<long>(0);
       c.orientation_parts = k["orientation_parts"].as<int>(0);
       c.noise = k["noise"].as<double>(0);
       c.surface = k["surface"].as<std::string>("");

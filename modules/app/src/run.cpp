@@ -359,7 +359,10 @@ class ItemRun {
       char text[160];
       std::snprintf(text, sizeof text, "%ld points, %ld non-finite dropped, normals %s",
                     cloud_read_.points_read, cloud_read_.non_finite_dropped,
-                    cloud_read_.normals_given ? "given" : "to estimate");
+                    !cloud_read_.normals_given ? "to estimate"
+                    : config_.params.cloud.use_given_normals
+                        ? "given"
+                        : "given, left out (cloud.use_given_normals)");
       say("load", t_load.seconds(), text);
     } else {
       say("load", t_load.seconds(), cleaning_.toString());
@@ -429,8 +432,9 @@ class ItemRun {
       if (is_cloud_) {
         // Every input point with its normal (given, with the patches the repair turned, or the
         // surface's at its nearest vertex) and its skeleton node.
-        if (!cloud_run_.turned_normals.empty()) cloud_.normals = cloud_run_.turned_normals;
-        if (!cloud_.hasNormals()) {
+        if (!cloud_run_.turned_normals.empty())
+          cloud_.normals = std::move(cloud_run_.turned_normals);
+        if (!cloud_.hasNormals() || !config_.params.cloud.use_given_normals) {
           cloud_.normals.resize(cloud_.points.size());
           for (std::size_t i = 0; i < cloud_.points.size(); ++i) {
             const int v = cloud_run_.point_vertex[i];
@@ -502,7 +506,7 @@ class ItemRun {
     k.format = cloud_read_.format;
     k.points_read = cloud_read_.points_read;
     k.non_finite_dropped = cloud_read_.non_finite_dropped;
-    k.normals_given = cloud_read_.normals_given;
+    k.normals_given = cloud_read_.normals_given && config_.params.cloud.use_given_normals;
     k.points = c.points;
     k.after_voxel_grid = c.after_voxel_grid;
     k.outliers_proposed = c.outliers_proposed;
@@ -510,6 +514,7 @@ class ItemRun {
     k.without_normal = c.without_normal;
     k.normals_flipped = c.normals_flipped;
     k.given_normals_turned = c.given_normals_turned;
+    k.given_normals_inverted = c.given_normals_inverted;
     k.orientation_parts = c.orientation_parts;
     k.normal_neighbours = c.normal_neighbours;
     k.surface = "poisson depth " + std::to_string(c.poisson_depth);

@@ -429,10 +429,15 @@ long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
         sum += o * o;
         ++count;
       }
-      rms[i] = count > 0 ? std::sqrt(sum / count) : 0.0;
+      rms[i] = count > 0 ? std::sqrt(sum / count) : -1.0;  // -1: no neighbour agrees
     }
-    std::nth_element(rms.begin(), rms.begin() + n / 2, rms.end());
-    noise = kNoiseBound * rms[n / 2];
+    // The median over the points with an agreeing neighbour (a point without one says nothing
+    // of the noise; counted as 0 it lowered the bound).
+    rms.erase(std::remove(rms.begin(), rms.end(), -1.0), rms.end());
+    if (!rms.empty()) {
+      std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+      noise = kNoiseBound * rms[rms.size() / 2];
+    }
   }
   // Regions: parts of the graph whose links agree clearly (n_i . n_j > 0.5: a nearly tangent
   // normal agrees a little with both sides of a patch) and run along the sheet (d . n_i and
@@ -501,7 +506,7 @@ long repairGivenNormals(const std::vector<Eigen::Vector3d>& points,
         ++b.sheet;
         b.offset += offset;
         b.length += length;
-      } else if (std::abs(agree) <= kClearAgreement) {
+      } else if (std::abs(agree) <= kClearAgreement) {  // a crease (false only for NaN)
         const double si = d.dot(N[i]) / length, sj = d.dot(N[j]) / length;
         if (std::abs(si) < kCreaseSlope || std::abs(sj) < kCreaseSlope) continue;
         Between& b = between[std::minmax(region[i], region[j])];
@@ -981,10 +986,34 @@ CloudScale estimateCloudScale(const std::vector<Eigen::Vector3d>& points, const 
 void setCapturePoissonOutput(bool capture) { g_capture_poisson.store(capture); }
 bool capturePoissonOutput() { return g_capture_poisson.load(); }
 
+namespace {
+// Per component of `surface` (labels `label`, `parts` of them): whether the points whose
+// nearest vertex lies on it (`point_vertex`) have normals pointing into it (n . the vertex
+// normal < 0) at least twice as often as out of it. All zero when the sizes do not match.
+std::vector<char> invertedParts(const TriangleMesh& surface, const std::vector<int>& label,
+                                int parts, const std::vector<int>& point_vertex,
+                                const std::vector<Eigen::Vector3d>& normals) {
+  std::vector<char> turn(parts, 0);
+  if (point_vertex.size() != normals.size() || surface.normals.size() != surface.vertices.size())
+    return turn;
+  std::vector<long> in(parts, 0), out(parts, 0);
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    const int v = point_vertex[i];
+    if (v < 0) continue;
+    const double d = normals[i].dot(surface.normals[v]);
+    if (d < 0) ++in[label[v]];
+    if (d > 0) ++out[label[v]];
+  }
+  for (int c = 0; c < parts; ++c) turn[c] = in[c] > 0 && in[c] >= 2 * out[c];
+  return turn;
+}
+}  // namespace
+
 TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameters& P,
                                      CloudSurfaceReport* report_out, int threads,
                                      const std::string& what,
-                                     std::vector<Eigen::Vector3d>* turned_normals) {
+                                     std::vector<Eigen::Vector3d>* turned_normals,
+                                     std::vector<int>* point_vertex) {
   CloudSurfaceReport local_report;
   CloudSurfaceReport& R = report_out ? *report_out : local_report;
   R = CloudSurfaceReport();
@@ -995,7 +1024,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   const double diag = boundingBoxDiagonal(input.points);
   if (!(diag > 0) || !std::isfinite(diag)) throw Error(what + ": the points have no extent");
   const Eigen::Vector3d origin = boxCentre(input.points);
-  const bool given = input.hasNormals();
+  const bool given = input.hasNormals() && P.use_given_normals;
 
   // Given normals turned where a patch disagrees, before the voxel grid averages them (across
   // a patch's rim into nearly tangent normals).
@@ -1013,10 +1042,8 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
       input.points, given ? (R.given_normals_turned > 0 ? &repaired : &input.normals) : nullptr,
       origin);
   if (turned_normals) turned_normals->clear();
-  if (turned_normals && R.given_normals_turned > 0)
-    turned_normals->swap(repaired);
-  else
-    std::vector<Eigen::Vector3d>().swap(repaired);
+  if (point_vertex) point_vertex->clear();
+  if (R.given_normals_turned == 0) std::vector<Eigen::Vector3d>().swap(repaired);
   cleanUp(cloud, P, diag, given, threads, R);
   if (static_cast<long>(cloud->size()) < kMinCloudPoints)
     throw Error(what + ": only " + std::to_string(cloud->size()) +
@@ -1042,95 +1069,165 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   }
   R.seconds_normals = secondsSince(t0) + seconds_repair;
 
-  // Surface: Poisson, the parts worth keeping, cleaned like a mesh file.
-  t0 = std::chrono::steady_clock::now();
-  R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
-  // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
-  // A surface cut open at Poisson's cube that the cleaning does not close (a hole larger than
-  // mesh.max_hole_perimeter) is made again in a cube twice as large, one level deeper (the
-  // same cells), up to poisson_cube_doublings times.
-  const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
-    TriangleMesh m;
-    into.poisson_cube_doublings = 0;
-    long messages = 0;  // the surface kept's
-    for (double scale = kPoissonScale;; scale *= 2, ++into.poisson_cube_doublings) {
-      const int d = depth + into.poisson_cube_doublings;
-      messages = 0;
-      m = poissonSurface(cloud, P, d, scale, origin, messages);
-      const bool cut = cutOpenByCube(m, *cloud, origin, scale, d);
-      cleaning = MeshCleaningReport();
-      if (!m.faces.empty()) {
-        dropSpuriousParts(
-            m, *tree, origin,
-            static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
-            P.unsupported_part_ratio, threads, into);
-        cleanMesh(m, cleaning, what + " (reconstructed surface)");
+  // Surface: Poisson, the parts worth keeping, cleaned like a mesh file. Given normals that
+  // point into it as a whole (Poisson's surface is then the same up to rounding: its indicator
+  // changes sign, and the cleaning turns its faces outward) are turned on the parts where they
+  // do, and the surface is made again from them (the result is that of the normals turned).
+  TriangleMesh mesh;
+  std::vector<int> nearest, inverted;
+  const std::size_t warnings_before = R.warnings.size();
+  const long messages_before = R.poisson_messages;
+  for (int pass = 0;; ++pass) {
+    t0 = std::chrono::steady_clock::now();
+    R.warnings.resize(warnings_before);
+    R.poisson_messages = messages_before;
+    R.encloses_volume = true;
+    R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
+    // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
+    // A surface cut open at Poisson's cube that the cleaning does not close (a hole larger than
+    // mesh.max_hole_perimeter) is made again in a cube twice as large, one level deeper (the
+    // same cells), up to poisson_cube_doublings times.
+    const auto surfaceAt = [&](int depth, CloudSurfaceReport& into, MeshCleaningReport& cleaning) {
+      TriangleMesh m;
+      into.poisson_cube_doublings = 0;
+      long messages = 0;  // the surface kept's
+      for (double scale = kPoissonScale;; scale *= 2, ++into.poisson_cube_doublings) {
+        const int d = depth + into.poisson_cube_doublings;
+        messages = 0;
+        m = poissonSurface(cloud, P, d, scale, origin, messages);
+        const bool cut = cutOpenByCube(m, *cloud, origin, scale, d);
+        cleaning = MeshCleaningReport();
+        if (!m.faces.empty()) {
+          dropSpuriousParts(
+              m, *tree, origin,
+              static_cast<long>(std::ceil(P.min_component_fraction * m.vertices.size())),
+              P.unsupported_part_ratio, threads, into);
+          cleanMesh(m, cleaning, what + " (reconstructed surface)");
+        }
+        into.poisson_cut_open = cut && computeStatistics(m).boundary_edges > 0;
+        if (!into.poisson_cut_open || into.poisson_cube_doublings >= P.poisson_cube_doublings)
+          break;
       }
-      into.poisson_cut_open = cut && computeStatistics(m).boundary_edges > 0;
-      if (!into.poisson_cut_open || into.poisson_cube_doublings >= P.poisson_cube_doublings) break;
-    }
-    R.poisson_messages += messages;
-    return m;
-  };
-  MeshCleaningReport cleaning;
-  TriangleMesh mesh = surfaceAt(R.poisson_depth, R, cleaning);
-  if (mesh.faces.empty()) throw Error(what + ": the surface reconstruction produced no triangles");
-  if (R.poisson_cube_doublings > 0) {
-    char text[400];
-    std::snprintf(text, sizeof text,
-                  "the reconstructed surface ran out to the faces of Poisson's cube and was cut "
-                  "open there, a hole the cleaning does not fill (normals that disagree let it "
-                  "leak); made again in a cube %d x as large at depth %d%s",
-                  1 << R.poisson_cube_doublings, R.poisson_depth + R.poisson_cube_doublings,
-                  R.poisson_cut_open ? ", still cut open" : ", closed");
-    R.warnings.push_back(text);
-  }
-  for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
-  const MeshStatistics stats = computeStatistics(mesh);
-  R.surface_vertices = stats.vertices;
-  R.surface_faces = stats.faces;
-  R.surface_components = stats.components;
-  R.surface_genus = stats.genus;
-  if (P.genus_check && R.poisson_depth > 4) {
-    CloudSurfaceReport coarse_report;
-    MeshCleaningReport coarse_cleaning;
-    const TriangleMesh coarse = surfaceAt(R.poisson_depth - 1, coarse_report, coarse_cleaning);
-    const MeshStatistics coarse_stats = computeStatistics(coarse);
-    R.check_depth = R.poisson_depth - 1;
-    R.check_genus = coarse_stats.genus;
-    R.check_components = coarse_stats.components;
-    if (R.check_genus != R.surface_genus || R.check_components != R.surface_components) {
+      R.poisson_messages += messages;
+      return m;
+    };
+    MeshCleaningReport cleaning;
+    mesh = surfaceAt(R.poisson_depth, R, cleaning);
+    if (mesh.faces.empty())
+      throw Error(what + ": the surface reconstruction produced no triangles");
+    if (R.poisson_cube_doublings > 0) {
       char text[400];
       std::snprintf(text, sizeof text,
-                    "the reconstructed surface's topology depends on the Poisson depth (depth %d: "
-                    "genus %d, %d part(s); depth %d: genus %d, %d part(s)): parts closer than a "
-                    "cell, thinner than one, or sampled too sparsely; the graph's cycles and "
-                    "components follow depth %d's surface",
-                    R.poisson_depth, R.surface_genus, R.surface_components, R.check_depth,
-                    R.check_genus, R.check_components, R.poisson_depth);
+                    "the reconstructed surface ran out to the faces of Poisson's cube and was cut "
+                    "open there, a hole the cleaning does not fill (normals that disagree let it "
+                    "leak); made again in a cube %d x as large at depth %d%s",
+                    1 << R.poisson_cube_doublings, R.poisson_depth + R.poisson_cube_doublings,
+                    R.poisson_cut_open ? ", still cut open" : ", closed");
       R.warnings.push_back(text);
     }
-  }
-  R.seconds_surface = secondsSince(t0);
-  if (R.poisson_messages > 0)
-    R.warnings.push_back("PCL's Poisson reported " + std::to_string(R.poisson_messages) +
-                         " marching-cubes edge(s) it could not pair (its messages were "
-                         "captured); a hole this leaves is filled like a mesh file's, up to "
-                         "mesh.max_hole_perimeter");
+    for (const auto& w : cleaning.warnings) R.warnings.push_back("reconstructed surface: " + w);
+    const MeshStatistics stats = computeStatistics(mesh);
+    R.surface_vertices = stats.vertices;
+    R.surface_faces = stats.faces;
+    R.surface_components = stats.components;
+    R.surface_genus = stats.genus;
+    if (P.genus_check && R.poisson_depth > 4) {
+      CloudSurfaceReport coarse_report;
+      MeshCleaningReport coarse_cleaning;
+      const TriangleMesh coarse = surfaceAt(R.poisson_depth - 1, coarse_report, coarse_cleaning);
+      const MeshStatistics coarse_stats = computeStatistics(coarse);
+      R.check_depth = R.poisson_depth - 1;
+      R.check_genus = coarse_stats.genus;
+      R.check_components = coarse_stats.components;
+      if (R.check_genus != R.surface_genus || R.check_components != R.surface_components) {
+        char text[400];
+        std::snprintf(
+            text, sizeof text,
+            "the reconstructed surface's topology depends on the Poisson depth (depth %d: "
+            "genus %d, %d part(s); depth %d: genus %d, %d part(s)): parts closer than a "
+            "cell, thinner than one, or sampled too sparsely; the graph's cycles and "
+            "components follow depth %d's surface",
+            R.poisson_depth, R.surface_genus, R.surface_components, R.check_depth, R.check_genus,
+            R.check_components, R.poisson_depth);
+        R.warnings.push_back(text);
+      }
+    }
+    R.seconds_surface += secondsSince(t0);
+    if (R.poisson_messages > 0)
+      R.warnings.push_back("PCL's Poisson reported " + std::to_string(R.poisson_messages) +
+                           " marching-cubes edge(s) it could not pair (its messages were "
+                           "captured); a hole this leaves is filled like a mesh file's, up to "
+                           "mesh.max_hole_perimeter");
 
-  R.uncovered_fraction =
-      uncoveredFraction(mesh, *tree, P.coverage_distance * diag, origin, threads);
-  if (R.uncovered_fraction > P.max_uncovered) {
-    R.encloses_volume = false;
+    R.uncovered_fraction =
+        uncoveredFraction(mesh, *tree, P.coverage_distance * diag, origin, threads);
+    if (R.uncovered_fraction > P.max_uncovered) {
+      R.encloses_volume = false;
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "the cloud does not enclose a volume: %.0f%% of the reconstructed surface lies "
+                    "farther than %g of the diagonal from every point (one side of an object, or a "
+                    "flat patch?); the skeleton is that of the closed surface Poisson completed",
+                    100 * R.uncovered_fraction, P.coverage_distance);
+      R.warnings.push_back(text);
+    }
+    if (!given) break;
+    const auto t_inverted = std::chrono::steady_clock::now();
+    nearest = nearestVertices(mesh, input.points);
+    if (pass > 0) {
+      R.seconds_normals += secondsSince(t_inverted);
+      break;
+    }
+    int parts = 0;
+    const std::vector<int> label = vertexComponents(mesh, &parts);
+    const std::vector<char> turn = invertedParts(
+        mesh, label, parts, nearest, R.given_normals_turned > 0 ? repaired : input.normals);
+    inverted.clear();
+    for (std::size_t i = 0; i < nearest.size(); ++i)
+      if (nearest[i] >= 0 && turn[label[nearest[i]]]) inverted.push_back(static_cast<int>(i));
+    if (inverted.empty()) {
+      R.seconds_normals += secondsSince(t_inverted);
+      break;
+    }
+    // The cleaned points' normals on those parts turned (the voxel grid's averages of the
+    // turned normals are the turned averages).
+    std::vector<Eigen::Vector3d> cleaned(cloud->size());
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      cleaned[i] = (*cloud)[i].getVector3fMap().cast<double>() + origin;
+    const std::vector<int> cleaned_vertex = nearestVertices(mesh, cleaned);
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (cleaned_vertex[i] >= 0 && turn[label[cleaned_vertex[i]]])
+        (*cloud)[i].getNormalVector3fMap() = -(*cloud)[i].getNormalVector3fMap();
+    R.seconds_normals += secondsSince(t_inverted);
+  }
+  R.given_normals_inverted = static_cast<long>(inverted.size());
+  if (!inverted.empty()) {
     char text[320];
     std::snprintf(text, sizeof text,
-                  "the cloud does not enclose a volume: %.0f%% of the reconstructed surface lies "
-                  "farther than %g of the diagonal from every point (one side of an object, or a "
-                  "flat patch?); the skeleton is that of the closed surface Poisson completed",
-                  100 * R.uncovered_fraction, P.coverage_distance);
+                  "the given normals of %ld of the %ld points pointed into the reconstructed "
+                  "surface (a part whose normals are inverted as a whole); they were turned and "
+                  "the surface made again",
+                  R.given_normals_inverted, R.points);
     R.warnings.push_back(text);
+    if (repaired.empty()) repaired = input.normals;
+    for (int i : inverted) repaired[i] = -repaired[i];
   }
+  if (turned_normals && (R.given_normals_turned > 0 || !inverted.empty()))
+    turned_normals->swap(repaired);
+  if (point_vertex) point_vertex->swap(nearest);
   return mesh;
+}
+
+std::vector<int> invertedNormalPoints(const TriangleMesh& surface,
+                                      const std::vector<int>& point_vertex,
+                                      const std::vector<Eigen::Vector3d>& normals) {
+  int parts = 0;
+  const std::vector<int> label = vertexComponents(surface, &parts);
+  const std::vector<char> turn = invertedParts(surface, label, parts, point_vertex, normals);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < point_vertex.size(); ++i)
+    if (point_vertex[i] >= 0 && turn[label[point_vertex[i]]]) out.push_back(static_cast<int>(i));
+  return out;
 }
 
 long dropUnsupportedParts(TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& points,

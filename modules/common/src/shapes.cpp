@@ -555,6 +555,15 @@ PointSet sampleCloud(const TriangleMesh& mesh, const CloudSampling& s) {
       }
     out = std::move(kept);
   }
+  if (s.normal_noise > 0 && !out.normals.empty()) {
+    // A generator of its own, so that the positions of a cloud do not depend on it.
+    std::mt19937_64 tilt_rng(s.seed * 2654435761ull + 17u);
+    std::normal_distribution<double> T(0, s.normal_noise * kDegree);
+    for (auto& n : out.normals) {
+      const Eigen::Vector3d t = n + Eigen::Vector3d(T(tilt_rng), T(tilt_rng), T(tilt_rng));
+      if (t.norm() > 1e-12) n = t.normalized();
+    }
+  }
   if (s.flip_fraction > 0 && !out.points.empty()) {
     const std::size_t n = out.points.size();
     const std::size_t count = std::min(n, static_cast<std::size_t>(s.flip_fraction * n));

@@ -185,7 +185,7 @@ CloudPipelineResult runCloudPipeline(
     const std::function<void(const std::string&, double)>& progress) {
   CloudPipelineResult out;
   out.surface = reconstructCloudSurface(cloud, P.cloud, &out.cloud, P.threads, "point cloud",
-                                        &out.turned_normals);
+                                        &out.turned_normals, &out.point_vertex);
   const std::vector<Eigen::Vector3d>& given_normals =
       out.turned_normals.empty() ? cloud.normals : out.turned_normals;
   const CloudSurfaceReport& c = out.cloud;
@@ -200,11 +200,17 @@ CloudPipelineResult runCloudPipeline(
            noiseText(c.noise) + " x diagonal",
        rss},
       {"cloud normals", c.seconds_normals,
-       c.normals_estimated ? "estimated from " + std::to_string(c.normal_neighbours) +
-                                 " neighbours, " + std::to_string(c.normals_flipped) +
-                                 " flipped, " + std::to_string(c.orientation_parts) + " part(s)"
-       : c.given_normals_turned > 0 ? "given, " + std::to_string(c.given_normals_turned) + " turned"
-                                    : std::string("given"),
+       c.normals_estimated
+           ? "estimated from " + std::to_string(c.normal_neighbours) + " neighbours, " +
+                 std::to_string(c.normals_flipped) + " flipped, " +
+                 std::to_string(c.orientation_parts) + " part(s)"
+           : "given" +
+                 (c.given_normals_turned > 0
+                      ? ", " + std::to_string(c.given_normals_turned) + " turned"
+                      : std::string()) +
+                 (c.given_normals_inverted > 0
+                      ? ", " + std::to_string(c.given_normals_inverted) + " inverted"
+                      : std::string()),
        rss},
       {"surface reconstruction", c.seconds_surface,
        std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus) +
@@ -228,15 +234,17 @@ CloudPipelineResult runCloudPipeline(
     // normals' signs err on sheets thinner than the spacing; the surface is oriented as a
     // whole).
     if (P.cloud.fused_loop_share > 0 && g.cycles() > 0) {
-      out.point_vertex = nearestVertices(out.surface, cloud.points);
+      if (out.point_vertex.size() != cloud.points.size())
+        out.point_vertex = nearestVertices(out.surface, cloud.points);
       std::vector<Eigen::Vector3d> surface_normals;
-      if (!cloud.hasNormals()) {
+      const bool given = cloud.hasNormals() && P.cloud.use_given_normals;
+      if (!given) {
         surface_normals.reserve(cloud.points.size());
         for (int v : out.point_vertex)
           surface_normals.push_back(v >= 0 ? out.surface.normals[v] : Eigen::Vector3d::Zero());
       }
       out.cloud.cut_loops =
-          cutFusedLoops(g, cloud.points, cloud.hasNormals() ? given_normals : surface_normals,
+          cutFusedLoops(g, cloud.points, given ? given_normals : surface_normals,
                         P.cloud.fused_loop_share, P.curve.tip_containment,
                         P.curve.min_branch_length * boundingBoxDiagonal(out.surface.vertices),
                         P.curve.branch_radius_factor, P.threads, &point_tree);

@@ -37,7 +37,7 @@ struct RunReport {
     std::string format;
     long points_read = 0, non_finite_dropped = 0, points = 0, after_voxel_grid = 0;
     long outliers_proposed = 0, outliers_removed = 0, without_normal = 0, normals_flipped = 0;
-    long given_normals_turned = 0;
+    long given_normals_turned = 0, given_normals_inverted = 0;
     bool normals_given = false, encloses_volume = true;
     int orientation_parts = 0;
     int normal_neighbours = 0;  ///< k of the estimated normals (0: given)

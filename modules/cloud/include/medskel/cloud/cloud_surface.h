@@ -74,6 +74,10 @@ struct CloudParameters {
   /// the sheet and across creases contradict clearly, is turned (repairGivenNormals), before the
   /// voxel grid. false = taken as they are.
   bool repair_given_normals = true;
+  /// false: a cloud's own normals are left out and estimated as for a cloud without them (normals
+  /// too noisy for the repair: tilted by Gaussian noise of 30 degrees per coordinate, a patch of
+  /// them turned, three of the five generated shapes' surfaces had genus 7 to 10).
+  bool use_given_normals = true;
   /// Screened Poisson reconstruction (pcl::Poisson): octree depth (2^depth cells across the
   /// cloud's largest extent) and the minimum number of points per octree node.
   int poisson_depth = 7;
@@ -138,6 +142,7 @@ struct CloudParameters {
     v("normal_breadth", &P::normal_breadth, 0, 1, false);
     v("orientation_neighbours", &P::orientation_neighbours, 2, 1000, false);
     v("repair_given_normals", &P::repair_given_normals, 0, 1, false);
+    v("use_given_normals", &P::use_given_normals, 0, 1, false);
     v("poisson_depth", &P::poisson_depth, 4, 12, false);
     v("poisson_samples_per_node", &P::poisson_samples_per_node, 0, 100, true);
     v("poisson_cell_noise", &P::poisson_cell_noise, 0, 100, false);
@@ -164,7 +169,10 @@ struct CloudSurfaceReport {
   int normal_neighbours = 0;      ///< neighbourhood size of the estimated normals (0: given)
   long normals_flipped = 0;       ///< estimated normals flipped by the orientation
   long given_normals_turned = 0;  ///< given normals turned by repair_given_normals
-  int orientation_parts = 0;      ///< connected parts of the k-nearest-neighbour graph
+  /// Given normals turned because they pointed into the reconstructed surface as a whole (a part
+  /// whose normals are all inverted; see reconstructCloudSurface).
+  long given_normals_inverted = 0;
+  int orientation_parts = 0;  ///< connected parts of the k-nearest-neighbour graph
   long surface_vertices = 0, surface_faces = 0;
   int surface_components = 0, surface_genus = -1;
   long dropped_component_vertices = 0;  ///< in parts below min_component_fraction
@@ -283,12 +291,32 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& normals, const std::vector<int
  *  file (consistent outward orientation, vertex normals). Works in a frame centred on the cloud,
  *  so a cloud in map coordinates gives the same surface as the same cloud at the origin; the
  *  result is in the cloud's coordinates (double). Throws medskel::Error naming `what` when
- *  nothing usable is left. `turned_normals` (optional) receives the given normals with the
- *  patches repair_given_normals turned, left empty when it turned none. */
+ *  nothing usable is left.
+ *  Given normals: the patches repair_given_normals finds are turned before the surface is made;
+ *  after it, the points are mapped to their nearest surface vertex, and on each part of the
+ *  surface (oriented outward by its signed volume) whose points' normals point into it (n . the
+ *  vertex normal < 0) at least twice as often as out of it, all of those points' normals are
+ *  turned (given_normals_inverted; a warning), and the surface is made again from the cleaned
+ *  points with those turned: Poisson's indicator only changes sign, so a cloud whose normals
+ *  are inverted as a whole gives the surface up to rounding, but normals that say inside for
+ *  outside. `turned_normals` (optional) receives the given normals with all
+ *  these turns, left empty when there were none; `point_vertex` (optional) each point's nearest
+ *  surface vertex when the normals were given (nearestVertices), else left empty. */
 TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameters& params,
                                      CloudSurfaceReport* report = nullptr, int threads = 0,
                                      const std::string& what = "point cloud",
-                                     std::vector<Eigen::Vector3d>* turned_normals = nullptr);
+                                     std::vector<Eigen::Vector3d>* turned_normals = nullptr,
+                                     std::vector<int>* point_vertex = nullptr);
+
+/** Per point, whether its normal is to be turned because it belongs to a part of `surface`
+ *  (outward-oriented, with vertex normals) whose points' normals point into it: on each
+ *  component of the surface, the points whose nearest vertex (`point_vertex`) lies on it are
+ *  counted by the sign of n . the vertex normal, and the component's points are all marked when
+ *  those pointing in are at least twice those pointing out. Returns the marked points,
+ *  ascending (empty: none). */
+std::vector<int> invertedNormalPoints(const TriangleMesh& surface,
+                                      const std::vector<int>& point_vertex,
+                                      const std::vector<Eigen::Vector3d>& normals);
 
 /** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
  *  the same coordinates) across gaps in the points, and returns how many gaps it closed. A

@@ -99,6 +99,11 @@ struct CloudSampling {
   /// Normals that disagree over a patch (a scanner's or a merge's): the normals of this share
   /// of the points, the ones nearest the sample of largest x, turned around. 0 = off.
   double flip_fraction = 0;
+  /// Normals tilted at random, as an estimate's are: each is n + g, normalised, with g Gaussian
+  /// of standard deviation this many degrees (in radians) per coordinate (the tilt's RMS angle
+  /// is about 1.4 x it; 0 = off), before a patch is turned (flip_fraction); from a generator of
+  /// its own, seeded by `seed`, so that nothing else depends on it.
+  double normal_noise = 0;
   /// Positions rounded to multiples of this before the offset (0: not rounded); on a fine
   /// enough grid the offset adds exactly (fixed-point coordinates).
   double grid = 0;

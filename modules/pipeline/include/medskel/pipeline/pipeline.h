@@ -123,8 +123,9 @@ struct CloudPipelineResult {
    *  did not run). */
   std::vector<int> point_node;
   std::vector<int> point_vertex;  ///< per input point: its nearest surface vertex
-  /** The given normals as used: with the patches cloud.repair_given_normals turned (empty when
-   *  it turned none, or the cloud has no normals). */
+  /** The given normals as used: with the patches cloud.repair_given_normals turned and the
+   *  parts whose normals pointed into the surface turned (empty when none was turned, or the
+   *  cloud has no normals). */
   std::vector<Eigen::Vector3d> turned_normals;
 };
 
