@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <random>
 
 #include "medskel/cloud/cloud_surface.h"
 #include "medskel/common/curve_skeleton.h"
@@ -373,6 +374,35 @@ TEST(CloudCoverage, OneSidedCloudIsFlaggedButSkeletonised) {
   EXPECT_TRUE(warned);
   EXPECT_GT(run.result.curve_skeleton.nodes.size(), 0u);
   // A closed cloud is not flagged: the exact variants above assert encloses_volume.
+}
+
+// A flat patch (8,000 points uniform on a square, z = 0): Poisson's sheet through it cannot
+// close, runs out to its cube and stays cut open there. The run says the cloud does not
+// enclose a volume and still gives a graph (at the default depth 7, from the few balls that fit
+// under the sheet's folds; at depth 6 none fits and the run stops with the surface skeleton's
+// error, "a component of the surface has no valid skeleton point"); the patch's given normals,
+// up or down, are left as they are (an open surface has no inside to tell them by).
+TEST(CloudCoverage, FlatPatchIsFlaggedAndItsNormalsKept) {
+  PointSet patch;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int i = 0; i < 8000; ++i) patch.points.emplace_back(U(rng), U(rng), 0);
+  for (int normals : {0, -1}) {
+    PointSet cloud = patch;
+    if (normals) cloud.normals.assign(cloud.points.size(), Eigen::Vector3d(0, 0, normals));
+    PipelineParameters params;  // depth 7
+    const CloudPipelineResult run = runCloudPipeline(cloud, params);
+    bool warned = false;
+    for (const auto& w : run.result.warnings)
+      warned |= w.find("does not enclose a volume: the surface reconstructed from it stays open") !=
+                std::string::npos;
+    EXPECT_FALSE(run.cloud.encloses_volume) << normals;
+    EXPECT_TRUE(warned) << normals;
+    EXPECT_EQ(run.cloud.given_normals_inverted, 0) << normals;
+    EXPECT_TRUE(run.turned_normals.empty()) << normals;
+    EXPECT_GT(run.result.curve_skeleton.nodes.size(), 0u) << normals;
+    EXPECT_EQ(run.point_node.size(), cloud.points.size());
+  }
 }
 
 TEST(CloudCoverage, TooFewPointsOrNoExtentAreRefused) {
@@ -1250,7 +1280,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, NoisyFlippedPatchClouds,
 // around. At 10 and 20 degrees the repair turns the patch back (measured 2026-12-21: 900 to 919
 // turned, 0 to 33 of the 15,000 normals left wrong, single points) and turns at most 0.5% of the
 // points of the same clouds without a patch; the surfaces' genus and the graphs' cycles are
-// right. At 30 degrees the regions of agreeing normals fall apart (181 to 1,085 turned, up to
+// right. At 30 degrees the regions of agreeing normals fall apart (181 to 1,057 turned, 221 to
 // 1,085 left wrong, three of the five surfaces of genus 7 to 10): such normals are for
 // cloud.use_given_normals false, which estimates them and gets every genus right.
 class NoisyNormalPatchClouds : public ::testing::TestWithParam<std::tuple<int, double>> {};

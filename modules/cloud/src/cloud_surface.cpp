@@ -989,13 +989,29 @@ bool capturePoissonOutput() { return g_capture_poisson.load(); }
 namespace {
 // Per component of `surface` (labels `label`, `parts` of them): whether the points whose
 // nearest vertex lies on it (`point_vertex`) have normals pointing into it (n . the vertex
-// normal < 0) at least twice as often as out of it. All zero when the sizes do not match.
+// normal < 0) at least twice as often as out of it. Only closed components count (an open
+// one, such as Poisson's sheet through a flat patch, has no inside: its orientation is the
+// rounding's). All zero when the sizes do not match.
 std::vector<char> invertedParts(const TriangleMesh& surface, const std::vector<int>& label,
                                 int parts, const std::vector<int>& point_vertex,
                                 const std::vector<Eigen::Vector3d>& normals) {
   std::vector<char> turn(parts, 0);
   if (point_vertex.size() != normals.size() || surface.normals.size() != surface.vertices.size())
     return turn;
+  std::vector<char> open(parts, 0);  // a component with an edge of one face
+  {
+    std::vector<std::pair<int, int>> edges;
+    edges.reserve(3 * surface.faces.size());
+    for (const auto& f : surface.faces)
+      for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(f[k], f[(k + 1) % 3]));
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      if (j - i == 1) open[label[edges[i].first]] = 1;
+      i = j;
+    }
+  }
   std::vector<long> in(parts, 0), out(parts, 0);
   for (std::size_t i = 0; i < normals.size(); ++i) {
     const int v = point_vertex[i];
@@ -1004,7 +1020,7 @@ std::vector<char> invertedParts(const TriangleMesh& surface, const std::vector<i
     if (d < 0) ++in[label[v]];
     if (d > 0) ++out[label[v]];
   }
-  for (int c = 0; c < parts; ++c) turn[c] = in[c] > 0 && in[c] >= 2 * out[c];
+  for (int c = 0; c < parts; ++c) turn[c] = !open[c] && in[c] > 0 && in[c] >= 2 * out[c];
   return turn;
 }
 }  // namespace
@@ -1169,6 +1185,16 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
                     "farther than %g of the diagonal from every point (one side of an object, or a "
                     "flat patch?); the skeleton is that of the closed surface Poisson completed",
                     100 * R.uncovered_fraction, P.coverage_distance);
+      R.warnings.push_back(text);
+    }
+    if (R.encloses_volume && stats.boundary_edges > 0) {
+      R.encloses_volume = false;
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "the cloud does not enclose a volume: the surface reconstructed from it stays "
+                    "open (%ld boundary edges; a flat patch, or an open sheet?); the skeleton is "
+                    "that of the open surface, a best effort",
+                    static_cast<long>(stats.boundary_edges));
       R.warnings.push_back(text);
     }
     if (!given) break;

@@ -105,7 +105,8 @@ struct CloudParameters {
   double unsupported_part_ratio = 3.0;
   /// Coverage check: the share of the surface's vertices farther than `coverage_distance` from
   /// every point; above `max_uncovered` the cloud does not enclose a volume (one side of an
-  /// object, a flat patch) and the result is a best effort, with a warning.
+  /// object) and the result is a best effort, with a warning; so too when the surface stays
+  /// open (a flat patch: Poisson's sheet through it runs out to its cube).
   double coverage_distance = 0.02;
   double max_uncovered = 0.25;
   /// The advection's curve.noise_ratio on a cloud's surface: a scan's noise survives Poisson as
@@ -187,7 +188,7 @@ struct CloudSurfaceReport {
   /// genus_check: the surface one depth lower (check_depth 0: not made), its genus and parts.
   int check_depth = 0, check_genus = -1, check_components = 0;
   double uncovered_fraction = 0;  ///< surface vertices far from every point
-  bool encloses_volume = true;
+  bool encloses_volume = true;    ///< false: too much of the surface uncovered, or it is open
   double seconds_cleanup = 0, seconds_normals = 0, seconds_surface = 0;
   /// Lines PCL's Poisson printed to standard output while captured (setCapturePoissonOutput;
   /// marching-cubes edges it could not pair), both depths of the genus check included.
@@ -293,8 +294,8 @@ long repairTreeCuts(std::vector<Eigen::Vector3d>& normals, const std::vector<int
  *  result is in the cloud's coordinates (double). Throws medskel::Error naming `what` when
  *  nothing usable is left.
  *  Given normals: the patches repair_given_normals finds are turned before the surface is made;
- *  after it, the points are mapped to their nearest surface vertex, and on each part of the
- *  surface (oriented outward by its signed volume) whose points' normals point into it (n . the
+ *  after it, the points are mapped to their nearest surface vertex, and on each closed part of
+ *  the surface (oriented outward by its signed volume) whose points' normals point into it (n . the
  *  vertex normal < 0) at least twice as often as out of it, all of those points' normals are
  *  turned (given_normals_inverted; a warning), and the surface is made again from the cleaned
  *  points with those turned: Poisson's indicator only changes sign, so a cloud whose normals
@@ -310,9 +311,10 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
 
 /** Per point, whether its normal is to be turned because it belongs to a part of `surface`
  *  (outward-oriented, with vertex normals) whose points' normals point into it: on each
- *  component of the surface, the points whose nearest vertex (`point_vertex`) lies on it are
- *  counted by the sign of n . the vertex normal, and the component's points are all marked when
- *  those pointing in are at least twice those pointing out. Returns the marked points,
+ *  closed component of the surface (an open one has no inside), the points whose nearest vertex
+ *  (`point_vertex`) lies on it are counted by the sign of n . the vertex normal, and the
+ *  component's points are all marked when those pointing in are at least twice those pointing
+ *  out. Returns the marked points,
  *  ascending (empty: none). */
 std::vector<int> invertedNormalPoints(const TriangleMesh& surface,
                                       const std::vector<int>& point_vertex,
