@@ -1093,7 +1093,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   std::vector<int> nearest, inverted;
   const std::size_t warnings_before = R.warnings.size();
   const long messages_before = R.poisson_messages;
-  for (int pass = 0;; ++pass) {
+  const auto makeSurface = [&] {  // the surface, its report fields and warnings
     t0 = std::chrono::steady_clock::now();
     R.warnings.resize(warnings_before);
     R.poisson_messages = messages_before;
@@ -1197,33 +1197,32 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
                     static_cast<long>(stats.boundary_edges));
       R.warnings.push_back(text);
     }
-    if (!given) break;
-    const auto t_inverted = std::chrono::steady_clock::now();
+  };
+  makeSurface();
+  if (given) {
+    auto t_inverted = std::chrono::steady_clock::now();
     nearest = nearestVertices(mesh, input.points);
-    if (pass > 0) {
-      R.seconds_normals += secondsSince(t_inverted);
-      break;
-    }
     int parts = 0;
     const std::vector<int> label = vertexComponents(mesh, &parts);
     const std::vector<char> turn = invertedParts(
         mesh, label, parts, nearest, R.given_normals_turned > 0 ? repaired : input.normals);
-    inverted.clear();
     for (std::size_t i = 0; i < nearest.size(); ++i)
       if (nearest[i] >= 0 && turn[label[nearest[i]]]) inverted.push_back(static_cast<int>(i));
-    if (inverted.empty()) {
+    if (!inverted.empty()) {
+      // The cleaned points' normals on those parts turned (the voxel grid's averages of the
+      // turned normals are the turned averages), and the surface made again from them.
+      std::vector<Eigen::Vector3d> cleaned(cloud->size());
+      for (std::size_t i = 0; i < cloud->size(); ++i)
+        cleaned[i] = (*cloud)[i].getVector3fMap().cast<double>() + origin;
+      const std::vector<int> cleaned_vertex = nearestVertices(mesh, cleaned);
+      for (std::size_t i = 0; i < cloud->size(); ++i)
+        if (cleaned_vertex[i] >= 0 && turn[label[cleaned_vertex[i]]])
+          (*cloud)[i].getNormalVector3fMap() = -(*cloud)[i].getNormalVector3fMap();
       R.seconds_normals += secondsSince(t_inverted);
-      break;
+      makeSurface();
+      t_inverted = std::chrono::steady_clock::now();
+      nearest = nearestVertices(mesh, input.points);
     }
-    // The cleaned points' normals on those parts turned (the voxel grid's averages of the
-    // turned normals are the turned averages).
-    std::vector<Eigen::Vector3d> cleaned(cloud->size());
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      cleaned[i] = (*cloud)[i].getVector3fMap().cast<double>() + origin;
-    const std::vector<int> cleaned_vertex = nearestVertices(mesh, cleaned);
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      if (cleaned_vertex[i] >= 0 && turn[label[cleaned_vertex[i]]])
-        (*cloud)[i].getNormalVector3fMap() = -(*cloud)[i].getNormalVector3fMap();
     R.seconds_normals += secondsSince(t_inverted);
   }
   R.given_normals_inverted = static_cast<long>(inverted.size());
