@@ -41,6 +41,56 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
   # clouds, the torus's two and the two-part scan; of the noisy-normal ones, the torus's at 20
   # degrees (the repair) and the box's at 30 (the normals left out); the flat patch (10 s, at
   # depth 7) runs the coverage check's code the one-sided cloud runs.
-  EXCLUDE=(-E "CloudVariants.SkeletonMatchesTheMeshs/double_torus_(no_normals|noise|uneven_density|holes|far_away)|NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus|SharedMeshClouds.KeepTheMeshsTopology/(fertility|armadillo)|DenseNoisyClouds.KeepTheirTopology|LatticeClouds|ScanLineClouds.KeepTheirTopology/(double_torus|ellipsoid|box|capsule|torus_3)|CutLimbClouds.AreBridged/r(6_seed[34567]|8)|FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]|FusedPartsClouds.LoopsAreCut/(gap10_no_normals|gap25|gap40)|PoissonCubeClouds|Determinism.EveryModeIsIdenticalForAnyThreadCountAndRun|double_torus_stray_points|FarAway.SharedMeshesGiveTheTranslatedSkeleton|/FlippedPatchClouds.AreTurnedBack/(torus_6pct|double_torus|ellipsoid|box_3pct|capsule)|NoisyFlippedPatchClouds.AreTurnedBack/(double_torus|ellipsoid|box|capsule)|InvertedNormalClouds.AreTurnedOutward/(double_torus|ellipsoid|box|capsule)|NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/(torus_(10|30)|double_torus|ellipsoid|box_(10|20)|capsule)|CloudCoverage.FlatPatchIsFlaggedAndItsNormalsKept")
+  # CMake's regular expressions take at most nine parenthesised groups: the names are listed
+  # whole, joined by "|".
+  SKIP=(
+    "CloudVariants.SkeletonMatchesTheMeshs/double_torus_no_normals"
+    "CloudVariants.SkeletonMatchesTheMeshs/double_torus_noise"
+    "CloudVariants.SkeletonMatchesTheMeshs/double_torus_uneven_density"
+    "CloudVariants.SkeletonMatchesTheMeshs/double_torus_holes"
+    "CloudVariants.SkeletonMatchesTheMeshs/double_torus_far_away"
+    "NoisyMeshes.SkeletonMatchesTheCleanMeshs/double_torus"
+    "SharedMeshClouds.KeepTheMeshsTopology/fertility"
+    "SharedMeshClouds.KeepTheMeshsTopology/armadillo"
+    "DenseNoisyClouds.KeepTheirTopology"
+    "LatticeClouds"
+    "ScanLineClouds.KeepTheirTopology/double_torus"
+    "ScanLineClouds.KeepTheirTopology/ellipsoid"
+    "ScanLineClouds.KeepTheirTopology/box"
+    "ScanLineClouds.KeepTheirTopology/capsule"
+    "ScanLineClouds.KeepTheirTopology/torus_3"
+    "CutLimbClouds.AreBridged/r6_seed[34567]"
+    "CutLimbClouds.AreBridged/r8"
+    "FrameVoidClouds.AreJoinedAtTheNode/seed[2-8]"
+    "FusedPartsClouds.LoopsAreCut/gap10_no_normals"
+    "FusedPartsClouds.LoopsAreCut/gap25"
+    "FusedPartsClouds.LoopsAreCut/gap40"
+    "PoissonCubeClouds"
+    "Determinism.EveryModeIsIdenticalForAnyThreadCountAndRun"
+    "double_torus_stray_points"
+    "FarAway.SharedMeshesGiveTheTranslatedSkeleton"
+    "/FlippedPatchClouds.AreTurnedBack/torus_6pct"
+    "/FlippedPatchClouds.AreTurnedBack/double_torus"
+    "/FlippedPatchClouds.AreTurnedBack/ellipsoid"
+    "/FlippedPatchClouds.AreTurnedBack/box_3pct"
+    "/FlippedPatchClouds.AreTurnedBack/capsule"
+    "NoisyFlippedPatchClouds.AreTurnedBack/double_torus"
+    "NoisyFlippedPatchClouds.AreTurnedBack/ellipsoid"
+    "NoisyFlippedPatchClouds.AreTurnedBack/box"
+    "NoisyFlippedPatchClouds.AreTurnedBack/capsule"
+    "InvertedNormalClouds.AreTurnedOutward/double_torus"
+    "InvertedNormalClouds.AreTurnedOutward/ellipsoid"
+    "InvertedNormalClouds.AreTurnedOutward/box"
+    "InvertedNormalClouds.AreTurnedOutward/capsule"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/torus_10"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/torus_30"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/double_torus"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/ellipsoid"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/box_10"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/box_20"
+    "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/capsule"
+    "CloudCoverage.FlatPatchIsFlaggedAndItsNormalsKept"
+  )
+  EXCLUDE=(-E "$(IFS='|'; echo "${SKIP[*]}")")
 fi
 ctest --output-on-failure -j "$JOBS" "${EXCLUDE[@]}" "$@"
