@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <random>
 
 #include "medskel/cloud/cloud_surface.h"
@@ -1441,6 +1443,59 @@ TEST(InvertedNormalClouds, OnlyTheInvertedPartIsTurned) {
   for (auto& n : half.normals) n = -n;
   const CloudPipelineResult one_side_inverted = runCloudPipeline(half, params);
   EXPECT_EQ(one_side_inverted.cloud.given_normals_inverted, static_cast<long>(half.points.size()));
+}
+
+// invertedNormalPoints on its own: two spheres (642 vertices each, the second moved by 3 along x),
+// the points their vertices (each its own nearest vertex). Normals pointing out: nothing
+// marked. The first sphere's normals pointing in: exactly its 642 points, ascending, and
+// vertex_turned marks its vertices only. Two thirds pointing in (the first sphere's, every
+// third normal left out): marked; one third: not (the rule: at least twice as many in as out).
+// An open surface (the first sphere without its faces above z = 0.5) is never marked: it has
+// no inside.
+TEST(InvertedNormalClouds, InvertedNormalPointsMarksWholeClosedParts) {
+  TriangleMesh two = shapes::sphere(1.0, 3);
+  const int n = static_cast<int>(two.vertices.size());
+  ASSERT_EQ(n, 642);
+  TriangleMesh second = two;
+  for (auto& v : second.vertices) v += Eigen::Vector3d(3, 0, 0);
+  for (const auto& v : second.vertices) two.vertices.push_back(v);
+  for (const auto& f : second.faces) two.faces.push_back({f[0] + n, f[1] + n, f[2] + n});
+  computeVertexNormals(two);  // the rule reads the surface's vertex normals
+  std::vector<int> self(two.vertices.size());
+  std::iota(self.begin(), self.end(), 0);
+  std::vector<Eigen::Vector3d> out(two.vertices.size());
+  for (int v = 0; v < 2 * n; ++v)
+    out[v] = (two.vertices[v] - Eigen::Vector3d(v < n ? 0 : 3, 0, 0)).normalized();
+  std::vector<char> turned;
+  EXPECT_TRUE(invertedNormalPoints(two, self, out, &turned).empty());
+  ASSERT_EQ(turned.size(), two.vertices.size());
+  EXPECT_EQ(std::count(turned.begin(), turned.end(), 1), 0);
+  std::vector<Eigen::Vector3d> in = out;
+  for (int v = 0; v < n; ++v) in[v] = -in[v];
+  const std::vector<int> marked = invertedNormalPoints(two, self, in, &turned);
+  ASSERT_EQ(static_cast<int>(marked.size()), n);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(marked[i], i);
+  for (int v = 0; v < 2 * n; ++v) ASSERT_EQ(turned[v], v < n ? 1 : 0) << v;
+  std::vector<Eigen::Vector3d> most = out, few = out;
+  for (int v = 0; v < n; ++v) {
+    if (v % 3 != 0) most[v] = -most[v];  // 428 in, 214 out: twice as many
+    if (v % 3 == 0) few[v] = -few[v];    // 214 in, 428 out
+  }
+  EXPECT_EQ(static_cast<int>(invertedNormalPoints(two, self, most).size()), n);
+  EXPECT_TRUE(invertedNormalPoints(two, self, few).empty());
+  TriangleMesh open = shapes::sphere(1.0, 3);
+  std::vector<Face> kept;
+  for (const auto& f : open.faces)
+    if (open.vertices[f[0]].z() < 0.5 && open.vertices[f[1]].z() < 0.5 &&
+        open.vertices[f[2]].z() < 0.5)
+      kept.push_back(f);
+  ASSERT_LT(kept.size(), open.faces.size());
+  open.faces.assign(kept.begin(), kept.end());
+  computeVertexNormals(open);
+  std::vector<int> self_open(open.vertices.size());
+  std::iota(self_open.begin(), self_open.end(), 0);
+  const std::vector<Eigen::Vector3d> open_in(in.begin(), in.begin() + n);
+  EXPECT_TRUE(invertedNormalPoints(open, self_open, open_in).empty());
 }
 
 // Normals that agree are left as they are by the repair: the five shapes' exact normals, and a

@@ -1177,37 +1177,32 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
     R.uncovered_fraction =
         uncoveredFraction(mesh, *tree, P.coverage_distance * diag, origin, threads);
-    if (R.uncovered_fraction > P.max_uncovered) {
-      R.encloses_volume = false;
-      char text[320];
-      std::snprintf(text, sizeof text,
-                    "the cloud does not enclose a volume: %.0f%% of the reconstructed surface lies "
-                    "farther than %g of the diagonal from every point (one side of an object, or a "
-                    "flat patch?); the skeleton is that of the closed surface Poisson completed",
+    // A cloud that does not enclose a volume: flagged once, with the first reason found.
+    char why[256] = "";
+    if (R.uncovered_fraction > P.max_uncovered)
+      std::snprintf(why, sizeof why,
+                    "%.0f%% of the reconstructed surface lies farther than %g of the diagonal from "
+                    "every point (one side of an object, or a flat patch?); the skeleton is that "
+                    "of the closed surface Poisson completed",
                     100 * R.uncovered_fraction, P.coverage_distance);
-      R.warnings.push_back(text);
-    }
-    if (R.encloses_volume && stats.boundary_edges > 0) {
-      R.encloses_volume = false;
-      char text[320];
-      std::snprintf(text, sizeof text,
-                    "the cloud does not enclose a volume: the surface reconstructed from it stays "
-                    "open (%ld boundary edges; a flat patch, or an open sheet?); the skeleton is "
-                    "that of the open surface, a best effort",
+    else if (stats.boundary_edges > 0)
+      std::snprintf(why, sizeof why,
+                    "the surface reconstructed from it stays open (%ld boundary edges; a flat "
+                    "patch, or an open sheet?); the skeleton is that of the open surface, a best "
+                    "effort",
                     static_cast<long>(stats.boundary_edges));
-      R.warnings.push_back(text);
+    if (why[0]) {
+      R.encloses_volume = false;
+      R.warnings.push_back(std::string("the cloud does not enclose a volume: ") + why);
     }
   };
   makeSurface();
   if (given) {
     auto t_inverted = std::chrono::steady_clock::now();
     nearest = nearestVertices(mesh, input.points);
-    int parts = 0;
-    const std::vector<int> label = vertexComponents(mesh, &parts);
-    const std::vector<char> turn = invertedParts(
-        mesh, label, parts, nearest, R.given_normals_turned > 0 ? repaired : input.normals);
-    for (std::size_t i = 0; i < nearest.size(); ++i)
-      if (nearest[i] >= 0 && turn[label[nearest[i]]]) inverted.push_back(static_cast<int>(i));
+    std::vector<char> turn;  // per surface vertex: on a part whose normals are turned
+    inverted = invertedNormalPoints(mesh, nearest,
+                                    R.given_normals_turned > 0 ? repaired : input.normals, &turn);
     if (!inverted.empty()) {
       // The cleaned points' normals on those parts turned (the voxel grid's averages of the
       // turned normals are the turned averages), and the surface made again from them.
@@ -1216,7 +1211,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
         cleaned[i] = (*cloud)[i].getVector3fMap().cast<double>() + origin;
       const std::vector<int> cleaned_vertex = nearestVertices(mesh, cleaned);
       for (std::size_t i = 0; i < cloud->size(); ++i)
-        if (cleaned_vertex[i] >= 0 && turn[label[cleaned_vertex[i]]])
+        if (cleaned_vertex[i] >= 0 && turn[cleaned_vertex[i]])
           (*cloud)[i].getNormalVector3fMap() = -(*cloud)[i].getNormalVector3fMap();
       R.seconds_normals += secondsSince(t_inverted);
       makeSurface();
@@ -1245,13 +1240,18 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
 std::vector<int> invertedNormalPoints(const TriangleMesh& surface,
                                       const std::vector<int>& point_vertex,
-                                      const std::vector<Eigen::Vector3d>& normals) {
+                                      const std::vector<Eigen::Vector3d>& normals,
+                                      std::vector<char>* vertex_turned) {
   int parts = 0;
   const std::vector<int> label = vertexComponents(surface, &parts);
   const std::vector<char> turn = invertedParts(surface, label, parts, point_vertex, normals);
   std::vector<int> out;
   for (std::size_t i = 0; i < point_vertex.size(); ++i)
     if (point_vertex[i] >= 0 && turn[label[point_vertex[i]]]) out.push_back(static_cast<int>(i));
+  if (vertex_turned) {
+    vertex_turned->assign(surface.vertices.size(), 0);
+    for (std::size_t v = 0; v < surface.vertices.size(); ++v) (*vertex_turned)[v] = turn[label[v]];
+  }
   return out;
 }
 

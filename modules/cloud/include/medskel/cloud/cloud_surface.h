@@ -314,11 +314,13 @@ TriangleMesh reconstructCloudSurface(const PointSet& cloud, const CloudParameter
  *  closed component of the surface (an open one has no inside), the points whose nearest vertex
  *  (`point_vertex`) lies on it are counted by the sign of n . the vertex normal, and the
  *  component's points are all marked when those pointing in are at least twice those pointing
- *  out. Returns the marked points,
- *  ascending (empty: none). */
+ *  out. Returns the marked points, ascending (empty: none); `vertex_turned` (optional)
+ *  receives, per surface vertex, whether its component's normals are to be turned.
+ *  reconstructCloudSurface calls it on the surface made from given normals. */
 std::vector<int> invertedNormalPoints(const TriangleMesh& surface,
                                       const std::vector<int>& point_vertex,
-                                      const std::vector<Eigen::Vector3d>& normals);
+                                      const std::vector<Eigen::Vector3d>& normals,
+                                      std::vector<char>* vertex_turned = nullptr);
 
 /** Joins the cut ends of `skeleton` (the graph of `surface`, reconstructed from `points`; all in
  *  the same coordinates) across gaps in the points, and returns how many gaps it closed. A
