@@ -61,6 +61,7 @@ cloud:                        # point clouds (.pcd, vertex-only .ply, .xyz): how
   noise_ratio: 0.3            # curve.noise_ratio on a cloud's surface (a scan's noise: its small balls do not steer); 0 = curve's
   bridge_gap: 4.0             # join two graph ends that Poisson capped where the points leave a limb out (a shadow across it), facing each other, at most this x their radii summed apart, and caps whose axes meet in such a void; 0 = off
   fused_loop_share: 0.9       # cut a graph loop where it passes outside the object: in front of the tangent planes of more than this share of its nearest points (two parts Poisson fused); 0 = off
+  open_shell_cells: 3.0       # a surface that stays open (a flat patch, a sheet): replaced by a closed shell this many Poisson cells to each side of the points; 0 = off
 mesh:                         # mesh files: how loading cleans them
   max_hole_perimeter: 0.1     # fill holes whose perimeter is at most this x diagonal; larger stay open (warning); 0 = none
 run:

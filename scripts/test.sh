@@ -90,6 +90,10 @@ if [ -n "${CMAKE_ARGS[*]:-}" ]; then
     "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/box_20"
     "NoisyNormalPatchClouds.AreTurnedBackOrLeftOut/capsule"
     "CloudCoverage.FlatPatchIsFlaggedAndItsNormalsKept"
+    "OpenSheetClouds.GiveTheMedialAxisOfTheSheet/square"
+    "OpenSheetClouds.GiveTheMedialAxisOfTheSheet/rectangle"
+    "OpenSheetClouds.GiveTheMedialAxisOfTheSheet/uneven_square"
+    "OpenSheetClouds.GiveTheMedialAxisOfTheSheet/noisy_square"
   )
   EXCLUDE=(-E "$(IFS='|'; echo "${SKIP[*]}")")
 fi

@@ -379,11 +379,10 @@ TEST(CloudCoverage, OneSidedCloudIsFlaggedButSkeletonised) {
 }
 
 // A flat patch (8,000 points uniform on a square, z = 0): Poisson's sheet through it cannot
-// close, runs out to its cube and stays cut open there. The run says the cloud does not
-// enclose a volume and still gives a graph (at the default depth 7, from the few balls that fit
-// under the sheet's folds; at depth 6 none fits and the run stops with the surface skeleton's
-// error, "a component of the surface has no valid skeleton point"); the patch's given normals,
-// up or down, are left as they are (an open surface has no inside to tell them by).
+// close, runs out to its cube and stays cut open there, and nearly no ball fits under it. The
+// run says the cloud does not enclose a volume, thickens the points into a closed shell and
+// gives that shell's skeleton; the patch's given normals, up or down, are left as they are (an
+// open surface has no inside to tell them by).
 TEST(CloudCoverage, FlatPatchIsFlaggedAndItsNormalsKept) {
   PointSet patch;
   std::mt19937_64 rng(3);
@@ -392,20 +391,118 @@ TEST(CloudCoverage, FlatPatchIsFlaggedAndItsNormalsKept) {
   for (int normals : {0, -1}) {
     PointSet cloud = patch;
     if (normals) cloud.normals.assign(cloud.points.size(), Eigen::Vector3d(0, 0, normals));
-    PipelineParameters params;  // depth 7
+    PipelineParameters params;
+    params.cloud.poisson_depth = kTestDepth;
     const CloudPipelineResult run = runCloudPipeline(cloud, params);
     bool warned = false;
     for (const auto& w : run.result.warnings)
       warned |= w.find("does not enclose a volume: the surface reconstructed from it stays open") !=
-                std::string::npos;
+                    std::string::npos &&
+                w.find("thickened into a closed shell") != std::string::npos;
     EXPECT_FALSE(run.cloud.encloses_volume) << normals;
     EXPECT_TRUE(warned) << normals;
+    EXPECT_GT(run.cloud.shell_half_thickness, 0) << normals;
     EXPECT_EQ(run.cloud.given_normals_inverted, 0) << normals;
     EXPECT_TRUE(run.turned_normals.empty()) << normals;
-    EXPECT_GT(run.result.curve_skeleton.nodes.size(), 0u) << normals;
     EXPECT_EQ(run.point_node.size(), cloud.points.size());
   }
+  // cloud.open_shell_cells 0: the open surface's own skeleton (at depth 7, where a few balls
+  // fit under the sheet's folds; at depth 6 none does).
+  PipelineParameters off;
+  off.cloud.open_shell_cells = 0;
+  const CloudPipelineResult run = runCloudPipeline(patch, off);
+  bool warned = false;
+  for (const auto& w : run.result.warnings)
+    warned |= w.find("the skeleton is that of the open surface") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(run.cloud.shell_half_thickness, 0);
+  EXPECT_FALSE(run.cloud.encloses_volume);
 }
+
+// Open sheets, the class: point clouds on flat regions (z = 0) that Poisson cannot close, each
+// thickened into a shell (cloud.open_shell_cells) whose skeleton is the region's medial axis.
+// Square [-1,1]^2: its two diagonals; 2 x 1 rectangle: the mid segment |x| <= 0.5 with two
+// branches to the corners at each end; the square with a round hole of radius 0.4: a loop
+// round the hole (genus 1, one cycle), no node inside it. Uniform, 8x denser on one half,
+// Gaussian noise of 0.5% of the diagonal. Asserted: flagged, the shell's genus and the graph's
+// cycles, one component, every node within the shell, and the medial axis (inset by 0.1 of its
+// reach, where the shell's rounded rim ends it) covered within 0.15.
+struct SheetCase {
+  const char* name;
+  double width, height, hole, dense, noise;
+  int genus;
+};
+class OpenSheetClouds : public ::testing::TestWithParam<SheetCase> {};
+
+TEST_P(OpenSheetClouds, GiveTheMedialAxisOfTheSheet) {
+  const SheetCase& c = GetParam();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1), U01(0, 1);
+  const double diag = std::hypot(2 * c.width, 2 * c.height);
+  std::normal_distribution<double> noise(0, c.noise * diag);
+  PointSet cloud;
+  while (cloud.points.size() < 8000) {
+    const Eigen::Vector3d p(c.width * U(rng), c.height * U(rng), 0);
+    if (p.head<2>().norm() < c.hole) continue;
+    if (c.dense > 1 && p.x() > 0 && U01(rng) > 1 / c.dense) continue;
+    cloud.points.push_back(
+        c.noise > 0 ? Eigen::Vector3d(p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))) : p);
+  }
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const double half = run.cloud.shell_half_thickness * boundingBoxDiagonal(cloud.points);
+  // The medial axis, inset: the square's diagonals, or the rectangle's segment and corner
+  // branches; the holed square's loop has no closed form (it is asserted by its cycle).
+  std::vector<Eigen::Vector3d> axis;
+  const double m = std::min(c.width, c.height), reach = 0.9;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = reach * k / 100.0;
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        if (c.hole == 0) axis.emplace_back(sx * (c.width - m + t * m), sy * t * m, 0);
+    if (c.hole == 0 && c.width > m) axis.emplace_back((c.width - m) * (2 * k / 100.0 - 1), 0, 0);
+  }
+  double off_shell = 0, in_hole = 1e9;
+  std::array<bool, 8> sectors{};  // eighths of the turn round the centre holding a node
+  for (const auto& n : g.nodes) {
+    off_shell = std::max({off_shell, std::abs(n.z()) - half, std::abs(n.x()) - c.width - half,
+                          std::abs(n.y()) - c.height - half});
+    in_hole = std::min(in_hole, n.head<2>().norm());
+    sectors[std::min(7, static_cast<int>(4 * (std::atan2(n.y(), n.x()) / M_PI + 1)))] = true;
+  }
+  const double covered = directedDistance(axis, densifySkeleton(g, 0.002 * diag));
+  double seconds = 0;
+  for (const auto& t : run.result.timings) seconds += t.seconds;
+  std::printf(
+      "open sheet %s: shell %.4f x diagonal each side, genus %d, %ld vertices; graph %zu nodes, "
+      "%d cycles, %d components; nodes past the shell %.3f, nearest the centre %.3f; medial "
+      "axis covered within %.3f; %d loops cut; %.1f s\n",
+      c.name, run.cloud.shell_half_thickness, run.cloud.surface_genus, run.cloud.surface_vertices,
+      g.nodes.size(), g.cycles(), g.components(), off_shell, in_hole, covered, run.cloud.cut_loops,
+      seconds);
+  EXPECT_FALSE(run.cloud.encloses_volume);
+  EXPECT_GT(run.cloud.shell_half_thickness, 0);
+  EXPECT_EQ(run.cloud.surface_components, 1);
+  EXPECT_EQ(run.cloud.surface_genus, c.genus);
+  EXPECT_EQ(g.cycles(), c.genus);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_LE(off_shell, 3 * c.noise * diag + 1e-9);
+  if (c.hole > 0) {  // the loop goes round the hole
+    EXPECT_GE(in_hole, c.hole - half);
+    EXPECT_EQ(std::count(sectors.begin(), sectors.end(), true), 8);
+  }
+  EXPECT_LE(covered, 0.15);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sheets, OpenSheetClouds,
+                         ::testing::Values(SheetCase{"square", 1, 1, 0, 1, 0, 0},
+                                           SheetCase{"rectangle", 1, 0.5, 0, 1, 0, 0},
+                                           SheetCase{"holed_square", 1, 1, 0.4, 1, 0, 1},
+                                           SheetCase{"uneven_square", 1, 1, 0, 8, 0, 0},
+                                           SheetCase{"noisy_square", 1, 1, 0, 1, 0.005, 0}),
+                         [](const auto& info) { return std::string(info.param.name); });
 
 TEST(CloudCoverage, TooFewPointsOrNoExtentAreRefused) {
   PointSet few;
@@ -1154,6 +1251,7 @@ TEST(CloudSurface, ASurfaceCutOpenAtPoissonsCubeIsMadeAgain) {
   const MeshStatistics closed =
       computeStatistics(reconstructCloudSurface(cloud, P, &closed_report));
   P.poisson_cube_doublings = 0;
+  P.open_shell_cells = 0;  // the open surface itself, not the shell that would replace it
   CloudSurfaceReport open_report;
   const MeshStatistics open = computeStatistics(reconstructCloudSurface(cloud, P, &open_report));
   std::printf("flipped patch: open %ld boundary edges; doubled %d time(s): %ld, genus %d\n",
@@ -1170,6 +1268,49 @@ TEST(CloudSurface, ASurfaceCutOpenAtPoissonsCubeIsMadeAgain) {
   for (const auto& w : closed_report.warnings)
     warned = warned || w.find("Poisson's cube") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+// A closed cloud whose surface stays open (the torus above, its 3% patch of turned normals taken
+// as given, Poisson's cube not doubled): the shell round its points has an outer and an inner
+// wall; the inner one is dropped, and the skeleton is that of the torus dilated by the shell's
+// thickness: one cycle on the core circle, its radius the tube's plus the thickness.
+TEST(CloudSurface, ALeakingClosedCloudGivesItsSurfaceDilated) {
+  shapes::CloudSampling s = sampling(true);
+  s.flip_fraction = 0.03;
+  const PointSet cloud = shapes::sampleCloud(shapes::torus(1.0, 0.3, 96, 32), s);
+  PipelineParameters params;
+  params.cloud.poisson_depth = kTestDepth;
+  params.cloud.repair_given_normals = false;
+  params.cloud.poisson_cube_doublings = 0;
+  const CloudPipelineResult run = runCloudPipeline(cloud, params);
+  const CurveSkeleton& g = run.result.curve_skeleton;
+  const double diag = boundingBoxDiagonal(cloud.points);
+  const double half = run.cloud.shell_half_thickness * diag;
+  bool warned = false;
+  for (const auto& w : run.result.warnings)
+    warned |= w.find("the shell's inner walls were dropped") != std::string::npos;
+  double off_circle = 0, radius_error = 0;
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    const Eigen::Vector3d& n = g.nodes[i];
+    off_circle = std::max(off_circle, std::hypot(n.head<2>().norm() - 1, n.z()));
+    radius_error = std::max(radius_error, std::abs(g.radius[i] - (0.3 + half)));
+  }
+  const std::vector<Eigen::Vector3d> mesh_graph = densifySkeleton(meshGraph(0), 0.002 * diag);
+  const double to_mesh = directedDistance(densifySkeleton(g, 0.002 * diag), mesh_graph) / diag;
+  std::printf(
+      "leaking torus: shell %.4f x diagonal, %d part(s), genus %d; %d cycle(s), %d "
+      "component(s), nodes off the core circle %.4f, radii off 0.3 + shell %.4f; %.4f "
+      "x diagonal from the mesh's graph\n",
+      run.cloud.shell_half_thickness, run.cloud.surface_components, run.cloud.surface_genus,
+      g.cycles(), g.components(), off_circle, radius_error, to_mesh);
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(run.cloud.surface_components, 1);
+  EXPECT_EQ(run.cloud.surface_genus, 1);
+  EXPECT_EQ(g.cycles(), 1);
+  EXPECT_EQ(g.components(), 1);
+  EXPECT_LE(off_circle, 0.05);
+  EXPECT_LE(radius_error, 0.05);
+  EXPECT_LE(to_mesh, 0.02);
 }
 
 // Given normals that disagree over a patch (shapes::CloudSampling::flip_fraction: the normals of
@@ -1449,7 +1590,8 @@ TEST(InvertedNormalClouds, OnlyTheInvertedPartIsTurned) {
 // the points their vertices (each its own nearest vertex). Normals pointing out: nothing
 // marked. The first sphere's normals pointing in: exactly its 642 points, ascending, and
 // vertex_turned marks its vertices only. Two thirds pointing in (the first sphere's, every
-// third normal left out): marked; one third: not (the rule: at least twice as many in as out).
+// third normal left pointing out): marked; one third: not (the rule: at least twice as many in
+// as out).
 // An open surface (the first sphere without its faces above z = 0.5) is never marked: it has
 // no inside.
 TEST(InvertedNormalClouds, InvertedNormalPointsMarksWholeClosedParts) {
@@ -1556,6 +1698,7 @@ TEST_P(PoissonCubeClouds, ASurfaceCutOpenAtTheCubeIsMadeClosed) {
   EXPECT_LE(farthest, 0.08);
   CloudParameters off;
   off.poisson_cube_doublings = 0;
+  off.open_shell_cells = 0;  // the open surface itself, not the shell that would replace it
   CloudSurfaceReport report;
   const TriangleMesh open = reconstructCloudSurface(cloud, off, &report);
   EXPECT_TRUE(report.poisson_cut_open);

@@ -51,9 +51,9 @@ TEST(Config, DefaultYamlMatchesTheStructDefaults) {
                      EXPECT_NE(text.find("  " + key + ":"), std::string::npos) << key;
                      ++count;
                    });
-  EXPECT_EQ(count, 59);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
+  EXPECT_EQ(count, 60);  // with run.exports, medial.warm_start, medial.triangles, curve.singular_*,
                          // curve.noise_*, curve.tip_containment, curve.branch_overlap, and the
-                         // twenty-four cloud.* keys
+                         // twenty-five cloud.* keys
 }
 
 // Each stage class's defaults are the pipeline's and config/default.yaml's: the class

@@ -151,6 +151,7 @@ std::string RunReport::toJson() const {
       << ", \"poisson_cube_doublings\": " << k.poisson_cube_doublings
       << ", \"uncovered_fraction\": " << num(k.uncovered_fraction)
       << ", \"encloses_volume\": " << (k.encloses_volume ? "true" : "false")
+      << ", \"shell_half_thickness\": " << num(k.shell_half_thickness)
       << ", \"bridged_gaps\": " << k.bridged_gaps << ", \"cut_loops\": " << k.cut_loops << "},\n";
   }
   o << "  \"parameters\": {";
@@ -344,6 +345,7 @@ RunReport RunReport::fromJson(const std::string& text, const std::string& origin
       c.encloses_volume = k["encloses_volume"].as<bool>(true);
       c.bridged_gaps = k["bridged_gaps"].as<long>(0);
       c.cut_loops = k["cut_loops"].as<long>(0);
+      c.shell_half_thickness = k["shell_half_thickness"].as<double>(0);
     }
     for (const auto& section : j["parameters"])
       for (const auto& kv : section.second) {

@@ -521,6 +521,13 @@ class ItemRun {
     if (c.poisson_cube_doublings > 0)
       k.surface += ", cube " + std::to_string(1 << c.poisson_cube_doublings) + "x (depth " +
                    std::to_string(c.poisson_depth + c.poisson_cube_doublings) + ")";
+    if (c.shell_half_thickness > 0) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "shell %.4g x diagonal to each side of the points (%s: open)",
+                    c.shell_half_thickness, k.surface.c_str());
+      k.surface = text;
+    }
     k.noise = c.noise;
     k.surface_vertices = c.surface_vertices;
     k.surface_faces = c.surface_faces;
@@ -537,6 +544,7 @@ class ItemRun {
     k.encloses_volume = c.encloses_volume;
     k.bridged_gaps = c.bridged_gaps;
     k.cut_loops = c.cut_loops;
+    k.shell_half_thickness = c.shell_half_thickness;
     rep.input.file_vertices = cloud_read_.points_read;
     rep.input.file_faces = 0;
   }

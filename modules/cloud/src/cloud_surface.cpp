@@ -24,6 +24,7 @@
 #include "medskel/common/error.h"
 #include "medskel/common/kd_tree.h"
 #include "medskel/common/leaf_branch.h"
+#include "medskel/common/shapes.h"
 #include "medskel/common/stdout_capture.h"
 #include "medskel/common/union_find.h"
 #include "medskel/io/mesh_io.h"
@@ -55,6 +56,14 @@ constexpr long kMinTurnVote = 2;
 // this, or below minus it.
 constexpr double kClearAgreement = 0.5;
 constexpr int kSideNeighboursOfAPlace = 16;  // cutFusedLoops: the points that tell a place's side
+// The open-surface shell: its grid has at most this many vertices (its cells grow to fit); a
+// point's tangent disc is as wide as the distance to its kShellDiscNeighbour-th nearest; a place's
+// distance is to the discs of its kShellCandidates nearest points.
+constexpr double kMaxShellGridVertices = 8e6;
+constexpr int kShellDiscNeighbour = 8;
+constexpr int kShellCandidates = 16;
+constexpr double kShellVertexBudget = 16000;
+constexpr double kShellVerticesPerCell = 4.6;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -924,6 +933,106 @@ double uncoveredFraction(const TriangleMesh& mesh, const KdTree3f& tree, double 
   return static_cast<double>(far) / std::max<std::size_t>(1, mesh.vertices.size());
 }
 
+// The points thickened into a closed shell: the zero set of the distance to the nearest of
+// their tangent discs (centred at each point, across its normal, as wide as the distance to its
+// kShellDiscNeighbour-th nearest point, so that they cover the sheet's gaps however unevenly it
+// is sampled), minus `half` = `cells` x the grid's cell; by marching tetrahedra on a grid of
+// `cell`, coarser where the shell would have more than kShellVertexBudget vertices or the grid
+// more than kMaxShellGridVertices. Local frame in, world frame out.
+TriangleMesh shellSurface(const Cloud& cloud, const KdTree3f& tree, double cell, double cells,
+                          const Eigen::Vector3d& origin, int threads, double& half) {
+  const long n = static_cast<long>(cloud.size());
+  std::vector<float> disc(n, 0.0f);
+#pragma omp parallel for num_threads(threadCount(threads))
+  for (long i = 0; i < n; ++i) {
+    int idx[kShellDiscNeighbour + 1];
+    float d2[kShellDiscNeighbour + 1];
+    const int found = tree.knn(cloud[i].data, kShellDiscNeighbour + 1, idx, d2);
+    disc[i] = found > 1 ? std::sqrt(d2[found - 1]) : 0.0f;
+  }
+  const float widest = *std::max_element(disc.begin(), disc.end());
+  // The sheet's area (kShellDiscNeighbour points in a disc of radius disc[i] round each), and
+  // the cells that keep the shell's two sides within kShellVertexBudget vertices (marching
+  // tetrahedra make about kShellVerticesPerCell of them per cell's square of surface).
+  double area = 0;
+  for (float r : disc) area += M_PI * double(r) * r / kShellDiscNeighbour;
+  cell = std::max(cell, std::sqrt(kShellVerticesPerCell * 2 * area / kShellVertexBudget));
+  half = cells * cell;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& p : cloud) {
+    lo = lo.cwiseMin(p.getVector3fMap().cast<double>());
+    hi = hi.cwiseMax(p.getVector3fMap().cast<double>());
+  }
+  const auto vertices = [&](double c) {
+    const Eigen::Vector3d g = ((hi - lo).array() + 2 * (widest + half + 2 * c)) / c + 2;
+    return g.x() * g.y() * g.z();
+  };
+  while (vertices(cell) > kMaxShellGridVertices) half = cells * (cell *= 1.25);
+  const double reach = half + 2 * cell;
+  const auto distance = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3f q = x.cast<float>();
+    int idx[kShellCandidates];
+    float d2[kShellCandidates];
+    const int found = tree.knn(q.data(), kShellCandidates, idx, d2);
+    double best = reach;
+    for (int c = 0; c < found; ++c) {
+      const auto& p = cloud[idx[c]];
+      const Eigen::Vector3d v = x - p.getVector3fMap().cast<double>();
+      const Eigen::Vector3d nrm = p.getNormalVector3fMap().cast<double>();
+      const double along = v.dot(nrm), across = (v - along * nrm).norm();
+      const double out = std::max(0.0, across - disc[idx[c]]);
+      best = std::min(best, std::sqrt(out * out + along * along));
+    }
+    return best - half;
+  };
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(widest + reach);
+  TriangleMesh mesh = shapes::implicitSurface(distance, lo - margin, hi + margin, cell);
+  for (auto& v : mesh.vertices) v += origin;
+  return mesh;
+}
+
+// The winding number of the closed triangles `faces` of `mesh` round p (the solid angles they
+// subtend, over 4 pi: +-1 inside, 0 outside; Van Oosterom and Strackee's formula).
+double windingNumber(const Eigen::Vector3d& p, const TriangleMesh& mesh,
+                     const std::vector<int>& faces) {
+  double total = 0;
+  for (int f : faces) {
+    const Eigen::Vector3d a = mesh.vertices[mesh.faces[f][0]] - p,
+                          b = mesh.vertices[mesh.faces[f][1]] - p,
+                          c = mesh.vertices[mesh.faces[f][2]] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    total += 2 * std::atan2(a.dot(b.cross(c)),
+                            la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb);
+  }
+  return total / (4 * M_PI);
+}
+
+// Drops the parts of a shell that lie inside another of its parts: the inner walls of a shell
+// round points that enclose a volume (what is left is their surface dilated by the shell's
+// thickness). Returns the parts dropped.
+int dropInnerWalls(TriangleMesh& mesh) {
+  int parts = 0;
+  const std::vector<int> label = vertexComponents(mesh, &parts);
+  if (parts < 2) return 0;
+  std::vector<std::vector<int>> faces(parts);
+  for (int f = 0; f < static_cast<int>(mesh.faces.size()); ++f)
+    faces[label[mesh.faces[f][0]]].push_back(f);
+  std::vector<int> first(parts, -1);
+  for (int v = static_cast<int>(mesh.vertices.size()) - 1; v >= 0; --v) first[label[v]] = v;
+  std::vector<char> drop(parts, 0);
+  int dropped = 0;
+  for (int a = 0; a < parts; ++a)
+    for (int b = 0; b < parts && !drop[a]; ++b)
+      if (b != a && first[a] >= 0 &&
+          std::abs(windingNumber(mesh.vertices[first[a]], mesh, faces[b])) > 0.5) {
+        drop[a] = 1;
+        ++dropped;
+      }
+  if (dropped > 0) dropParts(mesh, label, drop);
+  return dropped;
+}
+
 // A kd-tree of `points` (not empty) in the frame centred at `origin`: float keeps the digits
 // there that a map frame's offset would take.
 std::unique_ptr<KdTree3f> localFrameTree(const std::vector<Eigen::Vector3d>& points,
@@ -1093,11 +1202,13 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   std::vector<int> nearest, inverted;
   const std::size_t warnings_before = R.warnings.size();
   const long messages_before = R.poisson_messages;
+  long open_edges = 0;            // the surface stays open: its boundary edges
   const auto makeSurface = [&] {  // the surface, its report fields and warnings
     t0 = std::chrono::steady_clock::now();
     R.warnings.resize(warnings_before);
     R.poisson_messages = messages_before;
     R.encloses_volume = true;
+    open_edges = 0;
     R.poisson_depth = poissonDepth(*cloud, P.poisson_depth, scale.noise, P.poisson_cell_noise);
     // Poisson at a depth, its small and unsupported parts dropped, cleaned like a mesh file.
     // A surface cut open at Poisson's cube that the cleaning does not close (a hole larger than
@@ -1177,23 +1288,19 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
 
     R.uncovered_fraction =
         uncoveredFraction(mesh, *tree, P.coverage_distance * diag, origin, threads);
-    // A cloud that does not enclose a volume: flagged once, with the first reason found.
-    char why[256] = "";
-    if (R.uncovered_fraction > P.max_uncovered)
-      std::snprintf(why, sizeof why,
-                    "%.0f%% of the reconstructed surface lies farther than %g of the diagonal from "
-                    "every point (one side of an object, or a flat patch?); the skeleton is that "
-                    "of the closed surface Poisson completed",
-                    100 * R.uncovered_fraction, P.coverage_distance);
-    else if (stats.boundary_edges > 0)
-      std::snprintf(why, sizeof why,
-                    "the surface reconstructed from it stays open (%ld boundary edges; a flat "
-                    "patch, or an open sheet?); the skeleton is that of the open surface, a best "
-                    "effort",
-                    static_cast<long>(stats.boundary_edges));
-    if (why[0]) {
+    // A cloud that does not enclose a volume: flagged once. A surface that stays open is said
+    // below, with what is made of it; a closed one much of which is far from the points, here.
+    if (stats.boundary_edges > 0) {
+      open_edges = static_cast<long>(stats.boundary_edges);
+    } else if (R.uncovered_fraction > P.max_uncovered) {
       R.encloses_volume = false;
-      R.warnings.push_back(std::string("the cloud does not enclose a volume: ") + why);
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "the cloud does not enclose a volume: %.0f%% of the reconstructed surface lies "
+                    "farther than %g of the diagonal from every point (one side of an object?); "
+                    "the skeleton is that of the closed surface Poisson completed",
+                    100 * R.uncovered_fraction, P.coverage_distance);
+      R.warnings.push_back(text);
     }
   };
   makeSurface();
@@ -1219,6 +1326,54 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
       nearest = nearestVertices(mesh, input.points);
     }
     R.seconds_normals += secondsSince(t_inverted);
+  }
+  if (open_edges > 0) {
+    // An open surface (nothing of it is turned: an open part has no inside) has nearly no
+    // balls under it; the shell round the points has, and its skeleton is the sheet's.
+    R.encloses_volume = false;
+    char text[640];
+    if (P.open_shell_cells > 0) {
+      t0 = std::chrono::steady_clock::now();
+      // Poisson's cells at the depth used (its cube is 1.1 x the largest extent).
+      Eigen::Vector3f lo = (*cloud)[0].getVector3fMap(), hi = lo;
+      for (const auto& p : *cloud) {
+        lo = lo.cwiseMin(p.getVector3fMap());
+        hi = hi.cwiseMax(p.getVector3fMap());
+      }
+      const double cell = kPoissonScale * (hi - lo).maxCoeff() / (1 << R.poisson_depth);
+      double half = 0;
+      mesh = shellSurface(*cloud, *tree, cell, P.open_shell_cells, origin, threads, half);
+      MeshCleaningReport cleaning;
+      cleanMesh(mesh, cleaning, what + " (shell round the points)");
+      for (const auto& w : cleaning.warnings) R.warnings.push_back("shell: " + w);
+      if (mesh.faces.empty()) throw Error(what + ": the shell round the points has no triangles");
+      const int inner = dropInnerWalls(mesh);
+      const MeshStatistics stats = computeStatistics(mesh);
+      R.surface_vertices = stats.vertices;
+      R.surface_faces = stats.faces;
+      R.surface_components = stats.components;
+      R.surface_genus = stats.genus;
+      R.shell_half_thickness = half / diag;
+      R.seconds_surface += secondsSince(t0);
+      if (!nearest.empty()) nearest = nearestVertices(mesh, input.points);
+      std::snprintf(text, sizeof text,
+                    "the cloud does not enclose a volume: the surface reconstructed from it stays "
+                    "open (%ld boundary edges; a flat patch, or an open sheet?); the skeleton is "
+                    "that of the points thickened into a closed shell (%.3g of the diagonal to "
+                    "each side, cloud.open_shell_cells)%s, a best effort",
+                    open_edges, R.shell_half_thickness,
+                    inner > 0 ? "; the points enclose a volume (normals that disagree let "
+                                "Poisson's surface leak?): the shell's inner walls were dropped, "
+                                "and the skeleton is that of their surface dilated by it"
+                              : "");
+    } else {
+      std::snprintf(text, sizeof text,
+                    "the cloud does not enclose a volume: the surface reconstructed from it stays "
+                    "open (%ld boundary edges; a flat patch, or an open sheet?); the skeleton is "
+                    "that of the open surface, a best effort",
+                    open_edges);
+    }
+    R.warnings.push_back(text);
   }
   R.given_normals_inverted = static_cast<long>(inverted.size());
   if (!inverted.empty()) {

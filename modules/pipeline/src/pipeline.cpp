@@ -216,14 +216,18 @@ CloudPipelineResult runCloudPipeline(
        std::to_string(c.surface_vertices) + " vertices, genus " + std::to_string(c.surface_genus) +
            (c.poisson_cube_doublings > 0
                 ? ", Poisson's cube doubled " + std::to_string(c.poisson_cube_doublings) + "x"
-                : std::string()),
+                : std::string()) +
+           (c.shell_half_thickness > 0 ? ", a shell round the points (Poisson's stayed open)"
+                                       : std::string()),
        rss}};
   if (on_stage)
     for (const auto& t : cloud_steps) on_stage(t);
   PipelineParameters surface_params = P;  // a scan's surface: its noise balls do not steer
   if (P.cloud.noise_ratio > 0) surface_params.curve.noise_ratio = P.cloud.noise_ratio;
   out.result = runPipeline(Surface::create(out.surface), surface_params, last, on_stage, progress);
-  if (!out.result.curve_skeleton.nodes.empty() &&
+  // Not on a shell round an open sheet's points (open_shell_cells): the points lie inside it,
+  // not on it, so their sides and gaps tell nothing of its graph's loops and ends.
+  if (!out.result.curve_skeleton.nodes.empty() && out.cloud.shell_half_thickness == 0 &&
       (P.cloud.bridge_gap > 0 || P.cloud.fused_loop_share > 0)) {
     const auto t0 = std::chrono::steady_clock::now();
     CurveSkeleton& g = out.result.curve_skeleton;

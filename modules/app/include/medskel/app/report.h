@@ -50,7 +50,10 @@ struct RunReport {
     double uncovered_fraction = 0;
     long bridged_gaps = 0;  ///< cut ends the graph joined across gaps in the points
     long cut_loops = 0;     ///< graph loops cut where they pass outside the points
-    double noise = 0;       ///< the noise estimate, x diagonal (sets the Poisson depth)
+    /// An open surface replaced by a shell round the points: its half-thickness, x diagonal
+    /// (0: no shell; cloud.open_shell_cells).
+    double shell_half_thickness = 0;
+    double noise = 0;  ///< the noise estimate, x diagonal (sets the Poisson depth)
     long check_depth = 0, check_genus = -1, check_components = 0;  ///< cloud.genus_check's surface
   } cloud;
   /// Every parameter in effect: (section, key, value as text: a number, true/false, or a list

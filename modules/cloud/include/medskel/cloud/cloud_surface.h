@@ -128,6 +128,13 @@ struct CloudParameters {
   /// its nearest points lies outside the object, and the most outside such edge of each loop
   /// is cut (cutFusedLoops). 0 = off.
   double fused_loop_share = 0.9;
+  /// Open sheets: a surface that stays open (a flat patch, a sheet of metal, a leaf: Poisson's
+  /// sheet through it runs out to its cube, and nearly no ball fits under it) is replaced by the
+  /// points thickened into a closed shell, this many of Poisson's cells (at the depth used) to
+  /// each side of the points' tangent discs, whose skeleton is the sheet's: its curve skeleton
+  /// is the sheet's medial axis (a square patch's two diagonals). A best effort, flagged like
+  /// every cloud that does not enclose a volume. 0 = off (the open surface's own skeleton).
+  double open_shell_cells = 3.0;
 
   template <class V>
   static void describe(V&& v) {
@@ -156,6 +163,7 @@ struct CloudParameters {
     v("noise_ratio", &P::noise_ratio, 0, 1, false);
     v("bridge_gap", &P::bridge_gap, 0, 100, false);
     v("fused_loop_share", &P::fused_loop_share, 0, 1, false);
+    v("open_shell_cells", &P::open_shell_cells, 0, 100, false);
   }
 };
 
@@ -195,6 +203,9 @@ struct CloudSurfaceReport {
   long poisson_messages = 0;
   int bridged_gaps = 0;  ///< cut ends joined across a gap in the points (bridgeCutEnds)
   int cut_loops = 0;     ///< graph loops cut where they pass outside the points (cutFusedLoops)
+  /// The open surface replaced by a shell round the points (open_shell_cells): its
+  /// half-thickness, x diagonal; 0 = no shell.
+  double shell_half_thickness = 0;
   std::vector<std::string> warnings;
 };
 
