@@ -76,6 +76,29 @@ TEST(RunReport, CloudReportRoundTrips) {
   EXPECT_EQ(r.cloud.check_genus, 1);
   EXPECT_EQ(r.cloud.check_components, 1);
   EXPECT_EQ(r.cloud.normal_neighbours, 16);  // a clean cloud: normal_neighbours
+  EXPECT_FALSE(r.cloud.normals_given);
+  EXPECT_EQ(r.cloud.shell_half_thickness, 0);
+
+  // A flat patch with normals (+z): its surface stays open and a shell replaces it; its
+  // normals are given, or left out by cloud.use_given_normals.
+  PointSet patch;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) {
+      patch.points.emplace_back(i / 30.0 - 1 + 0.004 * (j % 3), j / 30.0 - 1, 0);
+      patch.normals.emplace_back(0, 0, 1);
+    }
+  savePointCloud(dir + "/patch.xyz", patch);
+  for (bool use : {true, false}) {
+    config.params.cloud.use_given_normals = use;
+    app::runItem(dir + "/patch.xyz", dir + "/patch", config, settings);
+    const std::string patch_text = readText(dir + "/patch/report.json");
+    const app::RunReport p = app::RunReport::fromJson(patch_text, "report.json");
+    EXPECT_EQ(p.toJson(), patch_text);
+    EXPECT_EQ(p.cloud.normals_given, use);
+    EXPECT_FALSE(p.cloud.encloses_volume);
+    EXPECT_GT(p.cloud.shell_half_thickness, 0);
+    EXPECT_EQ(p.cloud.surface.rfind("shell ", 0), 0u) << p.cloud.surface;
+  }
 }
 
 // A stage-1 report has no geodesic, graph or branch sections, and says so after a round trip;

@@ -349,10 +349,12 @@ class ItemRun {
     Timer t_load;
     is_cloud_ = isPointCloudFile(input_);
     std::string bytes;
-    if (is_cloud_)
+    if (is_cloud_) {
       cloud_ = loadPointCloud(input_, &cloud_read_, &bytes);
-    else
+      uses_given_normals_ = usesGivenNormals(cloud_, config_.params.cloud);
+    } else {
       surface_ = Surface::create(loadSurfaceMesh(input_, &cleaning_, &bytes, config_.params.mesh));
+    }
     input_bytes_ = bytes.size();
     input_sha256_ = sha256Hex(bytes);
     if (is_cloud_) {
@@ -360,9 +362,8 @@ class ItemRun {
       std::snprintf(text, sizeof text, "%ld points, %ld non-finite dropped, normals %s",
                     cloud_read_.points_read, cloud_read_.non_finite_dropped,
                     !cloud_read_.normals_given ? "to estimate"
-                    : config_.params.cloud.use_given_normals
-                        ? "given"
-                        : "given, left out (cloud.use_given_normals)");
+                    : uses_given_normals_      ? "given"
+                                               : "given, left out (cloud.use_given_normals)");
       say("load", t_load.seconds(), text);
     } else {
       say("load", t_load.seconds(), cleaning_.toString());
@@ -434,7 +435,7 @@ class ItemRun {
         // surface's at its nearest vertex) and its skeleton node.
         if (!cloud_run_.turned_normals.empty())
           cloud_.normals = std::move(cloud_run_.turned_normals);
-        if (!cloud_.hasNormals() || !config_.params.cloud.use_given_normals) {
+        if (!uses_given_normals_) {
           cloud_.normals.resize(cloud_.points.size());
           for (std::size_t i = 0; i < cloud_.points.size(); ++i) {
             const int v = cloud_run_.point_vertex[i];
@@ -506,7 +507,7 @@ class ItemRun {
     k.format = cloud_read_.format;
     k.points_read = cloud_read_.points_read;
     k.non_finite_dropped = cloud_read_.non_finite_dropped;
-    k.normals_given = cloud_read_.normals_given && config_.params.cloud.use_given_normals;
+    k.normals_given = uses_given_normals_;
     k.points = c.points;
     k.after_voxel_grid = c.after_voxel_grid;
     k.outliers_proposed = c.outliers_proposed;
@@ -604,6 +605,7 @@ class ItemRun {
   ProgressReporter progress_;
   // load()
   bool is_cloud_ = false;
+  bool uses_given_normals_ = false;  ///< a cloud's own normals are used (usesGivenNormals)
   PointSet cloud_;
   CloudReadReport cloud_read_;
   MeshCleaningReport cleaning_;

@@ -57,10 +57,12 @@ constexpr long kMinTurnVote = 2;
 constexpr double kClearAgreement = 0.5;
 constexpr int kSideNeighboursOfAPlace = 16;  // cutFusedLoops: the points that tell a place's side
 // The open-surface shell: its grid has at most this many vertices (its cells grow to fit); a
-// point's tangent disc is as wide as the distance to its kShellDiscNeighbour-th nearest; a place's
-// distance is to the discs of its kShellCandidates nearest points.
+// point's tangent disc is as wide as the distance to its kShellDiscNeighbour-th nearest, at most
+// kShellWidestDisc x the median disc; a place's distance is to the discs of its
+// kShellCandidates nearest points.
 constexpr double kMaxShellGridVertices = 8e6;
 constexpr int kShellDiscNeighbour = 8;
+constexpr float kShellWidestDisc = 8.0f;  // x the median disc (a cloud 8x denser on one half: 2.8)
 constexpr int kShellCandidates = 16;
 constexpr double kShellVertexBudget = 16000;
 constexpr double kShellVerticesPerCell = 4.6;
@@ -950,6 +952,12 @@ TriangleMesh shellSurface(const Cloud& cloud, const KdTree3f& tree, double cell,
     const int found = tree.knn(cloud[i].data, kShellDiscNeighbour + 1, idx, d2);
     disc[i] = found > 1 ? std::sqrt(d2[found - 1]) : 0.0f;
   }
+  // A point far from the rest (a stray the outlier filter kept) would otherwise spread a disc
+  // as wide as that gap, and the grid with it.
+  std::vector<float> sorted = disc;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const float widest_allowed = kShellWidestDisc * sorted[n / 2];
+  for (float& r : disc) r = std::min(r, widest_allowed);
   const float widest = *std::max_element(disc.begin(), disc.end());
   // The sheet's area (kShellDiscNeighbour points in a disc of radius disc[i] round each), and
   // the cells that keep the shell's two sides within kShellVertexBudget vertices (marching
@@ -1149,7 +1157,7 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
   const double diag = boundingBoxDiagonal(input.points);
   if (!(diag > 0) || !std::isfinite(diag)) throw Error(what + ": the points have no extent");
   const Eigen::Vector3d origin = boxCentre(input.points);
-  const bool given = input.hasNormals() && P.use_given_normals;
+  const bool given = usesGivenNormals(input, P);
 
   // Given normals turned where a patch disagrees, before the voxel grid averages them (across
   // a patch's rim into nearly tangent normals).

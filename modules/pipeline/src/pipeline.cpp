@@ -241,7 +241,7 @@ CloudPipelineResult runCloudPipeline(
       if (out.point_vertex.size() != cloud.points.size())
         out.point_vertex = nearestVertices(out.surface, cloud.points);
       std::vector<Eigen::Vector3d> surface_normals;
-      const bool given = cloud.hasNormals() && P.cloud.use_given_normals;
+      const bool given = usesGivenNormals(cloud, P.cloud);
       if (!given) {
         surface_normals.reserve(cloud.points.size());
         for (int v : out.point_vertex)

@@ -167,6 +167,12 @@ struct CloudParameters {
   }
 };
 
+/** Whether a run uses the cloud's own normals: it has them and `use_given_normals` is on (else
+ *  they are estimated, as for a cloud without them). */
+inline bool usesGivenNormals(const PointSet& cloud, const CloudParameters& params) {
+  return cloud.hasNormals() && params.use_given_normals;
+}
+
 /** What reconstructCloudSurface did (report.json's "cloud" section). */
 struct CloudSurfaceReport {
   long points = 0;             ///< points given
