@@ -1288,7 +1288,9 @@ TEST(CloudSurface, ALeakingClosedCloudGivesItsSurfaceDilated) {
   const double half = run.cloud.shell_half_thickness * diag;
   bool warned = false;
   for (const auto& w : run.result.warnings)
-    warned |= w.find("the shell's inner walls were dropped") != std::string::npos;
+    warned |= w.find(
+                  "but its points enclose a volume: the skeleton is that of their surface "
+                  "dilated") != std::string::npos;
   double off_circle = 0, radius_error = 0;
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     const Eigen::Vector3d& n = g.nodes[i];
@@ -1304,6 +1306,8 @@ TEST(CloudSurface, ALeakingClosedCloudGivesItsSurfaceDilated) {
       run.cloud.shell_half_thickness, run.cloud.surface_components, run.cloud.surface_genus,
       g.cycles(), g.components(), off_circle, radius_error, to_mesh);
   EXPECT_TRUE(warned);
+  EXPECT_TRUE(run.cloud.encloses_volume);
+  EXPECT_GT(run.cloud.shell_half_thickness, 0);
   EXPECT_EQ(run.cloud.surface_components, 1);
   EXPECT_EQ(run.cloud.surface_genus, 1);
   EXPECT_EQ(g.cycles(), 1);

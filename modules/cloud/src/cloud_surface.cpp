@@ -939,9 +939,10 @@ double uncoveredFraction(const TriangleMesh& mesh, const KdTree3f& tree, double 
 // their tangent discs (centred at each point, across its normal, as wide as the distance to its
 // kShellDiscNeighbour-th nearest point, so that they cover the sheet's gaps however unevenly it
 // is sampled), minus `half` = `cells` x the grid's cell; by marching tetrahedra on a grid of
-// `cell`, coarser where the shell would have more than kShellVertexBudget vertices or the grid
-// more than kMaxShellGridVertices. Local frame in, world frame out.
-TriangleMesh shellSurface(const Cloud& cloud, const KdTree3f& tree, double cell, double cells,
+// Poisson's cells at `depth` (its cube is kPoissonScale x the largest extent), coarser where the
+// shell would have more than kShellVertexBudget vertices or the grid more than
+// kMaxShellGridVertices. Local frame in, world frame out.
+TriangleMesh shellSurface(const Cloud& cloud, const KdTree3f& tree, int depth, double cells,
                           const Eigen::Vector3d& origin, int threads, double& half) {
   const long n = static_cast<long>(cloud.size());
   std::vector<float> disc(n, 0.0f);
@@ -964,14 +965,15 @@ TriangleMesh shellSurface(const Cloud& cloud, const KdTree3f& tree, double cell,
   // tetrahedra make about kShellVerticesPerCell of them per cell's square of surface).
   double area = 0;
   for (float r : disc) area += M_PI * double(r) * r / kShellDiscNeighbour;
-  cell = std::max(cell, std::sqrt(kShellVerticesPerCell * 2 * area / kShellVertexBudget));
-  half = cells * cell;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector3d hi = -lo;
   for (const auto& p : cloud) {
     lo = lo.cwiseMin(p.getVector3fMap().cast<double>());
     hi = hi.cwiseMax(p.getVector3fMap().cast<double>());
   }
+  double cell = kPoissonScale * (hi - lo).maxCoeff() / std::ldexp(1.0, depth);
+  cell = std::max(cell, std::sqrt(kShellVerticesPerCell * 2 * area / kShellVertexBudget));
+  half = cells * cell;
   const auto vertices = [&](double c) {
     const Eigen::Vector3d g = ((hi - lo).array() + 2 * (widest + half + 2 * c)) / c + 2;
     return g.x() * g.y() * g.z();
@@ -1342,15 +1344,9 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
     char text[640];
     if (P.open_shell_cells > 0) {
       t0 = std::chrono::steady_clock::now();
-      // Poisson's cells at the depth used (its cube is 1.1 x the largest extent).
-      Eigen::Vector3f lo = (*cloud)[0].getVector3fMap(), hi = lo;
-      for (const auto& p : *cloud) {
-        lo = lo.cwiseMin(p.getVector3fMap());
-        hi = hi.cwiseMax(p.getVector3fMap());
-      }
-      const double cell = kPoissonScale * (hi - lo).maxCoeff() / (1 << R.poisson_depth);
       double half = 0;
-      mesh = shellSurface(*cloud, *tree, cell, P.open_shell_cells, origin, threads, half);
+      mesh =
+          shellSurface(*cloud, *tree, R.poisson_depth, P.open_shell_cells, origin, threads, half);
       MeshCleaningReport cleaning;
       cleanMesh(mesh, cleaning, what + " (shell round the points)");
       for (const auto& w : cleaning.warnings) R.warnings.push_back("shell: " + w);
@@ -1364,16 +1360,24 @@ TriangleMesh reconstructCloudSurface(const PointSet& input, const CloudParameter
       R.shell_half_thickness = half / diag;
       R.seconds_surface += secondsSince(t0);
       if (!nearest.empty()) nearest = nearestVertices(mesh, input.points);
-      std::snprintf(text, sizeof text,
-                    "the cloud does not enclose a volume: the surface reconstructed from it stays "
-                    "open (%ld boundary edges; a flat patch, or an open sheet?); the skeleton is "
-                    "that of the points thickened into a closed shell (%.3g of the diagonal to "
-                    "each side, cloud.open_shell_cells)%s, a best effort",
-                    open_edges, R.shell_half_thickness,
-                    inner > 0 ? "; the points enclose a volume (normals that disagree let "
-                                "Poisson's surface leak?): the shell's inner walls were dropped, "
-                                "and the skeleton is that of their surface dilated by it"
-                              : "");
+      // Parts inside others: the points enclose a volume after all, and the surface left is
+      // theirs dilated (a sheet beside such a part is not told apart: the flag follows it).
+      R.encloses_volume = inner > 0;
+      if (inner > 0)
+        std::snprintf(text, sizeof text,
+                      "the surface reconstructed from the cloud stays open (%ld boundary edges; "
+                      "normals that disagree let Poisson's surface leak?), but its points "
+                      "enclose a volume: the skeleton is that of their surface dilated by %.3g "
+                      "of the diagonal (a shell round the points, cloud.open_shell_cells, whose "
+                      "inner walls were dropped), a best effort",
+                      open_edges, R.shell_half_thickness);
+      else
+        std::snprintf(text, sizeof text,
+                      "the cloud does not enclose a volume: the surface reconstructed from it "
+                      "stays open (%ld boundary edges; a flat patch, or an open sheet?); the "
+                      "skeleton is that of the points thickened into a closed shell (%.3g of the "
+                      "diagonal to each side, cloud.open_shell_cells), a best effort",
+                      open_edges, R.shell_half_thickness);
     } else {
       std::snprintf(text, sizeof text,
                     "the cloud does not enclose a volume: the surface reconstructed from it stays "
